@@ -1,0 +1,48 @@
+# DP simulator: one entry point for set-up, demo, tests and benchmarks.
+# `make demo` and `make test` bootstrap everything on a fresh machine.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+# DDS stays on loopback unless the user says otherwise.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
+export MPLBACKEND ?= Agg
+
+PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg)
+
+.PHONY: setup demo test bench experiments lint format clean
+
+setup: $(VENV)/.deps-stamp install/.build-stamp
+
+$(VENV)/.deps-stamp: requirements.txt
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	@touch $@
+
+# colcon builds every ament_python package under src/ (symlink install: edits
+# to Python sources need no rebuild; only package metadata changes trigger one).
+install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
+	mkdir -p log && source $(VENV)/bin/activate && colcon --log-base log build --base-paths src \
+		--symlink-install --event-handlers console_cohesion- summary+ > log/colcon-build.txt 2>&1 \
+		|| { cat log/colcon-build.txt; exit 1; }
+	@tail -n 2 log/colcon-build.txt
+	@touch $@
+
+demo: setup
+	$(PY) -m dp_core.cli demo
+
+test: setup
+	$(PY) -m pytest -q
+
+bench: setup
+	$(PY) bench/batch_speed.py
+
+lint: setup
+	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
+
+format: setup
+	$(VENV)/bin/ruff format . && $(VENV)/bin/ruff check --fix .
+
+clean:
+	rm -rf build install log

@@ -1,0 +1,1 @@
+"""Environmental disturbances: current, wind and waves (thesis section 2.2)."""
