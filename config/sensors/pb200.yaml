@@ -1,0 +1,38 @@
+# GPS and gyrocompass noise models (thesis section 2.2.4), sized from the Airmar
+# PB200 WeatherStation figures the thesis quotes: GPS within 3 m, heading within
+# 2 deg.  Loaded by dp_core.sensors.load_sensors.  The spec figures are used as
+# the standard deviation of white Gaussian noise (per axis for the GPS), as the
+# thesis does.  Set `noise: false` for the noise-free thesis experiments 1-5.
+sensors:
+  gps:
+    sigma_horizontal:
+      value: 3.0
+      unit: m
+      source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, used as 1-sigma per axis (north, east)"
+    rate:
+      value: 1.0
+      unit: Hz
+      source: "estimate: 1 Hz position fix, the usual default output rate of a marine GPS (NMEA)"
+    datum:
+      lat0: {value: 58.0, unit: deg, source: "choice: open sea in the central North Sea, WGS-84"}
+      lon0: {value: 2.0, unit: deg, source: "choice: open sea in the central North Sea, WGS-84"}
+      h0:
+        value: 0.0
+        unit: m
+        source: "choice: local frame origin on the WGS-84 ellipsoid (geoid separation and antenna height ignored)"
+    dropout_probability: 0.0   # probability a fix is lost (fault tests)
+    bias_north: {value: 0.0, unit: m, source: "no bias by default (fault tests set one)"}
+    bias_east: {value: 0.0, unit: m, source: "no bias by default (fault tests set one)"}
+    noise: true
+  gyro:
+    sigma:
+      value: 2.0
+      unit: deg
+      source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, used as 1-sigma"
+    rate:
+      value: 10.0
+      unit: Hz
+      source: "estimate: 10 Hz heading output, typical of a marine heading sensor and the controller rate"
+    bias: {value: 0.0, unit: deg, source: "no bias by default (fault tests set one)"}
+    dropout_probability: 0.0   # probability a heading sample is lost (fault tests)
+    noise: true

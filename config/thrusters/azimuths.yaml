@@ -1,0 +1,50 @@
+# Two equal azimuth thrusters on the centreline of the MSS supply vessel
+# (thesis section 2.3, eq. 26-27).  Loaded by dp_core.thrusters.load_thrusters.
+#
+# Lever arms are measured from the body origin the equations of motion are
+# written about: midships, Lpp/2 = 41.4 m forward of the aft perpendicular (AP)
+# of the 82.8 m vessel; the CG is 5.39 m aft of it (x_g = -5.39 m).  From the CG
+# the arms below are -29.61 m (aft) and +35.39 m (forward).  Either way
+# |l_x1| != |l_x2|, so a side force couples sway and yaw (eq. 26) while surge,
+# with both units on the centreline (l_y = 0), produces no yaw moment.
+thrusters:
+  azimuth_aft:
+    l_x:
+      value: -35.0
+      unit: m
+      source: >-
+        estimate: stern azimuth under the transom, propeller centre about 6.4 m
+        (0.077 Lpp) forward of the AP, i.e. 41.4 - 6.4 m aft of midships
+    l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
+    max_thrust:
+      value: 4.5e5
+      unit: N
+      source: >-
+        estimate: bollard thrust of a ~3 MW ducted azimuth (~150 N/kW); starting
+        value, the lead tunes it so that the thesis full-environment experiment
+        (fig. 21-22: 2 kn current, 13 ft waves, 60 kn wind) runs near maximum thrust
+  azimuth_fwd:
+    l_x:
+      value: 30.0
+      unit: m
+      source: >-
+        estimate: retractable forward azimuth about 0.86 Lpp forward of the AP
+        (71.4 m), aft of the bulb where the hull is deep enough, i.e. 30 m
+        forward of midships
+    l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
+    max_thrust:
+      value: 4.5e5
+      unit: N
+      source: >-
+        thesis section 2.3: the two thrusters are the same size; same estimate and
+        tuning note as azimuth_aft
+  max_thrust_rate:
+    value: 0.1
+    unit: 1/s
+    source: >-
+      estimate: about 10 s from zero to full thrust, typical of large azimuths
+      whose propeller speed or pitch is ramped by the drive
+  max_slew_rate:
+    value: 12.0
+    unit: deg/s
+    source: "estimate: 2 rpm steering speed, typical of large azimuth thrusters"

@@ -1,0 +1,276 @@
+"""Thrust allocation for the two azimuths: tau_desired -> (fraction_i, angle_i).
+
+Method (extended thrust formulation, Fossen 2011 section 12.3):
+
+1. Cartesian problem.  With ``B = T_a K_a`` (3, 4) from thesis eq. 27 the
+   cartesian commands ``u_a = [u_x1, u_y1, u_x2, u_y2]`` (fractions of ``K_i``)
+   must satisfy ``B u_a = tau_d``.  ``B`` has rank 3, so the solutions are
+   ``u_a = u_0 + t n`` with the minimum-norm solution ``u_0 = B^+ tau_d``
+   (pseudo-inverse precomputed) and the one-dimensional null space ``n``; with
+   both units on the centreline ``n`` is the surge split between them
+   (``K_1 du_x1 = -K_2 du_x2``).
+2. Feasibility.  Each unit must stay inside its thrust circle,
+   ``|u_0,i + t n_i| <= 1``: a closed interval of ``t`` per unit (a line through a
+   disc).  ``tau_d`` is feasible exactly when the two intervals intersect.  The
+   ``t`` chosen is the one closest to 0 in the intersection, so the result is the
+   minimum-norm solution whenever that is feasible, and otherwise the exact
+   solution with the least departure from it (surge moved to the unit that has
+   room).  Either way ``B u_a = tau_d`` exactly (to rounding).
+3. Saturation (``tau_d`` infeasible).  The yaw moment is kept first, because it
+   holds the heading and a heading error swings the vessel into larger wind and
+   wave loads: the horizontal force ``(X, Y)`` is scaled by the largest factor
+   ``s`` in [0, 1) that is feasible with ``N`` kept (bisection; the feasible set
+   is convex, so feasibility along the segment is monotone).  If ``N`` alone is
+   infeasible, ``X = Y = 0`` and ``N`` is scaled the same way.  The achieved
+   ``tau`` is returned and ``saturated`` is set.
+4. Polar form.  ``fraction_i = |u_i|``, ``angle_i = atan2(u_yi, u_xi)``.  A unit
+   whose demanded fraction is below ``deadband`` (default 0.5 % of maximum) keeps
+   its current angle (when one is given) and produces the component of its
+   small demand along that angle (never negative), instead of swinging round
+   (up to 180 degrees) for a tiny demand reversal.  This costs at most
+   ``deadband * K_i`` of force per unit, which the returned achieved ``tau``
+   includes.  The null space is not used to choose angles.
+
+:meth:`Allocator.allocate` runs on plain floats (it is called at the control rate
+in long batch runs).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from dp_core.thrusters import ThrusterParams, configuration_matrix
+from dp_core.vessel import wrap_angle
+
+__all__ = ["Allocation", "Allocator"]
+
+# Bisection on the scale factor s in [0, 1]: 2**-40 ~ 1e-12.
+_BISECTION_STEPS = 40
+# Slack on the interval intersection test (t is in units of the unit-norm null vector, i.e.
+# fractions); absorbs rounding when the two intervals just touch.
+_FEASIBILITY_SLACK = 1e-12
+
+
+class Allocation(NamedTuple):
+    """Result of :meth:`Allocator.allocate`.
+
+    Attributes
+    ----------
+    fraction : numpy.ndarray, shape (2,)
+        Thrust fractions in [0, 1] (aft, forward).
+    angle : numpy.ndarray, shape (2,)
+        Azimuth angles (rad) in (-pi, pi].
+    tau : numpy.ndarray, shape (3,)
+        The generalized force ``T_a K_a u_a`` these commands produce (N, N, N*m).
+    saturated : bool
+        True when ``tau_d`` was infeasible and had to be reduced.
+    """
+
+    fraction: np.ndarray
+    angle: np.ndarray
+    tau: np.ndarray
+    saturated: bool
+
+
+def _vector(x: Any, n: int, what: str) -> list[float]:
+    """``n`` finite floats from an (n,) array or a sequence, else ValueError."""
+    if isinstance(x, np.ndarray):
+        if x.shape != (n,):
+            raise ValueError(f"{what} must have shape ({n},), got {x.shape}")
+        values = x.tolist()
+    else:
+        try:
+            values = [float(v) for v in x]
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} must be {n} numbers, got {x!r}") from None
+        if len(values) != n:
+            raise ValueError(f"{what} must have {n} elements, got {len(values)}")
+    for v in values:
+        if not math.isfinite(v):
+            raise ValueError(f"{what} must be finite, got {values}")
+    return values
+
+
+class Allocator:
+    """Allocate a demanded generalized force to the two azimuths.
+
+    Parameters
+    ----------
+    params : ThrusterParams
+    deadband : float, optional
+        Fraction (of each unit's maximum) below which a unit holds its current
+        angle; in [0, 0.1].  0 disables it.
+    """
+
+    def __init__(self, params: ThrusterParams, deadband: float = 0.005) -> None:
+        if not (0.0 <= deadband <= 0.1):
+            raise ValueError(f"deadband must be in [0, 0.1], got {deadband}")
+        self.params = params
+        self.deadband = float(deadband)
+        B = configuration_matrix(params) @ np.diag(np.repeat(params.max_thrust, 2))
+        if np.linalg.matrix_rank(B) != 3:
+            raise ValueError("thruster configuration matrix T_a K_a must have rank 3")
+        self.B = B
+        self.B.setflags(write=False)
+        pinv = np.linalg.pinv(B)  # (4, 3), B^+ = B^T (B B^T)^-1
+        null = np.linalg.svd(B)[2][-1]  # unit vector, B @ null = 0
+        # Per unit i the null vector has a 2-D part q_i; it is never zero (each unit's two
+        # columns of B are independent, so the other unit cannot absorb the whole null
+        # vector).  Along the line p + t q_i, |.| <= 1 is t in m_i -+ w_i with
+        # m_i = -(p . q_i) / |q_i|^2 and w_i^2 = (1 - (p . e_i)^2) / |q_i|^2, e_i = q_i
+        # turned 90 degrees and normalised.
+        self._units = []
+        for i in (0, 2):
+            qx, qy = float(null[i]), float(null[i + 1])
+            qq = qx * qx + qy * qy
+            if qq < 1e-12:
+                raise ValueError("degenerate thruster geometry: a unit has no null-space freedom")
+            norm = math.sqrt(qq)
+            self._units.append((i, qx / qq, qy / qq, -qy / norm, qx / norm, 1.0 / qq))
+        # floats for the hot path
+        self._pinv = [tuple(row) for row in pinv.tolist()]
+        self._null = tuple(null.tolist())
+        self._rows = [tuple(row) for row in B.tolist()]
+
+    # -- cartesian core ----------------------------------------------------
+    def _min_norm(self, X: float, Y: float, N: float) -> list[float]:
+        return [a * X + b * Y + c * N for a, b, c in self._pinv]
+
+    def _interval(self, u: list[float]) -> tuple[float, float] | None:
+        """Null-space coordinates t keeping both units in their circles, or None."""
+        lo, hi = -math.inf, math.inf
+        for i, qx, qy, ex, ey, iqq in self._units:
+            px, py = u[i], u[i + 1]
+            r = px * ex + py * ey
+            w2 = (1.0 - r * r) * iqq
+            if w2 < 0.0:
+                return None
+            m = -(px * qx + py * qy)
+            w = math.sqrt(w2)
+            lo = max(lo, m - w)
+            hi = min(hi, m + w)
+        if lo > hi + _FEASIBILITY_SLACK:
+            return None
+        return lo, hi
+
+    def _solve(self, X: float, Y: float, N: float) -> list[float] | None:
+        """Exact cartesian solution closest to minimum norm, or None if infeasible."""
+        u = self._min_norm(X, Y, N)
+        iv = self._interval(u)
+        if iv is None:
+            return None
+        t = min(max(0.0, iv[0]), iv[1])
+        if t != 0.0:
+            u = [ui + t * ni for ui, ni in zip(u, self._null)]
+        return u
+
+    def _largest_scale(self, X: float, Y: float, N: float, base: tuple[float, float, float]) -> float:
+        """Largest s in [0, 1] with ``base + s * (X, Y, N)`` feasible (``base`` feasible).
+
+        Bisection; the minimum-norm solution is linear in s, so m_i and the
+        perpendicular offsets r_i are too, and each step costs a few flops.
+        """
+        u0 = self._min_norm(*base)
+        du = self._min_norm(X, Y, N)
+        (i, qx, qy, ex, ey, iqq1), (j, sx, sy, fx, fy, iqq2) = self._units
+        r1, dr1 = u0[i] * ex + u0[i + 1] * ey, du[i] * ex + du[i + 1] * ey
+        r2, dr2 = u0[j] * fx + u0[j + 1] * fy, du[j] * fx + du[j + 1] * fy
+        # m_1 - m_2 = dm0 + s * dm1
+        dm0 = -(u0[i] * qx + u0[i + 1] * qy) + (u0[j] * sx + u0[j + 1] * sy)
+        dm1 = -(du[i] * qx + du[i + 1] * qy) + (du[j] * sx + du[j + 1] * sy)
+        sqrt = math.sqrt
+        lo, hi = 0.0, 1.0
+        for _ in range(_BISECTION_STEPS):
+            s = 0.5 * (lo + hi)
+            a = r1 + s * dr1
+            b = r2 + s * dr2
+            w1 = (1.0 - a * a) * iqq1
+            w2 = (1.0 - b * b) * iqq2
+            if w1 >= 0.0 and w2 >= 0.0 and abs(dm0 + s * dm1) <= sqrt(w1) + sqrt(w2):
+                lo = s
+            else:
+                hi = s
+        return lo
+
+    # -- public --------------------------------------------------------------
+    def feasible(self, tau: Any) -> bool:
+        """True if ``tau`` (3,) is attainable within both thrust circles."""
+        X, Y, N = _vector(tau, 3, "tau")
+        return self._interval(self._min_norm(X, Y, N)) is not None
+
+    def max_force(self, direction: float, moment: float = 0.0) -> float:
+        """Largest horizontal force (N) attainable in a body direction with yaw moment kept.
+
+        Parameters
+        ----------
+        direction : float
+            Direction of ``(X, Y)`` (rad, 0 = forward, pi/2 = starboard).
+        moment : float, optional
+            Yaw moment ``N`` (N*m) that must be produced at the same time.
+
+        Returns
+        -------
+        float
+            The magnitude; ``nan`` if ``moment`` alone is not attainable.
+        """
+        if not (math.isfinite(direction) and math.isfinite(moment)):
+            raise ValueError(f"direction and moment must be finite, got {direction}, {moment}")
+        if self._interval(self._min_norm(0.0, 0.0, moment)) is None:
+            return math.nan
+        reach = 2.0 * float(np.sum(self.params.max_thrust))  # strictly beyond attainable
+        cx, cy = math.cos(direction), math.sin(direction)
+        s = self._largest_scale(reach * cx, reach * cy, 0.0, (0.0, 0.0, moment))
+        return s * reach
+
+    def allocate(self, tau_d: Any, current_angle: Any = None) -> Allocation:
+        """Thruster commands producing ``tau_d`` (or the nearest attainable, see module doc).
+
+        Parameters
+        ----------
+        tau_d : array_like, shape (3,)
+            Demanded ``[X, Y, N]`` (N, N, N*m), body frame.
+        current_angle : array_like, shape (2,), optional
+            Present azimuth angles (rad); a unit with a demand below the deadband
+            keeps its angle.  None: always point along the demand.
+
+        Returns
+        -------
+        Allocation
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes or non-finite input.
+        """
+        X, Y, N = _vector(tau_d, 3, "tau_d")
+        hold = None if current_angle is None else _vector(current_angle, 2, "current_angle")
+        saturated = False
+        u = self._solve(X, Y, N)
+        if u is None:
+            saturated = True
+            if self._interval(self._min_norm(0.0, 0.0, N)) is not None:
+                s = self._largest_scale(X, Y, 0.0, (0.0, 0.0, N))
+                X, Y = s * X, s * Y
+            else:
+                X = Y = 0.0
+                N = self._largest_scale(0.0, 0.0, N, (0.0, 0.0, 0.0)) * N
+            u = self._solve(X, Y, N)
+            if u is None:  # cannot happen: the scale found is feasible by construction
+                raise RuntimeError("allocation bisection ended on an infeasible point")
+        f1, a1 = self._polar(u[0], u[1], None if hold is None else hold[0])
+        f2, a2 = self._polar(u[2], u[3], None if hold is None else hold[1])
+        # achieved force of the polar commands actually returned
+        ua = (f1 * math.cos(a1), f1 * math.sin(a1), f2 * math.cos(a2), f2 * math.sin(a2))
+        tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+        return Allocation(np.array((f1, f2)), np.array((a1, a2)), tau, saturated)
+
+    def _polar(self, ux: float, uy: float, hold: float | None) -> tuple[float, float]:
+        f = math.hypot(ux, uy)
+        if hold is not None and f < self.deadband:
+            a = hold if -math.pi < hold <= math.pi else wrap_angle(hold)
+            return max(0.0, ux * math.cos(a) + uy * math.sin(a)), a
+        a = math.atan2(uy, ux)
+        return min(f, 1.0), (math.pi if a == -math.pi else a)

@@ -1,0 +1,376 @@
+"""GPS and gyrocompass models and the local NED frame (thesis section 2.2.4).
+
+The thesis disturbs position and heading with white noise sized from the Airmar
+PB200 WeatherStation specification: 3 m GPS accuracy and 2 deg heading
+accuracy.  Here those figures are the standard deviations of independent white
+Gaussian noise, per horizontal axis for the GPS.  Each sensor samples at its own
+rate, may carry a constant bias, and may drop samples at random (fault tests).
+
+The vessel's ``eta = [north, east, psi]`` lives in a local tangent NED frame
+whose origin (datum) is a geodetic point; :class:`LocalFrame` converts between
+that frame and WGS-84 latitude/longitude/height with pymap3d.  The GPS antenna
+is taken at the body origin (no lever arm).
+
+Noise comes from numpy ``Generator`` streams derived from ``seed``: the same
+seed and the same sequence of ``measure`` calls give the same readings.  Each
+sensor kind has its own stream key, so a GPS and a gyro built with the same
+seed are still independent, and the dropout draws use a separate stream from
+the noise draws (switching dropouts on does not change the noise realisation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import pymap3d
+
+from dp_core.config import Section, load_yaml
+from dp_core.vessel import wrap_angle
+
+__all__ = [
+    "Gps",
+    "GpsParams",
+    "GpsReading",
+    "Gyro",
+    "GyroParams",
+    "GyroReading",
+    "LocalFrame",
+    "SensorParams",
+    "load_sensors",
+]
+
+# SeedSequence spawn keys per sensor kind: (kind, stream), stream 0 = noise, 1 = dropouts.
+_GPS_KEY = 1
+_GYRO_KEY = 2
+
+
+def _finite(value: Any, what: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{what} must be finite, got {x}")
+    return x
+
+
+def _check(ok: bool, message: str) -> None:
+    if not ok:
+        raise ValueError(message)
+
+
+def _streams(seed: int, kind: int) -> tuple[np.random.Generator, np.random.Generator]:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    noise, drop = (np.random.SeedSequence(int(seed), spawn_key=(kind, k)) for k in (0, 1))
+    return np.random.default_rng(noise), np.random.default_rng(drop)
+
+
+# -- local frame ---------------------------------------------------------------
+class LocalFrame:
+    """Local tangent NED frame at a geodetic datum (WGS-84).
+
+    Parameters
+    ----------
+    lat0, lon0 : float
+        Datum latitude in [-pi/2, pi/2] and longitude in [-pi, pi] (rad).
+    h0 : float
+        Datum ellipsoidal height (m).
+    """
+
+    def __init__(self, lat0: float, lon0: float, h0: float = 0.0) -> None:
+        self.lat0 = _finite(lat0, "lat0")
+        self.lon0 = _finite(lon0, "lon0")
+        self.h0 = _finite(h0, "h0")
+        _check(abs(self.lat0) <= math.pi / 2, f"lat0 must be in [-pi/2, pi/2] rad, got {self.lat0}")
+        _check(abs(self.lon0) <= math.pi, f"lon0 must be in [-pi, pi] rad, got {self.lon0}")
+
+    def __repr__(self) -> str:
+        return f"LocalFrame(lat0={self.lat0!r}, lon0={self.lon0!r}, h0={self.h0!r})"
+
+    def to_geodetic(self, north: float, east: float, down: float = 0.0) -> tuple[float, float, float]:
+        """Geodetic ``(lat, lon, h)`` (rad, rad, m) of a point given in the local NED frame (m)."""
+        n, e, d = (_finite(v, k) for v, k in ((north, "north"), (east, "east"), (down, "down")))
+        lat, lon, h = pymap3d.ned2geodetic(n, e, d, self.lat0, self.lon0, self.h0, deg=False)
+        return float(lat), float(lon), float(h)
+
+    def to_ned(self, lat: float, lon: float, h: float) -> tuple[float, float, float]:
+        """Local ``(north, east, down)`` (m) of a geodetic point (rad, rad, m)."""
+        la, lo, hh = (_finite(v, k) for v, k in ((lat, "lat"), (lon, "lon"), (h, "h")))
+        n, e, d = pymap3d.geodetic2ned(la, lo, hh, self.lat0, self.lon0, self.h0, deg=False)
+        return float(n), float(e), float(d)
+
+
+# -- parameters ------------------------------------------------------------------
+# Airmar PB200 (thesis 2.2.4, ref. [15]): GPS 3 m, heading 2 deg.
+_PB200_GPS_SIGMA = 3.0
+_PB200_HEADING_SIGMA = math.radians(2.0)
+# Default datum: open sea in the central North Sea.
+_DEFAULT_LAT0 = math.radians(58.0)
+_DEFAULT_LON0 = math.radians(2.0)
+
+
+def _check_common(rate_hz: float, dropout_probability: float, sigma: float, sigma_name: str) -> None:
+    _check(math.isfinite(sigma) and sigma >= 0.0, f"{sigma_name} must be finite and >= 0, got {sigma}")
+    _check(math.isfinite(rate_hz) and rate_hz > 0.0, f"rate_hz must be finite and > 0, got {rate_hz}")
+    _check(
+        0.0 <= dropout_probability < 1.0,
+        f"dropout_probability must be in [0, 1), got {dropout_probability}",
+    )
+
+
+@dataclass(frozen=True)
+class GpsParams:
+    """GPS noise model and datum.
+
+    Parameters
+    ----------
+    sigma_horizontal : float
+        Standard deviation (m) of the white position noise, per axis (north, east).
+    rate_hz : float
+        Sample rate (Hz).
+    lat0, lon0, h0 : float
+        Datum of the local NED frame (rad, rad, m).
+    dropout_probability : float
+        Probability in [0, 1) that a sample is lost.
+    bias_north, bias_east : float
+        Constant position bias (m).
+    enabled_noise : bool
+        False turns the random noise off (biases and dropouts still apply).
+    """
+
+    sigma_horizontal: float = _PB200_GPS_SIGMA
+    rate_hz: float = 1.0
+    lat0: float = _DEFAULT_LAT0
+    lon0: float = _DEFAULT_LON0
+    h0: float = 0.0
+    dropout_probability: float = 0.0
+    bias_north: float = 0.0
+    bias_east: float = 0.0
+    enabled_noise: bool = True
+
+    def __post_init__(self) -> None:
+        _check_common(self.rate_hz, self.dropout_probability, self.sigma_horizontal, "sigma_horizontal")
+        for name in ("bias_north", "bias_east", "h0"):
+            _finite(getattr(self, name), name)
+        LocalFrame(self.lat0, self.lon0, self.h0)  # validates the datum
+
+    @classmethod
+    def from_section(cls, sec: Section) -> GpsParams:
+        """Build from a ``gps:`` mapping (m, Hz, deg; every key optional)."""
+        sec.reject_unknown(
+            {"sigma_horizontal", "rate", "datum", "dropout_probability", "bias_north", "bias_east", "noise"}
+        )
+        datum = sec.section("datum", optional=True)
+        datum.reject_unknown({"lat0", "lon0", "h0"})
+        d = cls()
+        return cls(
+            sigma_horizontal=sec.quantity("sigma_horizontal", "length", d.sigma_horizontal, ge=0.0),
+            rate_hz=sec.quantity("rate", "frequency", d.rate_hz, gt=0.0),
+            lat0=datum.quantity("lat0", "angle", d.lat0, ge=-math.pi / 2, le=math.pi / 2),
+            lon0=datum.quantity("lon0", "angle", d.lon0, ge=-math.pi, le=math.pi),
+            h0=datum.quantity("h0", "length", d.h0),
+            dropout_probability=sec.number("dropout_probability", d.dropout_probability, ge=0.0, lt=1.0),
+            bias_north=sec.quantity("bias_north", "length", d.bias_north),
+            bias_east=sec.quantity("bias_east", "length", d.bias_east),
+            enabled_noise=sec.boolean("noise", d.enabled_noise),
+        )
+
+    def frame(self) -> LocalFrame:
+        """The local NED frame at this datum."""
+        return LocalFrame(self.lat0, self.lon0, self.h0)
+
+
+@dataclass(frozen=True)
+class GyroParams:
+    """Gyrocompass noise model.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation (rad) of the white heading noise.
+    rate_hz : float
+        Sample rate (Hz).
+    bias : float
+        Constant heading bias (rad).
+    dropout_probability : float
+        Probability in [0, 1) that a sample is lost.
+    enabled_noise : bool
+        False turns the random noise off (bias and dropouts still apply).
+    """
+
+    sigma: float = _PB200_HEADING_SIGMA
+    rate_hz: float = 10.0
+    bias: float = 0.0
+    dropout_probability: float = 0.0
+    enabled_noise: bool = True
+
+    def __post_init__(self) -> None:
+        _check_common(self.rate_hz, self.dropout_probability, self.sigma, "sigma")
+        _finite(self.bias, "bias")
+
+    @classmethod
+    def from_section(cls, sec: Section) -> GyroParams:
+        """Build from a ``gyro:`` mapping (deg, Hz; every key optional)."""
+        sec.reject_unknown({"sigma", "rate", "bias", "dropout_probability", "noise"})
+        d = cls()
+        return cls(
+            sigma=sec.quantity("sigma", "angle", d.sigma, ge=0.0),
+            rate_hz=sec.quantity("rate", "frequency", d.rate_hz, gt=0.0),
+            bias=sec.quantity("bias", "angle", d.bias),
+            dropout_probability=sec.number("dropout_probability", d.dropout_probability, ge=0.0, lt=1.0),
+            enabled_noise=sec.boolean("noise", d.enabled_noise),
+        )
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """The GPS and gyrocompass parameters together."""
+
+    gps: GpsParams = field(default_factory=GpsParams)
+    gyro: GyroParams = field(default_factory=GyroParams)
+
+    @classmethod
+    def from_section(cls, sec: Section) -> SensorParams:
+        """Build from a ``sensors:`` mapping with optional ``gps`` and ``gyro`` sub-mappings."""
+        sec.reject_unknown({"gps", "gyro"})
+        return cls(
+            gps=GpsParams.from_section(sec.section("gps", optional=True)),
+            gyro=GyroParams.from_section(sec.section("gyro", optional=True)),
+        )
+
+    def without_noise(self) -> SensorParams:
+        """A copy with the random noise of both sensors off (biases and dropouts kept).
+
+        For the noise-free thesis experiments (1-5); faults stay as configured.
+        """
+        return SensorParams(
+            gps=replace(self.gps, enabled_noise=False),
+            gyro=replace(self.gyro, enabled_noise=False),
+        )
+
+
+def load_sensors(path: str | Path) -> SensorParams:
+    """Load :class:`SensorParams` from the ``sensors:`` key of a YAML file.
+
+    The default file is ``config/sensors/pb200.yaml``.
+    """
+    return SensorParams.from_section(load_yaml(path).section("sensors"))
+
+
+# -- sensors ---------------------------------------------------------------------
+class GpsReading(NamedTuple):
+    """One GPS fix: measured local position (m), its geodetic form (rad) and sigma (m).
+
+    ``sigma`` is the per-axis standard deviation of the noise in this reading
+    (0 when noise is off).  ``lat``/``lon`` are those of the measured
+    ``(north, east)`` at zero depth in the sensor's :class:`LocalFrame`.
+    """
+
+    north: float
+    east: float
+    lat: float
+    lon: float
+    sigma: float
+
+
+class GyroReading(NamedTuple):
+    """One heading measurement (rad, wrapped to (-pi, pi]) and its sigma (rad)."""
+
+    psi: float
+    sigma: float
+
+
+def _eta_position(eta: Any) -> tuple[float, float]:
+    if isinstance(eta, np.ndarray):
+        if eta.shape != (3,):
+            raise ValueError(f"eta must have shape (3,), got {eta.shape}")
+        values = eta.tolist()
+    else:
+        values = list(eta)
+        if len(values) != 3:
+            raise ValueError(f"eta must have 3 elements, got {len(values)}")
+    north, east = _finite(values[0], "eta[0]"), _finite(values[1], "eta[1]")
+    _finite(values[2], "eta[2]")
+    return north, east
+
+
+class Gps:
+    """GPS receiver: noisy, biased, possibly dropped position fixes.
+
+    Parameters
+    ----------
+    params : GpsParams
+    seed : int
+        Seed of the noise and dropout streams (>= 0).
+
+    Attributes
+    ----------
+    period : float
+        Sample period (s), ``1 / rate_hz``.
+    frame : LocalFrame
+        The local NED frame at the datum.
+    """
+
+    def __init__(self, params: GpsParams, seed: int) -> None:
+        self.params = params
+        self.period = 1.0 / params.rate_hz
+        self.frame = params.frame()
+        self._noise, self._drop = _streams(seed, _GPS_KEY)
+        self._sigma = params.sigma_horizontal if params.enabled_noise else 0.0
+
+    def measure(self, t: float, eta: Any) -> GpsReading | None:
+        """Sample the position of ``eta`` (3,) at time ``t`` (s); None if the sample drops out.
+
+        Call once per sample period; each call draws the next noise sample.
+        """
+        _finite(t, "t")
+        north, east = _eta_position(eta)
+        # Always draw both, so the noise sequence does not depend on the dropout setting.
+        n_north, n_east = self._noise.standard_normal(2).tolist()
+        dropped = self._drop.random() < self.params.dropout_probability
+        if dropped:
+            return None
+        p = self.params
+        north += p.bias_north + self._sigma * n_north
+        east += p.bias_east + self._sigma * n_east
+        lat, lon, _ = self.frame.to_geodetic(north, east, 0.0)
+        return GpsReading(north, east, lat, lon, self._sigma)
+
+
+class Gyro:
+    """Gyrocompass: noisy, biased, possibly dropped heading.
+
+    Parameters
+    ----------
+    params : GyroParams
+    seed : int
+        Seed of the noise and dropout streams (>= 0).
+
+    Attributes
+    ----------
+    period : float
+        Sample period (s), ``1 / rate_hz``.
+    """
+
+    def __init__(self, params: GyroParams, seed: int) -> None:
+        self.params = params
+        self.period = 1.0 / params.rate_hz
+        self._noise, self._drop = _streams(seed, _GYRO_KEY)
+        self._sigma = params.sigma if params.enabled_noise else 0.0
+
+    def measure(self, t: float, psi: float) -> GyroReading | None:
+        """Sample heading ``psi`` (rad) at time ``t`` (s); None if the sample drops out.
+
+        Call once per sample period; each call draws the next noise sample.
+        """
+        _finite(t, "t")
+        psi = _finite(psi, "psi")
+        noise = float(self._noise.standard_normal())
+        if self._drop.random() < self.params.dropout_probability:
+            return None
+        return GyroReading(wrap_angle(psi + self.params.bias + self._sigma * noise), self._sigma)

@@ -1,0 +1,367 @@
+"""Two azimuth thrusters on the centreline: thrust model and actuator limits.
+
+Thesis eq. 26-27: with the cartesian commands ``u_a = [u_x1, u_y1, u_x2, u_y2]``
+(fractions of the maximum thrust ``K_i``) the generalized force on the vessel is
+``tau_a = T_a K_a u_a`` with ``K_a = diag(K_1, K_1, K_2, K_2)`` and::
+
+          [   1     0     1     0  ]
+    T_a = [   0     1     0     1  ]
+          [ -l_y1  l_x1 -l_y2  l_x2 ]
+
+The thesis has ``l_y = 0`` (both units on the centreline); the ``-l_y`` terms
+(moment of a surge force applied off the centreline) are kept for generality.
+Lever arms are measured from the body origin, the point the equations of motion
+are written about (``dp_core.vessel``: midships, ``Lpp/2``; the CG is at
+``x_g`` from it).  The thesis measures them from the CG, which is the same thing
+for a model written about the CG.
+
+Commands are polar, as in the thesis: thrust fraction ``f_i`` in [0, 1] and angle
+``alpha_i`` (rad, from the bow towards starboard, i.e. about body z down), so
+``u_xi = f_i cos(alpha_i)``, ``u_yi = f_i sin(alpha_i)``.  On top of the thesis
+model, :class:`AzimuthThrusters` applies what a real azimuth has: a limited rate
+of change of thrust and a limited slewing (azimuth turning) rate.
+
+The hot path (:meth:`AzimuthThrusters.step`, :meth:`AzimuthThrusters.force`) is
+called every plant step in long batch runs, so it works on plain Python floats.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dp_core.config import Section, load_yaml
+
+__all__ = [
+    "THRUSTER_NAMES",
+    "AzimuthThrusters",
+    "ThrusterParams",
+    "configuration_matrix",
+    "load_thrusters",
+]
+
+#: Names of the two units, in the order of every (2,) array in this module.
+THRUSTER_NAMES: tuple[str, str] = ("azimuth_aft", "azimuth_fwd")
+
+_TWO_PI = 2.0 * math.pi
+
+# Relative tolerance for the |l_x1| != |l_x2| check (lever arms equal to within
+# 1 mm on a ~30 m arm count as equal).
+_LEVER_ARM_EQUAL_TOL = 1e-3
+
+
+def _wrap(a: float) -> float:
+    """Wrap one angle (float, rad) to (-pi, pi].
+
+    Same convention as ``dp_core.vessel.wrap_angle``, but float-only (hot path) and
+    exact (``math.remainder`` adds no rounding), so an in-range command is reached
+    exactly and a held angle never drifts.
+    """
+    r = math.remainder(a, _TWO_PI)
+    return math.pi if r == -math.pi else r
+
+
+def _pair(x: Any, what: str) -> tuple[float, float]:
+    """Two finite floats from a (2,) array or a length-2 sequence, else ValueError."""
+    if isinstance(x, np.ndarray):
+        if x.shape != (2,):
+            raise ValueError(f"{what} must have shape (2,), got {x.shape}")
+        a, b = x.tolist()
+    else:
+        try:
+            a, b = x
+            a, b = float(a), float(b)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} must be two numbers, got {x!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{what} must be finite, got [{a}, {b}]")
+    return a, b
+
+
+def _readonly(x: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
+    arr = np.array(x, dtype=float)
+    if arr.shape != shape:
+        raise ValueError(f"{what} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} must be finite, got {arr}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class ThrusterParams:
+    """Geometry and limits of the two azimuth thrusters.
+
+    Parameters
+    ----------
+    l_x : array_like, shape (2,)
+        Longitudinal positions (m) from the body origin, positive forward:
+        aft unit < 0, forward unit > 0, ``|l_x[0]| != |l_x[1]|`` (thesis eq. 26).
+    l_y : array_like, shape (2,)
+        Transverse positions (m), positive to starboard (0 on the centreline).
+    max_thrust : array_like, shape (2,)
+        Maximum thrust ``K_i`` (N) of each unit, > 0.
+    max_thrust_rate : float
+        Largest rate of change of the thrust fraction (1/s): ``1 / max_thrust_rate``
+        seconds from zero to full thrust.
+    max_slew_rate : float
+        Largest azimuth turning rate (rad/s).
+    names : tuple of str
+        Unit names, fixed to :data:`THRUSTER_NAMES` (the JointState names on
+        ``/dp/thrusters/command`` and ``/dp/thrusters/state``).
+
+    Raises
+    ------
+    ValueError
+        On wrong shapes, non-finite values or values outside the ranges above.
+    """
+
+    l_x: np.ndarray
+    l_y: np.ndarray
+    max_thrust: np.ndarray
+    max_thrust_rate: float
+    max_slew_rate: float
+    names: tuple[str, str] = field(default=THRUSTER_NAMES)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "l_x", _readonly(self.l_x, (2,), "l_x"))
+        set_(self, "l_y", _readonly(self.l_y, (2,), "l_y"))
+        set_(self, "max_thrust", _readonly(self.max_thrust, (2,), "max_thrust"))
+        set_(self, "max_thrust_rate", float(self.max_thrust_rate))
+        set_(self, "max_slew_rate", float(self.max_slew_rate))
+        if tuple(self.names) != THRUSTER_NAMES:
+            raise ValueError(f"names must be {THRUSTER_NAMES}, got {self.names!r}")
+        if not (self.l_x[0] < 0.0 < self.l_x[1]):
+            raise ValueError(f"l_x must be [aft < 0, forward > 0], got {self.l_x}")
+        if _equal_arms(self.l_x[0], self.l_x[1]):
+            raise ValueError(f"|l_x[0]| and |l_x[1]| must differ (eq. 26), got {self.l_x}")
+        if not np.all(self.max_thrust > 0.0):
+            raise ValueError(f"max_thrust must be > 0 N, got {self.max_thrust}")
+        for name in ("max_thrust_rate", "max_slew_rate"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
+
+    @classmethod
+    def from_section(cls, sec: Section) -> ThrusterParams:
+        """Build from the ``thrusters:`` mapping of a YAML file.
+
+        The mapping holds one sub-mapping per unit (``azimuth_aft``,
+        ``azimuth_fwd``, each with ``l_x``, ``l_y``, ``max_thrust``) and the
+        shared ``max_thrust_rate`` (1/s) and ``max_slew_rate`` (angular rate).
+
+        Raises
+        ------
+        dp_core.config.ConfigError
+            Naming the file and key of the first invalid entry.
+        """
+        sec.reject_unknown({*THRUSTER_NAMES, "max_thrust_rate", "max_slew_rate"})
+        units = [sec.section(name) for name in THRUSTER_NAMES]
+        for unit in units:
+            unit.reject_unknown({"l_x", "l_y", "max_thrust"})
+        aft, fwd = units
+        l_x = [aft.quantity("l_x", "length", lt=0.0), fwd.quantity("l_x", "length", gt=0.0)]
+        if _equal_arms(l_x[0], l_x[1]):
+            raise fwd.error(
+                "l_x",
+                f"|l_x| of the two azimuths must differ (thesis eq. 26: sway and yaw couple), "
+                f"got {l_x[0]:g} m and {l_x[1]:g} m",
+            )
+        return cls(
+            l_x=np.array(l_x),
+            l_y=np.array([u.quantity("l_y", "length", default=0.0) for u in units]),
+            max_thrust=np.array([u.quantity("max_thrust", "force", gt=0.0) for u in units]),
+            max_thrust_rate=sec.quantity("max_thrust_rate", "rate", gt=0.0),
+            max_slew_rate=sec.quantity("max_slew_rate", "angular_rate", gt=0.0),
+        )
+
+
+def _equal_arms(a: float, b: float) -> bool:
+    return abs(abs(a) - abs(b)) <= _LEVER_ARM_EQUAL_TOL * max(abs(a), abs(b))
+
+
+def load_thrusters(path: str | Path) -> ThrusterParams:
+    """Load :class:`ThrusterParams` from the ``thrusters:`` key of a YAML file.
+
+    The default file is ``config/thrusters/azimuths.yaml``.
+    """
+    return ThrusterParams.from_section(load_yaml(path).section("thrusters"))
+
+
+def configuration_matrix(params: ThrusterParams) -> np.ndarray:
+    """Thrust configuration matrix ``T_a`` (3, 4) of thesis eq. 27 (with ``-l_y`` in N)."""
+    lx, ly = params.l_x, params.l_y
+    return np.array(
+        [
+            [1.0, 0.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0, 1.0],
+            [-ly[0], lx[0], -ly[1], lx[1]],
+        ]
+    )
+
+
+class AzimuthThrusters:
+    """The two azimuths as actuators: actual state, limits and resulting force.
+
+    Parameters
+    ----------
+    params : ThrusterParams
+
+    Attributes
+    ----------
+    fraction : numpy.ndarray, shape (2,)
+        Actual thrust fractions in [0, 1] (read-only copy).
+    angle : numpy.ndarray, shape (2,)
+        Actual azimuth angles (rad) in (-pi, pi] (read-only copy).
+    """
+
+    def __init__(self, params: ThrusterParams) -> None:
+        self.params = params
+        k1, k2 = params.max_thrust.tolist()
+        lx1, lx2 = params.l_x.tolist()
+        ly1, ly2 = params.l_y.tolist()
+        # K_i and the K_i-scaled lever arms of T_a K_a, as floats for the hot path.
+        self._k = (k1, k2)
+        self._klx = (k1 * lx1, k2 * lx2)
+        self._kly = (k1 * ly1, k2 * ly2)
+        self._rate = params.max_thrust_rate
+        self._slew = params.max_slew_rate
+        self._f1 = self._f2 = 0.0
+        self._a1 = self._a2 = 0.0
+
+    # -- state ---------------------------------------------------------------
+    @property
+    def fraction(self) -> np.ndarray:
+        return np.array((self._f1, self._f2))
+
+    @property
+    def angle(self) -> np.ndarray:
+        return np.array((self._a1, self._a2))
+
+    @property
+    def thrust(self) -> np.ndarray:
+        """Actual thrust of each unit (N), ``fraction * max_thrust``."""
+        return np.array((self._f1 * self._k[0], self._f2 * self._k[1]))
+
+    def reset(self, fraction: Any = (0.0, 0.0), angle: Any = (0.0, 0.0)) -> None:
+        """Set the actual state (fractions must be in [0, 1]; angles are wrapped)."""
+        f1, f2 = _pair(fraction, "fraction")
+        a1, a2 = _pair(angle, "angle")
+        if not (0.0 <= f1 <= 1.0 and 0.0 <= f2 <= 1.0):
+            raise ValueError(f"fraction must be in [0, 1], got [{f1}, {f2}]")
+        self._f1, self._f2 = f1, f2
+        self._a1, self._a2 = _wrap(a1), _wrap(a2)
+
+    def configuration_matrix(self) -> np.ndarray:
+        """``T_a`` (3, 4) of thesis eq. 27."""
+        return configuration_matrix(self.params)
+
+    # -- model ---------------------------------------------------------------
+    def force(self, fraction: Any, angle: Any) -> np.ndarray:
+        """Generalized force ``tau = T_a K_a u_a`` (thesis eq. 26-27) of a polar state.
+
+        Parameters
+        ----------
+        fraction : array_like, shape (2,)
+            Thrust fractions in [0, 1].
+        angle : array_like, shape (2,)
+            Azimuth angles (rad), 0 = thrust towards the bow, pi/2 = towards starboard.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            ``[X, Y, N]`` (N, N, N*m) about the body origin.
+
+        Raises
+        ------
+        ValueError
+            Wrong shape, non-finite values, or a fraction outside [0, 1].
+        """
+        f1, f2 = _pair(fraction, "fraction")
+        a1, a2 = _pair(angle, "angle")
+        if not (0.0 <= f1 <= 1.0 and 0.0 <= f2 <= 1.0):
+            raise ValueError(f"fraction must be in [0, 1], got [{f1}, {f2}]")
+        return self._tau(f1, a1, f2, a2)
+
+    def _tau(self, f1: float, a1: float, f2: float, a2: float) -> np.ndarray:
+        # cartesian fractions u_a = [ux1, uy1, ux2, uy2] (eq. 26)
+        ux1 = f1 * math.cos(a1)
+        uy1 = f1 * math.sin(a1)
+        ux2 = f2 * math.cos(a2)
+        uy2 = f2 * math.sin(a2)
+        k1, k2 = self._k
+        klx1, klx2 = self._klx
+        kly1, kly2 = self._kly
+        return np.array(
+            (
+                k1 * ux1 + k2 * ux2,
+                k1 * uy1 + k2 * uy2,
+                klx1 * uy1 + klx2 * uy2 - kly1 * ux1 - kly2 * ux2,
+            )
+        )
+
+    def step(self, cmd_fraction: Any, cmd_angle: Any, dt: float) -> np.ndarray:
+        """Move the actual state towards a command over ``dt`` and return the force.
+
+        The commanded fraction is clipped to [0, 1]; the actual fraction then
+        moves towards it by at most ``max_thrust_rate * dt`` and the actual angle
+        turns towards the (wrapped) commanded angle the shortest way round by at
+        most ``max_slew_rate * dt``.  Thrust is produced along the actual angle
+        while the unit slews.
+
+        Parameters
+        ----------
+        cmd_fraction : array_like, shape (2,)
+            Commanded thrust fractions (clipped to [0, 1]).
+        cmd_angle : array_like, shape (2,)
+            Commanded azimuth angles (rad), any value (wrapped).
+        dt : float
+            Time step (s), > 0.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            ``tau`` of the state at the end of the step (hold it over the next
+            plant step).
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes, non-finite commands (nodes never pass NaN), dt <= 0.
+        """
+        c1, c2 = _pair(cmd_fraction, "cmd_fraction")
+        ca1, ca2 = _pair(cmd_angle, "cmd_angle")
+        if not (dt > 0.0 and math.isfinite(dt)):
+            raise ValueError(f"dt must be finite and > 0 s, got {dt}")
+        df = self._rate * dt
+        da = self._slew * dt
+        self._f1 = _toward(self._f1, min(max(c1, 0.0), 1.0), df)
+        self._f2 = _toward(self._f2, min(max(c2, 0.0), 1.0), df)
+        self._a1 = _slew(self._a1, ca1, da)
+        self._a2 = _slew(self._a2, ca2, da)
+        return self._tau(self._f1, self._a1, self._f2, self._a2)
+
+
+def _toward(x: float, target: float, max_step: float) -> float:
+    """``x`` moved towards ``target`` by at most ``max_step`` (lands on it exactly)."""
+    d = target - x
+    if d > max_step:
+        return x + max_step
+    if d < -max_step:
+        return x - max_step
+    return target
+
+
+def _slew(angle: float, target: float, max_step: float) -> float:
+    """Turn ``angle`` towards ``target`` the shortest way by at most ``max_step`` (rad)."""
+    d = _wrap(target - angle)
+    if d > max_step:
+        return _wrap(angle + max_step)
+    if d < -max_step:
+        return _wrap(angle - max_step)
+    return _wrap(target)
