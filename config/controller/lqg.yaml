@@ -1,0 +1,109 @@
+# LQG dynamic-positioning controller (thesis chapter 3, eq. 28-38), loaded by
+# dp_core.lqg.load_lqg.  The regulator acts on the body-frame ("vessel-parallel")
+# error e_b = R(psi)^T (eta - eta_d), so the weights below are per body DOF.
+#
+# Regulator weights by Bryson's rule (thesis eq. 31: Q = Cz'Cz, R = Dzu'Dzu):
+#   Q  = diag(1/max_error^2, 1/max_velocity^2)      on [e_surge, e_sway, e_yaw, u, v, r]
+#   R  = diag(1/max_force^2)                        on [X, Y, N]
+#   Qi = diag(1/(max_error * integral_time)^2)      on the integral of e_b (eq. 36)
+# With these numbers the discrete closed loop (M, D of config/vessel/supply.yaml)
+# has surge/sway poles at |s| = 0.085-0.096 rad/s (natural periods 65-75 s,
+# damping ratio 0.75), yaw at 0.19 rad/s (damping 0.9), and three integral poles
+# at 1/integral_time; the DP band stays well below the 0.5-1 rad/s of the waves.
+dt:
+  value: 0.1
+  unit: s
+  source: "thesis experiments and DESIGN.md section 6: fixed 10 Hz control rate, same as the gyro"
+integral: true       # eq. 35-38; false reproduces thesis fig. 17 (offset in a current)
+anti_windup: true    # conditional integration while the allocation saturates
+
+regulator:
+  max_error:
+    surge:
+      value: 3.0
+      unit: m
+      source: >-
+        choice: thesis fig. 16 accepts overshoots below 5 m; 3 m is the GPS 1-sigma
+        (config/sensors/pb200.yaml), below which a correction is not worth thrust
+    sway: {value: 3.0, unit: m, source: "choice: same as surge (round footprint)"}
+    yaw:
+      value: 3.0
+      unit: deg
+      source: "choice: thesis fig. 16 accepts heading overshoots below 5 deg; 1.5 x the 2 deg gyro sigma"
+  max_velocity:
+    surge:
+      value: 0.5
+      unit: m/s
+      source: >-
+        choice: ~1 kn, the drift speed at which a DP operator would intervene; a
+        softer weight than the position so the loop is damped but not sluggish
+    sway: {value: 0.5, unit: m/s, source: "choice: same as surge"}
+    yaw:
+      value: 0.5
+      unit: deg/s
+      source: "choice: 30 deg/min, a slow, comfortable turn rate for a supply vessel on DP"
+  max_force:
+    surge:
+      value: 200.0
+      unit: kN
+      source: >-
+        choice: the share of thrust the regulator may spend on a max_error
+        deviation: ~22 % of the 2 x 450 kN of config/thrusters/azimuths.yaml, the
+        rest is left for the mean environment, which the integral supplies
+    sway: {value: 200.0, unit: kN, source: "choice: same share as surge (azimuths give full side force)"}
+    yaw:
+      value: 7000.0
+      unit: kN*m
+      source: "choice: the 200 kN side force at the aft azimuth's 35 m arm (config/thrusters/azimuths.yaml)"
+  integral_time:
+    surge:
+      value: 60.0
+      unit: s
+      source: >-
+        choice: the integrated error max_error * 60 s counts as much as max_error;
+        integral poles at 1/60 s, slower than the position loop (|s| ~ 0.09 rad/s)
+        so they add little overshoot, fast enough to remove a current offset in minutes
+    sway: {value: 60.0, unit: s, source: "choice: same as surge"}
+    yaw: {value: 60.0, unit: s, source: "choice: same as surge"}
+
+estimator:
+  # Process noise B_w (thesis eq. 30, 32): white force entering like tau,
+  # Qn = B diag(process_noise^2) B'.
+  process_noise:
+    surge:
+      value: 1.0e5
+      unit: N
+      source: >-
+        thesis 3.2.2: magnitude of B_w set to 1e5, the order of the largest expected
+        disturbance (about a 4 m wave); read as N per sqrt(Hz) of white force
+    sway: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5"}
+    yaw:
+      value: 1.0e6
+      unit: N*m
+      source: >-
+        estimate: the thesis' 1e5 N acting 10 m from midships; a larger yaw noise
+        makes the 2 deg gyro noise show in the yaw moment command
+  # Slowly varying environmental force (random-walk bias states): mean wind,
+  # current and wave drift change by about this much over bias_time.
+  bias_change:
+    surge:
+      value: 3.0e4
+      unit: N
+      source: >-
+        estimate: a tenth of a 60 kn beam wind or 2 kn current load (~3e5 N) per
+        10 min; larger values follow load changes faster but pass more GPS noise
+        to the thrust
+    sway: {value: 3.0e4, unit: N, source: "estimate: as surge"}
+    yaw:
+      value: 1.0e6
+      unit: N*m
+      source: "estimate: a quarter of the ~4e6 N*m yaw moment of a 60 kn bow-quartering wind per 10 min"
+  bias_time:
+    value: 600.0
+    unit: s
+    source: "estimate: 10 min, the time scale of mean wind and current changes (thesis 2.2.3: slowly varying mean)"
+  # Measurement noise, Rn = diag(sigma^2) per sample (thesis eq. 32: Rn = Dv Dv').
+  measurement_sigma:
+    north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
+    east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
+    heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}

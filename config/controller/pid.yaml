@@ -1,0 +1,82 @@
+# Baseline nonlinear MIMO PID DP controller (Fossen 2011, "Handbook of Marine
+# Craft Hydrodynamics and Motion Control", section 12.2), loaded by
+# dp_core.pid.load_pid.  Pole placement on the mass-damper model of
+# config/vessel/supply.yaml:
+#   omega_n = omega_b / sqrt(1 - 2 zeta^2 + sqrt(4 zeta^4 - 4 zeta^2 + 2))
+#   Kp = M Omega_n^2,  Kd = 2 M Z Omega_n - D,  Ki = Kp / T_i
+# How the bandwidth was chosen: the same closed-loop speed as the shipped LQG
+# (config/controller/lqg.yaml: surge/sway poles at |s| = 0.085-0.096 rad/s, yaw
+# 0.19 rad/s), so that a comparison of the two shows the control law and not a
+# different tuning; that is also the usual DP band, natural periods of 60-70 s
+# in surge/sway, well below the 0.5-1 rad/s of the waves (first-order wave
+# motion must not be fought) and far enough above the ~0.01 rad/s integral.
+# omega_b = 0.08 rad/s with zeta = 0.8 gives omega_n = 0.092 rad/s; yaw
+# omega_b = 0.15 rad/s gives 0.172 rad/s.
+dt:
+  value: 0.1
+  unit: s
+  source: "thesis experiments and DESIGN.md section 6: fixed 10 Hz control rate, same as the LQG"
+integral: true
+anti_windup: true    # conditional integration while the allocation saturates
+
+pid:
+  bandwidth:
+    surge:
+      value: 0.08
+      unit: rad/s
+      source: "choice: matches the LQG surge/sway closed-loop speed (see header), omega_n = 0.092 rad/s"
+    sway: {value: 0.08, unit: rad/s, source: "choice: as surge"}
+    yaw:
+      value: 0.15
+      unit: rad/s
+      source: "choice: matches the LQG yaw closed-loop speed (0.19 rad/s), omega_n = 0.172 rad/s"
+  zeta:
+    surge: {value: 0.8, unit: "1", source: "choice: Fossen 2011 12.2 suggests 0.8-1.0; 0.8 for a small overshoot"}
+    sway: {value: 0.8, unit: "1", source: "choice: as surge"}
+    yaw: {value: 0.8, unit: "1", source: "choice: as surge"}
+  integral_time:
+    surge:
+      value: 109.0
+      unit: s
+      source: "Fossen 2011 12.2 rule of thumb 1/T_i = omega_n / 10, omega_n = 0.092 rad/s"
+    sway: {value: 109.0, unit: s, source: "Fossen 2011 12.2 rule 1/T_i = omega_n / 10, as surge"}
+    yaw:
+      value: 58.0
+      unit: s
+      source: "Fossen 2011 12.2 rule 1/T_i = omega_n / 10, omega_n = 0.172 rad/s"
+
+reference_filter:
+  # Third-order filter (Fossen 2011, 10.2.1): low-pass in cascade with a
+  # mass-damper-spring, critically damped so the reference does not overshoot;
+  # slower than the loop so that the vessel can follow it without saturating.
+  omega:
+    surge:
+      value: 0.05
+      unit: rad/s
+      source: "choice: about half the loop omega_n (0.092 rad/s); a 10 m step takes ~2 min"
+    sway: {value: 0.05, unit: rad/s, source: "choice: as surge"}
+    yaw:
+      value: 0.08
+      unit: rad/s
+      source: "choice: about half the yaw loop omega_n (0.172 rad/s)"
+  zeta:
+    surge: {value: 1.0, unit: "1", source: "choice: critical damping, no overshoot of the reference"}
+    sway: {value: 1.0, unit: "1", source: "choice: as surge"}
+    yaw: {value: 1.0, unit: "1", source: "choice: as surge"}
+
+estimator:
+  # The same Kalman estimator and noise model as config/controller/lqg.yaml
+  # (dp_core.lqg.KalmanEstimator); see that file for the reasoning.
+  process_noise:
+    surge: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5 (as lqg.yaml)"}
+    sway: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5 (as lqg.yaml)"}
+    yaw: {value: 1.0e6, unit: N*m, source: "estimate: 1e5 N at 10 m from midships (as lqg.yaml)"}
+  bias_change:
+    surge: {value: 3.0e4, unit: N, source: "estimate: slowly varying load change per bias_time (as lqg.yaml)"}
+    sway: {value: 3.0e4, unit: N, source: "estimate: as surge (as lqg.yaml)"}
+    yaw: {value: 1.0e6, unit: N*m, source: "estimate: slowly varying yaw moment change (as lqg.yaml)"}
+  bias_time: {value: 600.0, unit: s, source: "estimate: 10 min mean wind/current time scale (as lqg.yaml)"}
+  measurement_sigma:
+    north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
+    east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
+    heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}

@@ -1,0 +1,345 @@
+"""Baseline nonlinear MIMO PID DP controller (Fossen 2011, section 12.2).
+
+The comparison the thesis proposes as further work (chapter 4).  Same interface
+as :class:`dp_core.lqg.LQGController`: ``step(gps, gyro, setpoint) -> tau_d``,
+``report_applied(tau_achieved, saturated)``, ``.estimate``, ``redesign(params)``,
+and the same Kalman estimator (:class:`dp_core.lqg.KalmanEstimator`) for the
+velocities, so the two controllers differ only in the control law.
+
+Control law (nonlinear MIMO PID, error in NED)::
+
+    e     = eta_hat - eta_d                  (heading wrapped to (-pi, pi])
+    e_dot = R(psi_hat) nu_hat - eta_d_dot
+    z     = integral of e dt                 (NED: an earth-fixed load, e.g. a
+                                              current, stays put when the vessel turns)
+    tau   = -R(psi_hat)^T (Kp' e + Kd' e_dot + Ki' z),  X' = R(psi_hat) X R(psi_hat)^T
+          = -(Kp e_b + Kd (nu_hat - R^T eta_d_dot) + Ki R^T z)
+
+with body-frame gains from pole placement on the mass-damper(-spring) model
+``M e_b_ddot + (D + Kd) e_b_dot + Kp e_b = 0`` (no restoring force in DP)::
+
+    Kp = M Omega^2,   Kd = 2 M Z Omega - D,   Ki = Kp T_i^-1
+    omega_n = omega_b / sqrt(1 - 2 zeta^2 + sqrt(4 zeta^4 - 4 zeta^2 + 2))
+
+so that on the linear model each DOF has ``s^2 + 2 zeta omega_n s + omega_n^2``
+(Fossen's rule of thumb for the integral: ``1/T_i ~ omega_n / 10``).  eta_d
+and its derivative come from a third-order reference filter (Fossen 2011,
+section 10.2.1), a first-order low-pass in cascade with a mass-damper-spring::
+
+    eta_d / r = omega^3 / ((s + omega)(s^2 + 2 zeta omega s + omega^2))
+
+discretised with a zero-order hold and started at the first estimate, so a new
+set point is approached smoothly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.signal import cont2discrete
+
+from dp_core.config import ConfigError, Section, load_yaml
+from dp_core.lqg import (
+    EstimatorParams,
+    ObserverController,
+    _check_plant,
+    _dof_quantities,
+    _positive,
+    conditional_integration,
+)
+from dp_core.vessel import wrap_angle
+
+__all__ = [
+    "PIDController",
+    "PIDGains",
+    "PIDParams",
+    "load_pid",
+    "natural_frequency",
+    "pid_gains",
+    "reference_filter",
+]
+
+
+def natural_frequency(bandwidth: Any, zeta: Any) -> np.ndarray:
+    """Natural frequency of a second-order loop with closed-loop bandwidth ``bandwidth``.
+
+    ``omega_n = omega_b / sqrt(1 - 2 zeta^2 + sqrt(4 zeta^4 - 4 zeta^2 + 2))``
+    (Fossen 2011, section 12.2), the omega_n for which
+    ``|omega_n^2 / ((j w)^2 + 2 zeta omega_n j w + omega_n^2)| = 1/sqrt(2)`` at
+    ``w = omega_b``.
+
+    Parameters
+    ----------
+    bandwidth : array_like
+        Closed-loop bandwidth omega_b (rad/s), > 0.
+    zeta : array_like
+        Relative damping ratio, > 0.
+    """
+    wb = np.asarray(bandwidth, dtype=float)
+    z = np.asarray(zeta, dtype=float)
+    if np.any(~np.isfinite(wb)) or np.any(wb <= 0) or np.any(~np.isfinite(z)) or np.any(z <= 0):
+        raise ValueError(f"bandwidth and zeta must be finite and > 0, got {wb}, {z}")
+    return wb / np.sqrt(1.0 - 2.0 * z**2 + np.sqrt(4.0 * z**4 - 4.0 * z**2 + 2.0))
+
+
+def pid_gains(
+    M: Any, D: Any, omega_n: Any, zeta: Any, integral_time: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Body-frame PID gains by pole placement (Fossen 2011, section 12.2).
+
+    Parameters
+    ----------
+    M, D : array_like, shape (3, 3)
+        Mass matrix M_RB + M_A and linear damping.
+    omega_n, zeta, integral_time : array_like, shape (3,)
+        Natural frequency (rad/s), relative damping and integral time (s) per DOF.
+
+    Returns
+    -------
+    Kp, Kd, Ki : numpy.ndarray, shape (3, 3)
+        ``M Omega^2``, ``2 M Z Omega - D``, ``Kp diag(1/T_i)``.
+    """
+    M, D = _check_plant(M, D)
+    wn = _positive("omega_n", omega_n, (3,))
+    z = _positive("zeta", zeta, (3,))
+    ti = _positive("integral_time", integral_time, (3,))
+    Kp = M @ np.diag(wn**2)
+    Kd = 2.0 * M @ np.diag(z * wn) - D
+    Ki = Kp @ np.diag(1.0 / ti)
+    return Kp, Kd, Ki
+
+
+def reference_filter(omega: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold third-order reference filter of one DOF (Fossen 2011, 10.2.1).
+
+    State ``[x_d, x_d_dot, x_d_ddot]``, input the set point r::
+
+        x_d''' = omega^3 (r - x_d) - (2 zeta + 1) omega^2 x_d' - (2 zeta + 1) omega x_d''
+
+    Returns
+    -------
+    Ad : numpy.ndarray, shape (3, 3)
+    Bd : numpy.ndarray, shape (3, 1)
+    """
+    w, z = float(omega), float(zeta)
+    if not (math.isfinite(w) and w > 0 and math.isfinite(z) and z > 0 and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"omega, zeta and dt must be finite and > 0, got {omega}, {zeta}, {dt}")
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-(w**3), -(2 * z + 1) * w**2, -(2 * z + 1) * w]])
+    B = np.array([[0.0], [0.0], [w**3]])
+    Ad, Bd, _, _, _ = cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt, method="zoh")
+    return Ad, Bd
+
+
+@dataclass(frozen=True)
+class PIDParams:
+    """Tuning of the PID controller (see ``config/controller/pid.yaml``).
+
+    Attributes
+    ----------
+    bandwidth : numpy.ndarray, shape (3,)
+        Closed-loop bandwidth omega_b per DOF [surge, sway, yaw] (rad/s).
+    zeta : numpy.ndarray, shape (3,)
+        Relative damping ratio per DOF.
+    integral_time : numpy.ndarray, shape (3,)
+        Integral time T_i per DOF (s), Ki = Kp / T_i.
+    ref_omega : numpy.ndarray, shape (3,)
+        Reference-filter natural frequency per DOF (rad/s).
+    ref_zeta : numpy.ndarray, shape (3,)
+        Reference-filter relative damping per DOF.
+    estimator : EstimatorParams
+        Noise model of the shared Kalman estimator.
+    integral : bool
+        Use integral action.
+    dt : float
+        Control period (s).
+    anti_windup : bool
+        Conditional integration while the thrusters saturate.
+    """
+
+    bandwidth: np.ndarray
+    zeta: np.ndarray
+    integral_time: np.ndarray
+    ref_omega: np.ndarray
+    ref_zeta: np.ndarray
+    estimator: EstimatorParams
+    integral: bool = True
+    dt: float = 0.1
+    anti_windup: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("bandwidth", "zeta", "integral_time", "ref_omega", "ref_zeta"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name), (3,)))
+        if not isinstance(self.estimator, EstimatorParams):
+            raise ValueError(f"estimator must be EstimatorParams, got {type(self.estimator).__name__}")
+        dt = float(self.dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt must be finite and > 0 s, got {self.dt}")
+        object.__setattr__(self, "dt", dt)
+        for name in ("integral", "anti_windup"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+
+    @property
+    def omega_n(self) -> np.ndarray:
+        """Natural frequency per DOF from the bandwidth and damping (rad/s)."""
+        return natural_frequency(self.bandwidth, self.zeta)
+
+    @classmethod
+    def from_section(cls, sec: Section) -> PIDParams:
+        """Read the PID mapping (layout of ``config/controller/pid.yaml``)."""
+        sec.reject_unknown({"dt", "integral", "anti_windup", "pid", "reference_filter", "estimator"})
+        pid = sec.section("pid")
+        pid.reject_unknown({"bandwidth", "zeta", "integral_time"})
+        ref = sec.section("reference_filter")
+        ref.reject_unknown({"omega", "zeta"})
+        rate3, num3 = ("angular_rate",) * 3, ("dimensionless",) * 3
+        try:
+            return cls(
+                bandwidth=_dof_quantities(pid, "bandwidth", rate3),
+                zeta=_dof_quantities(pid, "zeta", num3),
+                integral_time=_dof_quantities(pid, "integral_time", ("time",) * 3),
+                ref_omega=_dof_quantities(ref, "omega", rate3),
+                ref_zeta=_dof_quantities(ref, "zeta", num3),
+                estimator=EstimatorParams.from_section(sec.section("estimator")),
+                integral=sec.boolean("integral", True),
+                dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
+                anti_windup=sec.boolean("anti_windup", True),
+            )
+        except ConfigError:
+            raise
+        except ValueError as exc:
+            raise sec.error("pid", str(exc)) from None
+
+
+def load_pid(path: str | Path) -> PIDParams:
+    """Load :class:`PIDParams` from a YAML file such as ``config/controller/pid.yaml``."""
+    return PIDParams.from_section(load_yaml(path))
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """Body-frame PID gains (``tau = -(Kp e_b + Kd e_b_dot + Ki R^T z)``), each (3, 3)."""
+
+    Kp: np.ndarray
+    Kd: np.ndarray
+    Ki: np.ndarray
+    omega_n: np.ndarray
+
+
+class PIDController(ObserverController):
+    """Nonlinear MIMO PID DP controller with reference filter and anti-windup.
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+        Mass matrix M_RB + M_A, symmetric positive definite.
+    D : array_like, shape (3, 3)
+        Linear damping.
+    params : PIDParams
+        Tuning.
+    """
+
+    def __init__(self, M: Any, D: Any, params: PIDParams) -> None:
+        if not isinstance(params, PIDParams):
+            raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
+        super().__init__(M, D, params.estimator, params.dt)
+        self._z = np.zeros(3)  # integral of the NED error (m*s, m*s, rad*s)
+        self._e = np.zeros(3)  # NED error of the last period
+        self._ref = np.zeros(9)  # [eta_d (3), eta_d_dot (3), eta_d_ddot (3)], heading unwrapped
+        self._ref_started = False
+        self._ref_in = np.zeros(12)  # [reference state (9), set point (3)]
+        self._x = np.zeros(9)  # [e_b, e_b_dot, R^T z] control-law input
+        self._design(params)
+
+    def _design(self, params: PIDParams) -> None:
+        wn = params.omega_n
+        Kp, Kd, Ki = pid_gains(self._M, self._D, wn, params.zeta, params.integral_time)
+        self.params = params
+        self._gains = PIDGains(Kp=Kp, Kd=Kd, Ki=Ki, omega_n=wn)
+        # reference filter of the three DOF as one (9,) state ordered [x (3), v (3), a (3)]
+        Ar, Br = np.zeros((9, 9)), np.zeros((9, 3))
+        for i in range(3):
+            Ad, Bd = reference_filter(params.ref_omega[i], params.ref_zeta[i], params.dt)
+            idx = [i, 3 + i, 6 + i]
+            Ar[np.ix_(idx, idx)] = Ad
+            Br[idx, i] = Bd[:, 0]
+        self._ArBr = np.hstack([Ar, Br])
+        self._K = np.hstack([Kp, Kd, Ki])
+
+    def redesign(self, params: PIDParams) -> None:
+        """New tuning; estimate, integral and reference-filter state are kept."""
+        if not isinstance(params, PIDParams):
+            raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
+        self.estimator.redesign(params.estimator, params.dt)
+        self._design(params)
+
+    @property
+    def gains(self) -> PIDGains:
+        """The current body-frame gains."""
+        return self._gains
+
+    @property
+    def integral_state(self) -> np.ndarray:
+        """Integral of the NED error (m*s, m*s, rad*s)."""
+        return self._z.copy()
+
+    @property
+    def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reference-filter output ``(eta_d, eta_d_dot, eta_d_ddot)`` in NED, heading wrapped."""
+        eta_d = self._ref[0:3].copy()
+        eta_d[2] = wrap_angle(float(eta_d[2]))
+        return eta_d, self._ref[3:6].copy(), self._ref[6:9].copy()
+
+    def _advance_reference(self, nd: float, ed: float, psid: float) -> None:
+        est = self.estimator
+        ref = self._ref
+        if not self._ref_started:
+            ref[:] = 0.0
+            ref[0:3] = (est._n, est._e, est._psi)
+            self._ref_started = True
+            return
+        # heading input taken the short way round from the filter's own heading
+        ri = self._ref_in
+        ri[0:9] = ref
+        ri[9:12] = (nd, ed, ref[2] + wrap_angle(psid - ref[2]))
+        self._ref = self._ArBr @ ri
+
+    def _law(self, nd: float, ed: float, psid: float) -> np.ndarray:
+        self._advance_reference(nd, ed, psid)
+        ref = self._ref
+        xd, yd, pd, vxd, vyd, rd = ref[0:6].tolist()
+        est = self.estimator
+        en, ee, epsi = self._error_ned(xd, yd, pd)
+        self._e[:] = (en, ee, epsi)
+        c, s = math.cos(est._psi), math.sin(est._psi)
+        u, v, r = est._s[0:3].tolist()
+        zn, ze, zp = self._z.tolist()
+        x = self._x
+        x[:] = (
+            c * en + s * ee,  # e_b = R^T e
+            -s * en + c * ee,
+            epsi,
+            u - (c * vxd + s * vyd),  # e_b_dot = nu_hat - R^T eta_d_dot
+            v - (-s * vxd + c * vyd),
+            r - rd,
+            c * zn + s * ze,  # R^T z
+            -s * zn + c * ze,
+            zp,
+        )
+        return -(self._K @ x)
+
+    def _end_of_period(self) -> None:
+        if not self.params.integral:
+            return
+        dz = self.params.dt * self._e
+        if self._saturated and self.params.anti_windup:
+            # d tau / d z = -Ki R(psi)^T
+            psi = self.estimator._psi
+            c, s = math.cos(psi), math.sin(psi)
+            Rt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+            conditional_integration(dz, self._Minv @ (-self._gains.Ki @ Rt), self._tau_d - self._tau_applied)
+        self._z += dz
