@@ -1,1 +1,190 @@
-"""Environmental disturbances: current, wind and waves (thesis section 2.2)."""
+"""Environmental disturbances: current, wind and waves (thesis sec. 2.2, eq. 21-25).
+
+:class:`Environment` bundles the three (each may be off) and returns, for a time and
+vessel state, the body-frame wind and wave loads and the NED current velocity (the
+current acts through the relative velocity inside the vessel model, eq. 21).
+
+Scenario YAML (the ``environment:`` mapping of a scenario file; every sub-section
+may be absent or carry ``enabled: false``; units such as kn and deg are converted by
+:mod:`dp_core.config`)::
+
+    environment:
+      current:
+        speed: {value: 2.0, unit: kn, source: "thesis fig. 21: 2 kn current"}
+        direction_to: {value: 45, unit: deg, source: "45 deg off the beam of a north-facing vessel"}
+        # optional slow variation (first-order Gauss-Markov):
+        speed_std: {value: 0.05, unit: m/s, source: "estimate"}
+        direction_std: {value: 3, unit: deg, source: "estimate"}
+        time_constant: {value: 900, unit: s, source: "estimate"}
+      wind:
+        mean_speed: {value: 60, unit: kn, source: "thesis fig. 21: 60 kn wind"}
+        direction_from: {value: 30, unit: deg, source: "scenario choice"}
+        spectrum: harris                  # harris | norsok
+        gusts: true
+        n_components: 100
+        speed_std: {value: 1.0, unit: m/s, source: "estimate"}
+        speed_time_constant: {value: 300, unit: s, source: "estimate"}
+        direction_std: {value: 5, unit: deg, source: "estimate"}
+        direction_time_constant: {value: 300, unit: s, source: "estimate"}
+        vessel_type: offshore_supply      # Blendermann (1994) table row
+      waves:
+        hs: {value: 13, unit: ft, source: "thesis fig. 21: 13 ft waves"}
+        tp: {value: 9.0, unit: s, source: "estimate for Hs 4 m wind sea"}
+        gamma: 3.3
+        direction_from: {value: 30, unit: deg, source: "aligned with the wind"}
+        spreading: 2                      # cos^(2s); 0 = long-crested
+        n_frequencies: 40
+        n_directions: 5
+        include_first_order: true
+        include_second_order: true
+
+Sub-seeds: the scenario seed is split deterministically (``numpy.random.SeedSequence``
+with a fixed key per part) into one seed each for current, wind and waves, so
+switching one part off does not change the realisation of the others.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from dp_core.config import Section
+from dp_core.environment.current import Current, CurrentParams
+from dp_core.environment.spectra import GUST_SPECTRA, cos2s_spreading, jonswap, spectral_moment
+from dp_core.environment.waves import (
+    MssWaveLoads,
+    ParametricWaveLoads,
+    WaveLoadModel,
+    WaveParams,
+    Waves,
+    relative_wave_heading,
+)
+from dp_core.environment.wind import BLENDERMANN, Wind, WindParams
+
+__all__ = [
+    "BLENDERMANN",
+    "GUST_SPECTRA",
+    "Current",
+    "CurrentParams",
+    "EnvForces",
+    "Environment",
+    "MssWaveLoads",
+    "ParametricWaveLoads",
+    "WaveLoadModel",
+    "WaveParams",
+    "Waves",
+    "Wind",
+    "WindParams",
+    "cos2s_spreading",
+    "jonswap",
+    "relative_wave_heading",
+    "spectral_moment",
+    "sub_seed",
+]
+
+#: Fixed keys of the sub-seeds (never change them: they define the realisations).
+_SEED_KEYS = {"current": 1, "wind": 2, "waves": 3}
+
+
+def sub_seed(seed: int, part: str) -> int:
+    """Deterministic seed of ``part`` ("current", "wind", "waves") from a scenario seed."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return int(np.random.SeedSequence([int(seed), _SEED_KEYS[part]]).generate_state(1, np.uint64)[0])
+
+
+class EnvForces(NamedTuple):
+    """Environment output at one instant.
+
+    Attributes
+    ----------
+    wind : numpy.ndarray
+        (3,) wind load [X, Y, N] (N, N, N*m), body frame.
+    waves : numpy.ndarray
+        (3,) total wave load ``waves_first + waves_second``, body frame.
+    waves_first : numpy.ndarray
+        (3,) first-order wave load.
+    waves_second : numpy.ndarray
+        (3,) second-order (mean + slowly varying drift) wave load.
+    current_ned : numpy.ndarray
+        (2,) current velocity over ground [V_north, V_east] (m/s).
+    """
+
+    wind: np.ndarray
+    waves: np.ndarray
+    waves_first: np.ndarray
+    waves_second: np.ndarray
+    current_ned: np.ndarray
+
+
+class Environment:
+    """Current, wind and waves together; any of them may be ``None`` (off).
+
+    Parameters
+    ----------
+    current : Current or None
+    wind : Wind or None
+    waves : Waves or None
+    """
+
+    def __init__(self, current: Current | None = None, wind: Wind | None = None, waves: Waves | None = None):
+        self.current = current
+        self.wind = wind
+        self.waves = waves
+
+    def forces(self, t: float, eta: np.ndarray, nu: np.ndarray) -> EnvForces:
+        """Loads and current at time ``t`` (s) for ``eta = [n, e, psi]``, ``nu = [u, v, r]``."""
+        wind = self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
+        if self.waves is not None:
+            tau1, tau2 = self.waves.force(t, eta)
+        else:
+            tau1, tau2 = np.zeros(3), np.zeros(3)
+        current = self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
+        return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
+
+    @classmethod
+    def from_section(
+        cls,
+        sec: Section,
+        vessel_params: Any,
+        seed: int,
+        wave_load_model: WaveLoadModel | None = None,
+    ) -> Environment:
+        """Build from a scenario's ``environment:`` mapping (see the module docstring).
+
+        Parameters
+        ----------
+        sec : Section
+            The ``environment`` mapping (may be empty: everything off).
+        vessel_params : object
+            Vessel parameters (windage areas, ``loa``; main dimensions and mass for the
+            parametric wave loads), e.g. :class:`dp_core.vessel.VesselParams`.
+        seed : int
+            Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
+        wave_load_model : WaveLoadModel, optional
+            RAO source for the waves; default ``ParametricWaveLoads.from_vessel(vessel_params)``.
+        """
+        sec.reject_unknown({"current", "wind", "waves"})
+
+        def part(key: str) -> Section | None:
+            if key not in sec:
+                return None
+            sub = sec.section(key)
+            return sub if sub.boolean("enabled", True) else None
+
+        current_sec, wind_sec, waves_sec = part("current"), part("wind"), part("waves")
+        current = wind = waves = None
+        if current_sec is not None:
+            current = Current(CurrentParams.from_section(current_sec), sub_seed(seed, "current"))
+        if wind_sec is not None:
+            wind = Wind(WindParams.from_section(wind_sec), vessel_params, sub_seed(seed, "wind"))
+        if waves_sec is not None:
+            params = WaveParams.from_section(waves_sec)
+            model = (
+                wave_load_model
+                if wave_load_model is not None
+                else ParametricWaveLoads.from_vessel(vessel_params)
+            )
+            waves = Waves(params, model, sub_seed(seed, "waves"))
+        return cls(current, wind, waves)

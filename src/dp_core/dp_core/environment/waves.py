@@ -1,0 +1,677 @@
+"""Irregular waves and wave loads (thesis sec. 2.2.2, eq. 22).
+
+Sea state
+---------
+A JONSWAP spectrum (Hs, Tp, gamma) times a ``cos^(2s)`` spreading function around
+the mean direction, realised as a sum of ``n_frequencies x n_directions`` regular
+components (deep water, ``k = omega^2 / g``)::
+
+    zeta(t, x) = sum_c A_c cos(omega_c t - k_c . x + eps_c),   A_c = sqrt(2 S(omega) d omega D(theta) d theta)
+
+Each component's frequency is drawn uniformly inside its frequency bin (so the
+record has no repetition period and different directions do not share a
+frequency), its direction uniformly inside its direction bin, its phase uniformly
+in ``[0, 2 pi)``; ``S d omega`` and ``D d theta`` are integrated over the bins, so the
+variance of ``zeta`` is the band variance of the spectrum.  Everything comes from
+the seed: same seed, same sea.
+
+Heading conventions (written down once, tested in ``test_environment_waves.py``)
+--------------------------------------------------------------------------------
+* ``direction_from`` (NED): where the waves come FROM, clockwise from north (rad),
+  like the wind.  The waves travel towards ``chi = direction_from + pi``.
+* ``beta`` (relative, used by every load model): the MSS/ShipX wave heading, the
+  direction of wave TRAVEL relative to the bow, positive towards starboard::
+
+      beta = chi - psi = direction_from + pi - psi        (mod 2 pi, in [0, 2 pi))
+
+  ``beta = 0`` following sea (from astern), ``pi/2`` beam sea from port (travelling
+  to starboard), ``pi`` head sea, ``3 pi/2`` beam sea from starboard.
+  :func:`relative_wave_heading` computes it.
+* Force RAO phase: a component ``zeta(t) = a cos(omega t + eps)`` at the body origin
+  gives ``F_i(t) = a |F_i| cos(omega t + eps + phase_i)``.  (This is the convention of
+  the MSS ShipX tables: in long head seas the surge force lags the elevation by 90 deg,
+  in following seas it leads by 90 deg, as the Froude-Krylov pressure gradient says.)
+* Drift coefficients ``D_i(omega, beta)`` are mean forces per squared amplitude (N/m^2):
+  one component of amplitude ``a`` gives the mean load ``a^2 D_i``.
+* Encounter frequency = wave frequency (the vessel is at DP speeds).
+
+Loads
+-----
+First order: ``tau1 = sum_c A_c |F(omega_c, beta_c)| cos(omega_c t - k_c . x + eps_c + phase)``.
+Second order: Newman's (1974) approximation of the difference-frequency QTF,
+``T_ij = (D_i + D_j) / 2``, which sums exactly in O(N)::
+
+    tau2 = sum_i sum_j A_i A_j (D_i + D_j)/2 cos(theta_i - theta_j) = Re[P conj(Q)],
+    P = sum_i A_i D_i e^{j theta_i},   Q = sum_i A_i e^{j theta_i},   theta_i = omega_i t - k_i . x + eps_i
+
+(mean drift ``sum A_i^2 D_i`` plus the slowly varying drift at the difference frequencies).
+
+Because the RAOs depend on the heading only through ``beta``, ``A_c F_c`` and
+``A_c D_c`` are precomputed at construction on a heading grid (default every 5 deg)
+and interpolated linearly in ``psi``; a call then costs one complex exponential per
+component and one small matrix-vector product.
+
+Load models (the :class:`WaveLoadModel` protocol): :class:`ParametricWaveLoads`
+(the shipped default, from the main dimensions) and :class:`MssWaveLoads` (ShipX
+RAOs from an MSS vessel file).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from dp_core.config import Section
+from dp_core.environment.spectra import G, cos2s_spreading, jonswap
+
+__all__ = [
+    "MssWaveLoads",
+    "ParametricWaveLoads",
+    "WaveLoadModel",
+    "WaveParams",
+    "Waves",
+    "relative_wave_heading",
+]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def relative_wave_heading(direction_from: float | np.ndarray, psi: float | np.ndarray) -> float | np.ndarray:
+    """MSS wave heading ``beta = direction_from + pi - psi`` wrapped to ``[0, 2 pi)``.
+
+    ``0`` following sea, ``pi/2`` beam sea from port, ``pi`` head sea, ``3 pi/2`` from starboard.
+    """
+    return np.mod(np.asarray(direction_from, dtype=float) + math.pi - psi, _TWO_PI)
+
+
+class WaveLoadModel(Protocol):
+    """Wave loads per unit amplitude as functions of frequency and relative heading.
+
+    ``omega`` (rad/s) and ``beta_rel`` (rad, MSS convention, see module docstring)
+    broadcast against each other to a shape ``S``; the results have shape ``(3, *S)``
+    for surge, sway, yaw.
+    """
+
+    def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """First-order force RAO: amplitude (N/m, N*m/m) and phase (rad)."""
+        ...
+
+    def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        """Mean drift coefficients (N/m^2, N*m/m^2): mean load per squared amplitude."""
+        ...
+
+
+# ---------------------------------------------------------------------------
+# Parametric load model
+# ---------------------------------------------------------------------------
+def _dsinc(u: np.ndarray) -> np.ndarray:
+    """Derivative of ``sin(u)/u``: ``(u cos u - sin u) / u^2`` (series near 0)."""
+    small = np.abs(u) < 1e-3
+    us = np.where(small, 1.0, u)
+    return np.where(small, -u / 3.0 + u**3 / 30.0, (us * np.cos(us) - np.sin(us)) / us**2)
+
+
+class ParametricWaveLoads:
+    """Wave loads of a wall-sided parametric hull, from the main dimensions only.
+
+    Hull: vertical sides of draft ``T`` on a waterline with half-breadth
+    ``b(x) = B/2 (1 - |2x/L|^n)`` (fore-aft symmetric, centred on the body origin
+    at midships).  The waterplane coefficient is ``C_WP = (1 + 2 C_B) / 3``
+    (Schneekluth & Bertram 1998, *Ship Design for Efficiency and Economy*, sec. 2.3)
+    and ``n = C_WP / (1 - C_WP)`` gives that area.
+
+    First-order force (per unit amplitude, deep water).  For a wall-sided body the
+    Froude-Krylov horizontal force is a Fourier integral over the waterplane (Gauss'
+    theorem on the incident pressure ``rho g a e^{kz} e^{-j k.x}``)::
+
+        F_FK   = j k_vec rho g D(k) c_V  integral_Awp e^{-j k.x} dA,      D(k) = (1 - e^{-kT}) / k
+        N_FK   = j rho g D(k) c_V integral_Awp (x k_y - y k_x) e^{-j k.x} dA
+
+    with ``c_V = C_B / C_WP`` so that the long-wave limit is ``rho nabla`` times the
+    fluid acceleration (G. I. Taylor).  Diffraction is added strip-wise in sway
+    only (slender body: the surge added mass is small): each strip carries the
+    low-frequency sway added mass of a vertical plate of draft T at a rigid free
+    surface, ``a22 = rho pi T^2 / 2`` per metre (double-body image of a plate of
+    height 2T; DNV-RP-C205 (2010) Table A-1), times the draft-averaged fluid
+    acceleration, with the same breadth factor ``sinc(k_y b)`` as the
+    Froude-Krylov term.  The integrals over the breadth are analytic (``sinc`` and
+    its derivative) and over the length a trapezoidal sum.  The short-wave
+    cut-off comes out of the waterplane transform: the force falls once the
+    wavelength is shorter than the waterline length (head/following seas) or the
+    beam (beam seas).
+
+    Mean drift (per squared amplitude)::
+
+        D_i(omega, beta) = R^2(k) D_inf,i(beta),      R^2 = (k d)^4 / (1 + (k d)^4),  d = T + B/2
+
+    ``D_inf`` is the short-wave (total reflection) limit on the illuminated part of
+    the waterline (Faltinsen 1990, *Sea Loads on Ships and Offshore Structures*,
+    sec. 5.3): ``F = -1/2 rho g integral (k_hat . n)^2 n dl`` over the segments with
+    ``k_hat . n < 0`` (``n`` the outward normal) and ``N = -1/2 rho g integral
+    (k_hat . n)^2 (x n_y - y n_x) dl``.  For a wall of projected width ``W`` normal
+    to the waves this is the reflection limit ``1/2 rho g W``.  ``R^2`` is an
+    engineering estimate of how much of that limit a freely floating hull reflects:
+    nothing in long waves (the hull follows them), everything in short ones, with
+    the half-way point at a wavelength ``2 pi (T + B/2)``.
+
+    Check against ShipX for the MSS supply vessel (printed by the tests): the beam-sea
+    sway force RAO is 0.91-1.68 times ShipX's over 0.4-1.2 rad/s and the long-wave
+    phases agree within a few degrees; the beam-sea sway drift is 0.55-1.07 times
+    ShipX's over 0.6-1.5 rad/s; the head-sea surge drift peak is about 3x lower
+    (ShipX has a pitch-resonance peak near 1 rad/s this model does not).
+
+    Parameters
+    ----------
+    lpp, beam, draft : float
+        Main dimensions (m).
+    block_coefficient : float
+        ``C_B = nabla / (L B T)`` in ``(0, 1]``.
+    rho_water : float
+        Water density (kg/m^3).
+    g : float
+        Gravity (m/s^2).
+    n_strips : int
+        Number of stations along the length.
+    """
+
+    def __init__(
+        self,
+        lpp: float,
+        beam: float,
+        draft: float,
+        block_coefficient: float,
+        rho_water: float = 1025.0,
+        g: float = G,
+        n_strips: int = 81,
+    ) -> None:
+        for name, value in (
+            ("lpp", lpp),
+            ("beam", beam),
+            ("draft", draft),
+            ("rho_water", rho_water),
+            ("g", g),
+        ):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        if not 0.0 < block_coefficient <= 1.0:
+            raise ValueError(f"block_coefficient must be in (0, 1], got {block_coefficient}")
+        if n_strips < 5:
+            raise ValueError(f"n_strips must be >= 5, got {n_strips}")
+        self.lpp, self.beam, self.draft = float(lpp), float(beam), float(draft)
+        self.block_coefficient = float(block_coefficient)
+        self.rho_water, self.g = float(rho_water), float(g)
+        self.rho_g = self.rho_water * self.g
+
+        cwp = (1.0 + 2.0 * self.block_coefficient) / 3.0
+        exponent = cwp / (1.0 - cwp) if cwp < 0.995 else 200.0
+        x = np.linspace(-0.5 * lpp, 0.5 * lpp, n_strips)
+        b = 0.5 * beam * (1.0 - np.abs(2.0 * x / lpp) ** exponent)
+        w = np.full(n_strips, lpp / (n_strips - 1))
+        w[[0, -1]] *= 0.5
+        self.waterplane_coefficient = float(np.sum(w * 2.0 * b) / (lpp * beam))
+        self._x, self._b, self._w = x, b, w
+        self._c_volume = self.block_coefficient / self.waterplane_coefficient
+        self._a22_width = 0.5 * math.pi * self.draft  # a22 / (rho T) per metre (m)
+        self.drift_length = self.draft + 0.5 * self.beam
+
+        # short-wave drift limit on a 1-deg grid of beta (periodic)
+        self._beta_grid = np.linspace(0.0, _TWO_PI, 361)
+        self._drift_inf = self._short_wave_drift(self._beta_grid)  # (3, 361)
+
+    @classmethod
+    def from_vessel(cls, vessel_params: Any) -> ParametricWaveLoads:
+        """Build from an object with ``lpp, beam, draft, mass, rho_water`` (e.g. VesselParams).
+
+        ``C_B = mass / (rho_water lpp beam draft)`` (displacement from the mass).
+        """
+        vp = vessel_params
+        cb = float(vp.mass) / (float(vp.rho_water) * float(vp.lpp) * float(vp.beam) * float(vp.draft))
+        if not 0.0 < cb <= 1.0:
+            raise ValueError(f"block coefficient mass/(rho L B T) = {cb:.3f} is outside (0, 1]")
+        return cls(vp.lpp, vp.beam, vp.draft, cb, vp.rho_water)
+
+    # -- first order ---------------------------------------------------------
+    def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        """Complex force RAO ``|F| e^{j phase}``, shape ``(3, *S)``."""
+        omega, beta = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(beta_rel, dtype=float))
+        k = omega**2 / self.g
+        kx = (k * np.cos(beta))[..., None]
+        ky = (k * np.sin(beta))[..., None]
+        safe_k = np.where(k > 0.0, k, 1.0)
+        depth = np.where(k > 0.0, -np.expm1(-safe_k * self.draft) / safe_k, self.draft)  # D(k)
+        x, b, w = self._x, self._b, self._w
+        u = ky * b
+        sinc = np.sinc(u / math.pi)
+        e = np.exp(-1j * kx * x) * w
+        area = self._c_volume * 2.0 * b * sinc  # FK breadth integral (scaled to the true volume)
+        sway = area + self._a22_width * sinc  # + diffraction (added mass) in sway
+        moment_y = self._c_volume * 2j * b**2 * _dsinc(u)  # integral y e^{-j k_y y} dy
+        pre = 1j * self.rho_g * depth
+        fx = pre * kx[..., 0] * np.sum(e * area, axis=-1)
+        fy = pre * ky[..., 0] * np.sum(e * sway, axis=-1)
+        fn = pre * np.sum(e * (x * ky * sway - kx * moment_y), axis=-1)
+        return np.stack([fx, fy, fn])
+
+    def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force RAO amplitude (N/m, N*m/m) and phase (rad), each ``(3, *S)``."""
+        f = self.force_complex(omega, beta_rel)
+        return np.abs(f), np.angle(f)
+
+    # -- second order --------------------------------------------------------
+    def _short_wave_drift(self, beta: np.ndarray) -> np.ndarray:
+        """Total-reflection drift limit ``D_inf(beta)`` (N/m^2, N*m/m^2), shape ``(3, nb)``."""
+        x, b = self._x, self._b
+        # closed waterline: starboard side stern->bow, then port side bow->stern
+        px = np.concatenate([x, x[-2::-1]])
+        py = np.concatenate([b, -b[-2::-1]])
+        dx, dy = np.diff(px), np.diff(py)
+        length = np.hypot(dx, dy)
+        keep = length > 0.0
+        dx, dy, length = dx[keep], dy[keep], length[keep]
+        nx, ny = -dy / length, dx / length  # outward normal (counter-clockwise in x-y with y starboard)
+        mx = 0.5 * (px[1:] + px[:-1])[keep]
+        my = 0.5 * (py[1:] + py[:-1])[keep]
+        kdotn = np.cos(beta)[:, None] * nx + np.sin(beta)[:, None] * ny  # (nb, nseg)
+        lit = np.where(kdotn < 0.0, kdotn**2 * length, 0.0)
+        c = -0.5 * self.rho_g
+        return np.stack([c * lit @ nx, c * lit @ ny, c * lit @ (mx * ny - my * nx)])
+
+    def reflection_factor(self, omega: np.ndarray) -> np.ndarray:
+        """``R^2(omega) = (k d)^4 / (1 + (k d)^4)`` with ``d = T + B/2``."""
+        kd4 = (np.asarray(omega, dtype=float) ** 2 / self.g * self.drift_length) ** 4
+        return kd4 / (1.0 + kd4)
+
+    def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        """Mean drift coefficients ``(3, *S)`` (N/m^2, N*m/m^2)."""
+        omega, beta = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(beta_rel, dtype=float))
+        bw = np.mod(beta, _TWO_PI)
+        limit = np.stack([np.interp(bw, self._beta_grid, row) for row in self._drift_inf])
+        return self.reflection_factor(omega) * limit
+
+
+# ---------------------------------------------------------------------------
+# MSS ShipX load model
+# ---------------------------------------------------------------------------
+class MssWaveLoads:
+    """Wave loads interpolated from MSS (ShipX/Veres) tables.
+
+    Parameters
+    ----------
+    mss_wave_data : object
+        Anything with the fields of ``dp_core.mss.MssWaveData``: ``freqs`` (nf,) rad/s
+        increasing, ``headings`` (nh,) rad in the MSS convention (0 following, pi head
+        sea; either the full circle or 0..pi, which is mirrored with sway and yaw
+        changing sign), ``force_amp`` (3, nf, nh) N/m, ``force_phase`` (3, nf, nh) rad,
+        ``drift`` (3, nf, nh) N/m^2 for surge, sway, yaw at zero speed.
+
+    Notes
+    -----
+    The complex RAO ``amp e^{j phase}`` and the drift are interpolated bilinearly
+    in frequency and heading (periodic).  Below the first tabulated frequency both go
+    linearly to 0 at ``omega = 0``; above the last they are held at the last value.
+    Moments are about the reference point of the data set (the MSS vessel origin).
+    """
+
+    def __init__(self, mss_wave_data: Any) -> None:
+        d = mss_wave_data
+        freqs = np.asarray(d.freqs, dtype=float)
+        heads = np.asarray(d.headings, dtype=float)
+        amp = np.asarray(d.force_amp, dtype=float)
+        phase = np.asarray(d.force_phase, dtype=float)
+        drift = np.asarray(d.drift, dtype=float)
+        nf, nh = freqs.size, heads.size
+        if freqs.ndim != 1 or nf < 2 or np.any(np.diff(freqs) <= 0.0) or freqs[0] <= 0.0:
+            raise ValueError("freqs must be a 1-D increasing array of positive frequencies (rad/s)")
+        if (
+            heads.ndim != 1
+            or nh < 2
+            or np.any(np.diff(heads) <= 0.0)
+            or heads[0] < 0.0
+            or heads[-1] >= _TWO_PI
+        ):
+            raise ValueError("headings must be a 1-D increasing array in [0, 2 pi) (rad)")
+        for name, arr in (("force_amp", amp), ("force_phase", phase), ("drift", drift)):
+            if arr.shape != (3, nf, nh):
+                raise ValueError(f"{name} must have shape (3, {nf}, {nh}), got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} must be finite")
+        rao = amp * np.exp(1j * phase)
+        if heads[-1] <= math.pi + 1e-9:  # half circle: mirror beta -> 2 pi - beta
+            sign = np.array([1.0, -1.0, -1.0])[:, None, None]
+            inner = (heads > 1e-9) & (heads < math.pi - 1e-9)
+            mirrored = (_TWO_PI - heads[inner])[::-1]
+            heads = np.concatenate([heads, mirrored])
+            rao = np.concatenate([rao, sign * rao[:, :, inner][:, :, ::-1]], axis=2)
+            drift = np.concatenate([drift, sign * drift[:, :, inner][:, :, ::-1]], axis=2)
+        # periodic closure in heading, zero at omega = 0
+        heads = np.append(heads, heads[0] + _TWO_PI)
+        rao = np.concatenate([rao, rao[:, :, :1]], axis=2)
+        drift = np.concatenate([drift, drift[:, :, :1]], axis=2)
+        self.freqs = np.concatenate([[0.0], freqs])
+        self.headings = heads
+        self._rao = np.concatenate([np.zeros((3, 1, heads.size), complex), rao], axis=1)
+        self._drift = np.concatenate([np.zeros((3, 1, heads.size)), drift], axis=1)
+
+    def _interp(self, table: np.ndarray, omega: np.ndarray, beta: np.ndarray) -> np.ndarray:
+        omega, beta = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(beta, dtype=float))
+        f, h = self.freqs, self.headings
+        i = np.clip(np.searchsorted(f, omega, side="right") - 1, 0, f.size - 2)
+        t = np.clip((omega - f[i]) / (f[i + 1] - f[i]), 0.0, 1.0)
+        bw = np.mod(beta, _TWO_PI)
+        # headings may start above 0: shift into [h0, h0 + 2 pi)
+        bw = np.where(bw < h[0], bw + _TWO_PI, bw)
+        j = np.clip(np.searchsorted(h, bw, side="right") - 1, 0, h.size - 2)
+        u = (bw - h[j]) / (h[j + 1] - h[j])
+        return (
+            (1 - t) * (1 - u) * table[:, i, j]
+            + t * (1 - u) * table[:, i + 1, j]
+            + (1 - t) * u * table[:, i, j + 1]
+            + t * u * table[:, i + 1, j + 1]
+        )
+
+    def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        """Complex force RAO ``|F| e^{j phase}``, shape ``(3, *S)``."""
+        return self._interp(self._rao, omega, beta_rel)
+
+    def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force RAO amplitude (N/m, N*m/m) and phase (rad), each ``(3, *S)``."""
+        f = self.force_complex(omega, beta_rel)
+        return np.abs(f), np.angle(f)
+
+    def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        """Mean drift coefficients ``(3, *S)`` (N/m^2, N*m/m^2)."""
+        return self._interp(self._drift, omega, beta_rel)
+
+
+def _force_complex(model: Any, omega: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """Complex RAO of any load model (uses ``force_complex`` when it has one)."""
+    if hasattr(model, "force_complex"):
+        return model.force_complex(omega, beta)
+    amp, phase = model.force_rao(omega, beta)
+    return np.asarray(amp) * np.exp(1j * np.asarray(phase))
+
+
+# ---------------------------------------------------------------------------
+# Sea state and realisation
+# ---------------------------------------------------------------------------
+#: Default band relative to the peak frequency 2 pi / Tp.  JONSWAP (gamma 3.3) has
+#: < 0.01 % of its variance below 0.5 omega_p and about 1 % above 3 omega_p.
+DEFAULT_BAND = (0.5, 3.0)
+#: Default numbers of frequency and direction bins, indexed by "short-crested".
+DEFAULT_N_FREQUENCIES = {False: 100, True: 40}
+DEFAULT_N_DIRECTIONS = {False: 1, True: 5}
+
+
+@dataclass(frozen=True)
+class WaveParams:
+    """Sea state and realisation parameters (SI).
+
+    Attributes
+    ----------
+    hs : float
+        Significant wave height (m), > 0.
+    tp : float
+        Peak period (s), > 0.
+    gamma : float
+        JONSWAP peak enhancement, >= 1 (1 = Pierson-Moskowitz).
+    direction_from : float
+        Mean direction the waves come FROM, clockwise from north (rad).
+    spreading : float
+        ``cos^(2s)`` spreading exponent s >= 0; ``0`` means long-crested.
+    n_frequencies : int or None
+        Number of frequency bins; ``None`` = 100 (long-crested) or 40 (short-crested).
+    n_directions : int or None
+        Number of direction bins over ``+-pi/2``: 1 for long-crested seas, >= 3
+        otherwise; ``None`` = 1 (long-crested) or 5 (short-crested).  The defaults
+        give 100 or 200 components.
+    omega_min, omega_max : float or None
+        Frequency band (rad/s); ``None`` = ``(0.5, 3.0) * 2 pi / Tp``.
+    include_first_order, include_second_order : bool
+        Compute the first-order force and/or the second-order drift.
+    """
+
+    hs: float
+    tp: float
+    gamma: float = 3.3
+    direction_from: float = 0.0
+    spreading: float = 0.0
+    n_frequencies: int | None = None
+    n_directions: int | None = None
+    omega_min: float | None = None
+    omega_max: float | None = None
+    include_first_order: bool = True
+    include_second_order: bool = True
+
+    def __post_init__(self) -> None:
+        if self.n_frequencies is None:
+            object.__setattr__(self, "n_frequencies", DEFAULT_N_FREQUENCIES[self.spreading > 0.0])
+        if self.n_directions is None:
+            object.__setattr__(self, "n_directions", DEFAULT_N_DIRECTIONS[self.spreading > 0.0])
+        for key in ("hs", "tp", "gamma", "direction_from", "spreading"):
+            if not math.isfinite(getattr(self, key)):
+                raise ValueError(f"waves {key} must be finite, got {getattr(self, key)}")
+        if not self.hs > 0.0:
+            raise ValueError(f"hs must be > 0 m, got {self.hs}")
+        if not self.tp > 0.0:
+            raise ValueError(f"tp must be > 0 s, got {self.tp}")
+        if not self.gamma >= 1.0:
+            raise ValueError(f"gamma must be >= 1, got {self.gamma}")
+        if self.spreading < 0.0:
+            raise ValueError(f"spreading must be >= 0, got {self.spreading}")
+        if self.n_frequencies < 1:
+            raise ValueError(f"n_frequencies must be >= 1, got {self.n_frequencies}")
+        if self.spreading == 0.0 and self.n_directions != 1:
+            raise ValueError("n_directions must be 1 for long-crested waves (spreading = 0)")
+        if self.spreading > 0.0 and self.n_directions < 3:
+            raise ValueError("short-crested waves (spreading > 0) need n_directions >= 3")
+        lo, hi = self.band
+        if not 0.0 < lo < hi:
+            raise ValueError(f"need 0 < omega_min < omega_max, got {lo}, {hi}")
+
+    @property
+    def long_crested(self) -> bool:
+        """True when all energy comes from ``direction_from``."""
+        return self.spreading == 0.0
+
+    @property
+    def band(self) -> tuple[float, float]:
+        """Realised frequency band ``(omega_min, omega_max)`` (rad/s)."""
+        wp = _TWO_PI / self.tp
+        lo = DEFAULT_BAND[0] * wp if self.omega_min is None else self.omega_min
+        hi = DEFAULT_BAND[1] * wp if self.omega_max is None else self.omega_max
+        return lo, hi
+
+    @classmethod
+    def from_section(cls, sec: Section) -> WaveParams:
+        """Read a ``waves:`` mapping (``enabled`` is handled by the caller)."""
+        d = cls.__dataclass_fields__
+        sec.reject_unknown({"enabled", *d})
+        params = dict(
+            hs=sec.quantity("hs", "length", gt=0.0),
+            tp=sec.quantity("tp", "time", gt=0.0),
+            gamma=sec.number("gamma", d["gamma"].default, ge=1.0),
+            direction_from=sec.quantity("direction_from", "angle", 0.0),
+            spreading=sec.number("spreading", 0.0, ge=0.0),
+            n_frequencies=sec.integer("n_frequencies", min=1, max=2000) if "n_frequencies" in sec else None,
+            n_directions=sec.integer("n_directions", min=1, max=200) if "n_directions" in sec else None,
+            omega_min=sec.quantity("omega_min", "angular_rate", None, gt=0.0),
+            omega_max=sec.quantity("omega_max", "angular_rate", None, gt=0.0),
+            include_first_order=sec.boolean("include_first_order", True),
+            include_second_order=sec.boolean("include_second_order", True),
+        )
+        try:
+            return cls(**params)
+        except ValueError as exc:  # cross-field checks: report them against the section
+            key = "n_directions" if "n_directions" in str(exc) else "omega_max"
+            raise sec.error(key, str(exc)) from None
+
+
+@dataclass(frozen=True)
+class WaveComponents:
+    """The regular components of a realisation (all ``(N,)``).
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        Frequencies (rad/s).
+    direction_from : numpy.ndarray
+        Directions the components come from, clockwise from north (rad).
+    amplitude : numpy.ndarray
+        Amplitudes (m).
+    phase : numpy.ndarray
+        Phases (rad).
+    """
+
+    omega: np.ndarray
+    direction_from: np.ndarray
+    amplitude: np.ndarray
+    phase: np.ndarray
+
+    @staticmethod
+    def draw(params: WaveParams, rng: np.random.Generator) -> WaveComponents:
+        """Draw the components of ``params`` (see the module docstring)."""
+        lo, hi = params.band
+        nf = params.n_frequencies
+        edges = np.linspace(lo, hi, nf + 1)
+        sub = np.linspace(0.0, 1.0, 17)
+        grid = edges[:-1, None] + (hi - lo) / nf * sub[None, :]
+        s_bin = np.trapezoid(jonswap(grid, params.hs, params.tp, params.gamma), grid, axis=1)  # (nf,)
+        if params.long_crested:
+            d_edges = np.array([0.0, 0.0])
+            d_bin = np.array([1.0])
+        else:
+            nd = params.n_directions
+            d_edges = np.linspace(-0.5 * math.pi, 0.5 * math.pi, nd + 1)
+            dgrid = d_edges[:-1, None] + math.pi / nd * sub[None, :]
+            d_bin = np.trapezoid(cos2s_spreading(dgrid, params.spreading), dgrid, axis=1)
+            d_bin /= d_bin.sum()  # exact normalisation over the discretised half-plane
+        nd = d_bin.size
+        omega = edges[:-1, None] + (hi - lo) / nf * rng.uniform(0.0, 1.0, (nf, nd))
+        theta = d_edges[:-1][None, :] + np.diff(d_edges)[None, :] * rng.uniform(0.0, 1.0, (nf, nd))
+        phase = rng.uniform(0.0, _TWO_PI, (nf, nd))
+        amp = np.sqrt(2.0 * np.outer(s_bin, d_bin))
+        return WaveComponents(
+            omega=omega.ravel(),
+            direction_from=(params.direction_from + theta).ravel(),
+            amplitude=amp.ravel(),
+            phase=phase.ravel(),
+        )
+
+
+class Waves:
+    """A seeded irregular sea and the wave loads it puts on the vessel.
+
+    Parameters
+    ----------
+    params : WaveParams
+        Sea state and realisation settings.
+    load_model : WaveLoadModel
+        RAOs and drift coefficients (:class:`ParametricWaveLoads`, :class:`MssWaveLoads`).
+    seed : int
+        Seed of the random frequencies, directions and phases.
+    heading_step : float
+        Spacing (rad) of the precomputed vessel-heading grid.
+    g : float
+        Gravity for the deep-water dispersion relation (m/s^2).
+    """
+
+    def __init__(
+        self,
+        params: WaveParams,
+        load_model: WaveLoadModel,
+        seed: int = 0,
+        heading_step: float = math.radians(5.0),
+        g: float = G,
+    ) -> None:
+        if not 0.0 < heading_step <= math.radians(30.0):
+            raise ValueError(f"heading_step must be in (0, 30 deg], got {heading_step}")
+        self.params = params
+        self.load_model = load_model
+        comp = WaveComponents.draw(params, np.random.default_rng(seed))
+        self.components = comp
+        n = comp.omega.size
+        k = comp.omega**2 / g
+        chi = comp.direction_from + math.pi  # direction of travel
+        self._omega = comp.omega
+        self._kn = k * np.cos(chi)
+        self._ke = k * np.sin(chi)
+        self._eps = comp.phase
+        self._amp = comp.amplitude
+        # phase of every component = _kmat @ [t, north, east] + eps
+        self._kmat = np.ascontiguousarray(np.column_stack([comp.omega, -self._kn, -self._ke]))
+
+        n_grid = max(1, round(_TWO_PI / heading_step))
+        self._n_grid = n_grid
+        self._inv_step = n_grid / _TWO_PI
+        psi_grid = np.arange(n_grid + 1) * (_TWO_PI / n_grid)
+        beta = np.mod(chi[None, :] - psi_grid[:, None], _TWO_PI)  # (n_grid + 1, N)
+        om = np.broadcast_to(comp.omega, beta.shape)
+        rows = np.zeros((n_grid + 1, 7, n), dtype=complex)
+        if params.include_first_order:
+            rows[:, 0:3, :] = np.moveaxis(_force_complex(load_model, om, beta), 0, 1) * self._amp
+        if params.include_second_order:
+            rows[:, 3:6, :] = np.moveaxis(np.asarray(load_model.drift(om, beta)), 0, 1) * self._amp
+        rows[:, 6, :] = self._amp
+        if not np.all(np.isfinite(rows)):
+            raise ValueError("wave load model returned non-finite values")
+        self._rows = np.ascontiguousarray(rows)
+        self._key: tuple[float, float, float] | None = None
+        self._e = np.ones(n, dtype=complex)
+
+    @property
+    def n_components(self) -> int:
+        """Number of regular components."""
+        return int(self._omega.size)
+
+    def _phasors(self, t: float, north: float, east: float) -> np.ndarray:
+        """``exp(j theta_c)`` for all components (cached for a repeated call)."""
+        key = (t, north, east)
+        if key != self._key:
+            theta = self._kmat @ np.array(key) + self._eps
+            self._e = np.exp(theta * 1j)
+            self._key = key
+        return self._e
+
+    def elevation(self, t: float | np.ndarray, north: float = 0.0, east: float = 0.0) -> float | np.ndarray:
+        """Surface elevation (m, up positive) at time(s) ``t`` (s) and a point (m, NED)."""
+        t_arr = np.asarray(t, dtype=float)
+        offset = self._eps - self._kn * north - self._ke * east
+        val = np.cos(np.multiply.outer(t_arr, self._omega) + offset) @ self._amp
+        return float(val) if t_arr.ndim == 0 else val
+
+    def force(self, t: float, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """First- and second-order wave loads ``(tau1, tau2)`` (each ``[X, Y, N]``, body).
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        eta : array_like
+            ``[north, east, psi]`` (m, m, rad) of the body origin.
+        """
+        if len(eta) != 3:
+            raise ValueError(f"eta must have 3 elements, got {len(eta)}")
+        north, east, psi = float(eta[0]), float(eta[1]), float(eta[2])
+        e = self._phasors(t, north, east)
+        p = (psi % _TWO_PI) * self._inv_step
+        g0 = min(int(p), self._n_grid - 1)
+        w = p - g0
+        # rows of grid points g0 and g0 + 1 against the phasors, then linear interpolation
+        # in psi (plain Python on 14 numbers is cheaper than more numpy calls)
+        r = (self._rows[g0 : g0 + 2].reshape(14, -1) @ e).tolist()
+        f1 = [a + w * (b - a) for a, b in zip(r[0:6], r[7:13])]
+        q = r[6].conjugate()  # Q is the same on every grid row
+        tau1 = np.array([f1[0].real, f1[1].real, f1[2].real])
+        tau2 = np.array([(f1[3] * q).real, (f1[4] * q).real, (f1[5] * q).real])
+        return tau1, tau2
+
+    def mean_drift(self, psi: float) -> np.ndarray:
+        """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad)."""
+        p = (psi % _TWO_PI) * self._inv_step
+        g0 = min(int(p), self._n_grid - 1)
+        w = p - g0
+        m = self._rows[g0 : g0 + 2, 3:6, :].real @ self._amp
+        return m[0] + w * (m[1] - m[0])
