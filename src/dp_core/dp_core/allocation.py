@@ -253,13 +253,21 @@ class Allocator:
             saturated = True
             if self._interval(self._min_norm(0.0, 0.0, N)) is not None:
                 s = self._largest_scale(X, Y, 0.0, (0.0, 0.0, N))
-                X, Y = s * X, s * Y
+                scale_xy, scale_n = s, 1.0
             else:
-                X = Y = 0.0
-                N = self._largest_scale(0.0, 0.0, N, (0.0, 0.0, 0.0)) * N
-            u = self._solve(X, Y, N)
-            if u is None:  # cannot happen: the scale found is feasible by construction
-                raise RuntimeError("allocation bisection ended on an infeasible point")
+                scale_xy = 0.0
+                scale_n = self._largest_scale(0.0, 0.0, N, (0.0, 0.0, 0.0))
+            # The bisection's feasibility test and _interval's slack can disagree in the
+            # last bits at the boundary: back off by a relative hair until exact.
+            u = None
+            for margin in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
+                k = 1.0 - margin
+                u = self._solve(k * scale_xy * X, k * scale_xy * Y, (k if scale_xy == 0.0 else 1.0) * scale_n * N)
+                if u is not None:
+                    X, Y, N = k * scale_xy * X, k * scale_xy * Y, (k if scale_xy == 0.0 else 1.0) * scale_n * N
+                    break
+            if u is None:
+                raise RuntimeError(f"allocation found no feasible point for tau_d = {tau_d!r}")
         f1, a1 = self._polar(u[0], u[1], None if hold is None else hold[0])
         f2, a2 = self._polar(u[2], u[3], None if hold is None else hold[1])
         # achieved force of the polar commands actually returned
