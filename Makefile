@@ -9,7 +9,8 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
 export MPLBACKEND ?= Agg
 
-PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg)
+# Package metadata and the config files the packages install into share/.
+PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
 .PHONY: setup demo test bench experiments lint format clean
 
@@ -27,6 +28,12 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 		--symlink-install --event-handlers console_cohesion- summary+ > log/colcon-build.txt 2>&1 \
 		|| { cat log/colcon-build.txt; exit 1; }
 	@tail -n 2 log/colcon-build.txt
+	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
+	@# workspace environment (what `ros2 run dp_core dp-analyze` runs on a ROS install).
+	@for exe in dp-analyze dp-batch; do \
+		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/dp_core/lib/dp_core/%s" "$$@"\n' \
+			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$exe" > $(VENV)/bin/$$exe; \
+		chmod +x $(VENV)/bin/$$exe; done
 	@touch $@
 
 demo: setup

@@ -1,0 +1,59 @@
+"""Benchmark: a 3-hour full-environment closed loop in the batch simulator.
+
+Writes bench/results/batch_speed.json with sim_seconds, wall_seconds and
+realtime_factor (issue target: >= 500x real time on the project's 2-core machine).
+
+    .venv/bin/python bench/batch_speed.py [--duration 10800] [--scenario FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src" / "dp_core"))
+
+from dp_core.simulate import Scenario, evaluate, simulate  # noqa: E402
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--duration", type=float, default=3 * 3600.0, help="sim seconds (default 3 h)")
+    p.add_argument(
+        "--scenario",
+        type=Path,
+        default=ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml",
+    )
+    p.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "batch_speed.json")
+    a = p.parse_args()
+    sc = Scenario.load(a.scenario)
+    t0 = time.perf_counter()
+    res = simulate(sc, duration=a.duration)
+    wall = time.perf_counter() - t0
+    m = evaluate(res)
+    out = {
+        "scenario": sc.name,
+        "dt_s": sc.dt,
+        "sim_seconds": float(res.t[-1]),
+        "wall_seconds": wall,
+        "loop_wall_seconds": res.wall_seconds,
+        "realtime_factor": float(res.t[-1]) / wall,
+        "target_realtime_factor": 500.0,
+        "horizontal_rms_m": m["horizontal_rms_m"],
+        "heading_rms_deg": m["heading_rms_deg"],
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+    }
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(json.dumps(out, indent=2) + "\n")
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""Command line of the batch simulator: ``dp-batch SCENARIO`` and the batch demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dp_core.config import ConfigError
+from dp_core.simulate import Scenario, SimResult, evaluate, simulate
+
+REPO = Path(__file__).resolve().parents[3]
+DEFAULT_SCENARIO = REPO / "config" / "scenarios" / "exp5_full_environment.yaml"
+
+
+def plot_batch(result: SimResult, path: Path) -> Path:
+    """Thesis-style overview of a batch run: pose vs set point, error, thrusters."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result.t
+    fig, ax = plt.subplots(3, 2, figsize=(13, 9), sharex=True)
+    labels = (("north", "m"), ("east", "m"))
+    for i, (name, unit) in enumerate(labels):
+        ax[i, 0].plot(t, result.eta[:, i], label=f"true {name}")
+        ax[i, 0].plot(t, result.setpoint[:, i], "k--", label="set point")
+        ax[i, 0].set_ylabel(f"{name} [{unit}]")
+        ax[i, 0].legend(loc="upper right")
+    ax[2, 0].plot(t, np.degrees(result.eta[:, 2]) % 360.0, label="true heading")
+    ax[2, 0].plot(t, np.degrees(result.setpoint[:, 2]) % 360.0, "k--", label="set point")
+    ax[2, 0].set_ylabel("heading [deg from north]")
+    ax[2, 0].legend(loc="upper right")
+    e = result.error_ned
+    ax[0, 1].plot(t, np.hypot(e[:, 0], e[:, 1]), label="horizontal error")
+    ax[0, 1].axhline(5.0, color="tab:orange", ls=":", label="5 m")
+    ax[0, 1].set_ylabel("error [m]")
+    ax[0, 1].legend(loc="upper right")
+    for i, name in enumerate(("aft", "fwd")):
+        ax[1, 1].plot(t, result.cmd_fraction[:, i], label=f"{name} command")
+        ax[2, 1].plot(t, np.degrees(result.cmd_angle[:, i]), label=f"{name} command")
+    ax[1, 1].axhline(1.0, color="k", ls=":", label="max thrust")
+    ax[1, 1].set_ylabel("thrust fraction [-]")
+    ax[1, 1].legend(loc="lower right")
+    ax[2, 1].set_ylabel("azimuth angle [deg, FRD]")
+    ax[2, 1].legend(loc="upper right")
+    for a in ax[-1]:
+        a.set_xlabel("time [s]")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle(f"{result.scenario.name}: {result.scenario.description}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None) -> dict:
+    """Run one scenario, write metrics.json and overview.png into ``out_dir``."""
+    sc = Scenario.load(scenario_path)
+    res = simulate(sc, duration=duration)
+    metrics = evaluate(res)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=True) + "\n")
+    plot_batch(res, out_dir / "overview.png")
+    return metrics
+
+
+def batch_main(argv: list[str] | None = None) -> int:
+    """``dp-batch SCENARIO [--out DIR] [--duration S]``."""
+    p = argparse.ArgumentParser(prog="dp-batch", description="Run a scenario in the batch simulator.")
+    p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO)
+    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/<time>-<name>)")
+    p.add_argument("--duration", type=float, default=None, help="override the duration [s]")
+    a = p.parse_args(argv)
+    try:
+        out = a.out or REPO / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{a.scenario.stem}"
+        m = run_batch(a.scenario, out, a.duration)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"results in {out}")
+    for k in ("horizontal_rms_m", "horizontal_p95_m", "horizontal_max_m", "heading_rms_deg", "peak_fraction"):
+        v = m.get(k, math.nan)
+        print(f"  {k:>24}: {v:.3f}")
+    print(f"  {'realtime_factor':>24}: {m['realtime_factor']:.0f}x")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "demo":
+        return batch_main(argv[1:])
+    return batch_main(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

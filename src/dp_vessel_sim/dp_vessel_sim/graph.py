@@ -1,0 +1,274 @@
+"""Run the whole node graph, one OS process per node, as a user would.
+
+No launch system: each node is started with :mod:`dp_interfaces.process`
+(exactly the executable ``ros2 run`` runs) with ``-p`` overrides taken from a
+scenario file, the recorder first, the plant (owner of ``/clock``) last once
+every node is visible in the ROS graph.  This process joins the graph with a
+small monitor node that publishes the scenario's set point (transient-local)
+and prints progress (sim time, position and heading error).  When the plant
+reaches the duration it exits; then every node is stopped by its process
+group, last started first, and the recorder closes the bag.
+
+Used by ``make demo``, the graph test and ``bench/graph_rtf.py``::
+
+    python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \\
+        --duration 600 --rtf 10 --out runs/demo
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import random
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from dp_core.simulate import Scenario
+from dp_core.vessel import wrap_angle
+from dp_interfaces.process import NodeGroup, ros_env
+
+__all__ = ["GraphRun", "run_graph"]
+
+REPO = Path(__file__).resolve().parents[3]
+NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "disturbances")
+
+
+@dataclass
+class GraphRun:
+    """What a graph run produced."""
+
+    out_dir: Path
+    bag: Path
+    duration: float
+    rtf: float
+    wall_seconds: float
+    exit_codes: dict[str, int] = field(default_factory=dict)
+    final_sim_time: float = 0.0
+    errors: list[tuple[float, float, float]] = field(default_factory=list)  # (t, horizontal m, heading rad)
+    diagnostics: dict[str, dict[str, str]] = field(default_factory=dict)  # latest values per status name
+
+
+def _p(name: str, value: object) -> list[str]:
+    if isinstance(value, bool):
+        value = "true" if value else "false"
+    return ["-p", f"{name}:={value}"]
+
+
+def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str, str, list[str]]]:
+    """``{exe: (package, executable, ros_args)}`` for every node of a scenario's graph."""
+    f = {k: str(v) for k, v in sc.files.items()}
+    ctrl_exe = f"{controller}_controller"
+    ctrl_args = [
+        *_p("vessel_file", f["vessel"]),
+        *_p("thrusters_file", f["thrusters"]),
+        *_p("sensors_file", f["sensors"]),
+    ]
+    if controller == "lqg":
+        ctrl_args += _p("controller_file", f["controller"])
+        if sc.integral is not None:
+            ctrl_args += _p("integral", sc.integral)
+    else:
+        ctrl_args += _p("controller_file", str(Path(f["controller"]).with_name("pid.yaml")))
+    return {
+        "gps": (
+            "dp_sensors",
+            "gps",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 11),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "gyro": (
+            "dp_sensors",
+            "gyro",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 12),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "disturbances": ("dp_vessel_sim", "disturbances", _p("scenario_file", str(sc.path.resolve()))),
+        ctrl_exe: ("dp_controller", ctrl_exe, ctrl_args),
+    }
+
+
+def run_graph(
+    scenario_path: str | Path,
+    out_dir: str | Path,
+    duration: float | None = None,
+    rtf: float = 10.0,
+    domain_id: int | None = None,
+    controller: str = "lqg",
+    progress: Callable[[str], None] | None = print,
+    progress_period: float = 2.0,
+    startup_timeout: float = 30.0,
+) -> GraphRun:
+    """Run the scenario's graph until the plant has simulated ``duration`` s.
+
+    Parameters
+    ----------
+    scenario_path : path
+        A ``config/scenarios/*.yaml`` file.
+    out_dir : path
+        Receives ``bag/`` (rosbag2 MCAP) and ``logs/<exe>.log``.
+    duration : float, optional
+        Sim seconds (default: the scenario's).
+    rtf : float
+        Real-time factor of the plant.
+    domain_id : int, optional
+        ROS_DOMAIN_ID (default: a random one in 1..101).
+    controller : {"lqg", "pid"}
+        Which controller node to run.
+    progress : callable, optional
+        Receives one progress line every ``progress_period`` wall seconds.
+    """
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+
+    from dp_interfaces import convert
+    from dp_interfaces.topics import TOPICS
+
+    sc = Scenario.load(scenario_path)
+    T = sc.duration if duration is None else float(duration)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    bag = out / "bag"
+    domain = random.randint(1, 101) if domain_id is None else domain_id
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env = ros_env(domain_id=domain)
+    run = GraphRun(out_dir=out, bag=bag, duration=T, rtf=rtf, wall_seconds=0.0)
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("dp_graph_monitor", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    setpoint_pub = node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
+    state: dict[str, object] = {"t": 0.0}
+
+    def on_odom(msg: Odometry) -> None:
+        eta, _ = convert.parse_odometry(msg)
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        e = eta - sc.setpoint
+        state["t"] = t
+        run.errors.append((t, math.hypot(e[0], e[1]), float(wrap_angle(e[2]))))
+
+    def on_diag(msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            run.diagnostics[st.name] = {kv.key: kv.value for kv in st.values} | {"_message": st.message}
+
+    node.create_subscription(Odometry, "/dp/vessel/odom", on_odom, TOPICS["/dp/vessel/odom"].qos)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, TOPICS["/diagnostics"].qos)
+
+    def spin_for(seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+
+    wall0 = time.monotonic()
+    group = NodeGroup(env=env, log_dir=out / "logs", stop_timeout=10.0)
+    try:
+        group.start(
+            "dp_vessel_sim", "bag_recorder", ros_args=[*_p("output", str(bag)), *_p("use_sim_time", False)]
+        )
+        args = node_arguments(sc, controller)
+        for pkg, exe, ros_args in args.values():
+            group.start(pkg, exe, ros_args=ros_args)
+        wanted = {*NODES_REQUIRED, f"{controller}_controller"}
+        deadline = time.monotonic() + startup_timeout
+        while True:
+            names = set(node.get_node_names())
+            dead = [p.exe for p in group.processes if not p.alive]
+            if dead:
+                raise RuntimeError(
+                    f"node(s) exited during start-up: {', '.join(dead)} (logs in {out / 'logs'})"
+                )
+            if wanted <= names:
+                break
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"nodes not up after {startup_timeout:g} s: {sorted(wanted - names)}")
+            spin_for(0.2)
+        setpoint_pub.publish(convert.pose_msg(sc.setpoint, 0.0))
+        spin_for(1.0)  # let the recorder and controller match every publisher
+        plant = group.start(
+            "dp_vessel_sim",
+            "vessel_plant",
+            ros_args=[
+                *_p("scenario_file", str(sc.path.resolve())),
+                *_p("rtf", float(rtf)),
+                *_p("duration_s", float(T)),
+            ],
+        )
+        budget = 60.0 + 3.0 * T / rtf
+        next_report = time.monotonic() + progress_period
+        while plant.alive:
+            spin_for(0.1)
+            if progress is not None and time.monotonic() >= next_report:
+                next_report += progress_period
+                if run.errors:
+                    t, eh, ep = run.errors[-1]
+                    elapsed = time.monotonic() - wall0
+                    progress(
+                        f"  sim {t:7.1f} / {T:.0f} s   position error {eh:5.2f} m   "
+                        f"heading error {math.degrees(ep):+5.2f} deg   (wall {elapsed:5.1f} s)"
+                    )
+            if time.monotonic() - wall0 > budget:
+                raise RuntimeError(f"graph run exceeded its wall-clock budget of {budget:.0f} s")
+        if plant.returncode not in (0, None):
+            raise RuntimeError(f"vessel_plant exited with status {plant.returncode} (see {out / 'logs'})")
+        spin_for(0.5)  # last messages reach the recorder
+        run.final_sim_time = float(state["t"])  # type: ignore[arg-type]
+    finally:
+        try:
+            run.exit_codes = group.stop_all()
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+    run.wall_seconds = time.monotonic() - wall0
+    return run
+
+
+def summarize(run: GraphRun, warmup: float) -> dict[str, float]:
+    """RMS/p95/max horizontal and heading error of the monitor's ground-truth samples."""
+    arr = np.array([e for e in run.errors if e[0] >= warmup])
+    if arr.size == 0:
+        return {}
+    h, p = arr[:, 1], np.abs(arr[:, 2])
+    return {
+        "horizontal_rms_m": float(np.sqrt(np.mean(h**2))),
+        "horizontal_p95_m": float(np.percentile(h, 95)),
+        "horizontal_max_m": float(h.max()),
+        "heading_rms_deg": float(np.degrees(np.sqrt(np.mean(p**2)))),
+        "heading_max_deg": float(np.degrees(p.max())),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m dp_vessel_sim.graph SCENARIO [--duration S] [--rtf X] [--out DIR]``."""
+    ap = argparse.ArgumentParser(description="Run the DP node graph (one process per node).")
+    ap.add_argument("scenario", type=Path)
+    ap.add_argument("--duration", type=float, default=None)
+    ap.add_argument("--rtf", type=float, default=10.0)
+    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--controller", choices=("lqg", "pid"), default="lqg")
+    a = ap.parse_args(argv)
+    out = a.out or REPO / "runs" / time.strftime("%Y%m%d-%H%M%S")
+    run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+    print(f"bag: {run.bag}")
+    print(summarize(run, Scenario.load(a.scenario).warmup))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,280 @@
+"""``vessel_plant`` node: the simulated supply vessel, owner of sim time.
+
+Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
+(eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
+time, paced against the wall clock by ``rtf`` (1.0 = real time), and
+publishes ``/clock`` after every step.  Inputs are held between messages
+(zero-order hold): the newest thruster command and the newest wind, wave and
+current wrenches.  A command older than ``command_timeout_s`` ramps the
+thrusters to zero (at their rate limit) and raises a diagnostic; a stale
+disturbance wrench is replaced by zero.
+
+Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
+``odom_rate_hz`` and ``/dp/thrusters/state`` (actual angle and thrust) at the
+same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
+come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
+
+Run::
+
+    ros2 run dp_vessel_sim vessel_plant --ros-args --params-file config/nodes/vessel_plant.yaml
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
+from dp_core.config import ConfigError
+from dp_core.simulate import PLANTS, Scenario
+from dp_core.thrusters import AzimuthThrusters, load_thrusters
+from dp_core.vessel import load_vessel
+from dp_interfaces import convert, validate
+from dp_interfaces.frames import THRUSTER_NAMES
+from dp_interfaces.node_util import (
+    Diagnostics,
+    ParamSpec,
+    StartupError,
+    check_file,
+    declare_parameters,
+    installed_config,
+    register_update_checks,
+    run_node,
+    validated_subscription,
+)
+from dp_interfaces.topics import TOPICS
+
+__all__ = ["VesselPlant", "main"]
+
+PACKAGE = "dp_vessel_sim"
+DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
+DISTURBANCES = ("wind", "waves", "current")
+# Steps run in one wall tick at most when the plant falls behind its rtf.
+MAX_CATCH_UP_STEPS = 50
+
+
+def _specs() -> list[ParamSpec]:
+    return [
+        ParamSpec(
+            "scenario_file",
+            installed_config(PACKAGE, DEFAULT_SCENARIO),
+            "scenario YAML: vessel and thruster files, plant model, dt, initial pose",
+            read_only=True,
+            check=check_file,
+        ),
+        ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
+        ParamSpec(
+            "odom_rate_hz", 20.0, "ground-truth odometry and thruster state rate (sim Hz)", range=(0.1, 200.0)
+        ),
+        ParamSpec(
+            "command_timeout_s",
+            1.0,
+            "thrusters ramp to zero when the newest command is older than this (sim s)",
+            range=(0.05, 3600.0),
+        ),
+        ParamSpec(
+            "disturbance_timeout_s",
+            1.0,
+            "a wind/wave/current wrench older than this (sim s) is replaced by zero",
+            range=(0.05, 3600.0),
+        ),
+        ParamSpec(
+            "duration_s",
+            0.0,
+            "stop after this much sim time and exit (0 = run until shut down)",
+            range=(0.0, 1.0e7),
+            read_only=True,
+        ),
+    ]
+
+
+class VesselPlant(Node):
+    """The plant node (name ``vessel_plant``); see the module docstring."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        # The plant generates sim time; it never listens to /clock itself.
+        overrides = list(node_kwargs.pop("parameter_overrides", []))
+        overrides.append(Parameter("use_sim_time", value=False))
+        super().__init__("vessel_plant", parameter_overrides=overrides, **node_kwargs)
+        self._specs = _specs()
+        p = declare_parameters(self, self._specs)
+        try:
+            sc = Scenario.load(p["scenario_file"])
+            vp = load_vessel(sc.files["vessel"])
+            tp = load_thrusters(sc.files["thrusters"])
+        except ConfigError as exc:
+            raise StartupError(f"{self.get_name()}: {exc}") from None
+        self.scenario = sc
+        self.vessel = PLANTS[sc.plant](vp)
+        self.thrusters = AzimuthThrusters(tp)
+        self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
+        self.dt = sc.dt
+        self.rtf = p["rtf"]
+        self.command_timeout = p["command_timeout_s"]
+        self.disturbance_timeout = p["disturbance_timeout_s"]
+        self.duration = p["duration_s"]
+        self.odom_every = max(1, round(1.0 / (p["odom_rate_hz"] * self.dt)))
+
+        self.eta = sc.initial_eta.copy()
+        self.nu = sc.initial_nu.copy()
+        self.k = 0  # steps done; sim time = k * dt
+        self.cmd_fraction = [0.0, 0.0]
+        self.cmd_angle = [float(a) for a in self.thrusters.angle]
+        self.cmd_time = -math.inf
+        self.clipped = 0
+        self.wrench = {name: np.zeros(3) for name in DISTURBANCES}
+        self.wrench_time = dict.fromkeys(DISTURBANCES, -math.inf)
+
+        self.diagnostics = Diagnostics(self, "plant")
+        self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
+        self.pub_odom = self.create_publisher(Odometry, "/dp/vessel/odom", TOPICS["/dp/vessel/odom"].qos)
+        self.pub_state = self.create_publisher(
+            JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
+        )
+        validated_subscription(
+            self,
+            JointState,
+            "/dp/thrusters/command",
+            validate.validate_joint_state,
+            self._on_command,
+            self.diagnostics,
+        )
+        for name in DISTURBANCES:
+            validated_subscription(
+                self,
+                WrenchStamped,
+                f"/dp/disturbance/{name}",
+                validate.validate_wrench,
+                lambda msg, name=name: self._on_wrench(name, msg),
+                self.diagnostics,
+            )
+        register_update_checks(self, self._specs, self._on_update)
+
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._anchor_wall = time.monotonic()
+        self._anchor_k = 0
+        self._tick_period = max(0.001, min(0.02, self.dt / self.rtf))
+        self._timer = self.create_timer(self._tick_period, self._on_tick, clock=self._wall)
+        self._publish_clock()
+        self._publish_state()
+        self.finished = False
+        self.get_logger().info(
+            f"plant '{sc.plant}' from {p['scenario_file']}: dt {self.dt:g} s, rtf {self.rtf:g}"
+        )
+
+    # -- inputs ------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Sim time (s)."""
+        return self.k * self.dt
+
+    def _on_command(self, msg: JointState) -> None:
+        angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
+        if np.any(thrust < 0.0):
+            # Azimuth thrust is one-directional: a negative effort is a malformed command.
+            self.diagnostics.drop("negative thrust", "/dp/thrusters/command")
+            return
+        fraction = thrust / self.max_thrust
+        if np.any(fraction > 1.0 + 1e-9):
+            self.clipped += 1
+            self.diagnostics.set_value("commands clipped to max thrust", self.clipped)
+        self.cmd_fraction = [min(1.0, max(0.0, float(f))) for f in fraction]
+        self.cmd_angle = [float(a) for a in angle]
+        self.cmd_time = self.t
+
+    def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
+        self.wrench[name] = convert.parse_wrench(msg)
+        self.wrench_time[name] = self.t
+
+    def _on_update(self, changed: dict[str, Any]) -> None:
+        if "rtf" in changed:
+            self.rtf = changed["rtf"]
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+        if "command_timeout_s" in changed:
+            self.command_timeout = changed["command_timeout_s"]
+        if "disturbance_timeout_s" in changed:
+            self.disturbance_timeout = changed["disturbance_timeout_s"]
+        if "odom_rate_hz" in changed:
+            self.odom_every = max(1, round(1.0 / (changed["odom_rate_hz"] * self.dt)))
+
+    # -- stepping ----------------------------------------------------------------
+    def _on_tick(self) -> None:
+        if self.finished:
+            return
+        due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
+        n = due - self.k
+        if n > MAX_CATCH_UP_STEPS:
+            # Cannot keep up: run what we can and re-anchor (achieved rtf is reported).
+            n = MAX_CATCH_UP_STEPS
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k + n
+            self.diagnostics.set_value("behind rtf (re-anchored)", "yes")
+        for _ in range(max(0, n)):
+            self._step()
+            if self.duration > 0.0 and self.t >= self.duration - 1e-9:
+                self.finished = True
+                self.get_logger().info(f"duration {self.duration:g} s reached: exiting")
+                self._publish_state()
+                # spin() then leaves with ExternalShutdownException; run_node cleans up.
+                rclpy.try_shutdown(context=self.context)
+                break
+
+    def _step(self) -> None:
+        t = self.t
+        if t - self.cmd_time > self.command_timeout:
+            cmd_f = (0.0, 0.0)
+            self.diagnostics.warn(
+                "no thruster command"
+                if self.cmd_time == -math.inf
+                else "thruster command timed out: ramping to zero"
+            )
+        else:
+            cmd_f = self.cmd_fraction
+            self.diagnostics.ok("running")
+        tau = list(self.thrusters.step(cmd_f, self.cmd_angle, self.dt))
+        for name in DISTURBANCES:
+            if t - self.wrench_time[name] <= self.disturbance_timeout:
+                w = self.wrench[name]
+                tau[0] += w[0]
+                tau[1] += w[1]
+                tau[2] += w[2]
+        # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
+        self.eta, self.nu = self.vessel.step(self.eta, self.nu, tau, self.dt)
+        self.k += 1
+        self._publish_clock()
+        if self.k % self.odom_every == 0:
+            self._publish_state()
+
+    def _publish_clock(self) -> None:
+        msg = ClockMsg()
+        msg.clock = convert.time_msg(self.t)
+        self.pub_clock.publish(msg)
+
+    def _publish_state(self) -> None:
+        t = self.t
+        self.pub_odom.publish(convert.odometry_msg(self.eta, self.nu, t))
+        thrust = np.asarray(self.thrusters.fraction) * self.max_thrust
+        self.pub_state.publish(convert.joint_state_msg(THRUSTER_NAMES, self.thrusters.angle, thrust, t))
+        self.diagnostics.set_value("sim_time_s", f"{t:.2f}")
+        self.diagnostics.set_value(
+            "achieved_rtf",
+            f"{(self.k - self._anchor_k) * self.dt / max(1e-9, time.monotonic() - self._anchor_wall):.2f}",
+        )
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run dp_vessel_sim vessel_plant``."""
+    return run_node(VesselPlant, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
