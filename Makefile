@@ -36,14 +36,22 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 		chmod +x $(VENV)/bin/$$exe; done
 	@touch $@
 
+# Commands run inside the workspace environment (what `source install/setup.bash` gives).
+WS := source $(VENV)/bin/activate && export AMENT_PREFIX_PATH="$$VIRTUAL_ENV$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}" \
+	&& source install/setup.bash &&
+DEMO_DURATION ?= 600
+DEMO_RTF ?= 10
+
 demo: setup
-	$(PY) -m dp_core.cli demo
+	$(WS) python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \
+		--duration $(DEMO_DURATION) --rtf $(DEMO_RTF) --analyze
 
 test: setup
 	$(PY) -m pytest -q
 
 bench: setup
 	$(PY) bench/batch_speed.py
+	$(PY) bench/graph_rtf.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .

@@ -25,6 +25,7 @@ scenario:
     east: {value: 0.0, unit: m}
     heading: {value: 0.0, unit: deg}
   environment:
+    ramp: {value: 120.0, unit: s, source: "start-up: environment switched on smoothly over 120 s (inside the warm-up)"}
     current:
       speed: {value: 2.0, unit: kn, source: "thesis fig. 21: 2 kn current"}
       direction_to:

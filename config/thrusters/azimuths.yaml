@@ -17,7 +17,7 @@ thrusters:
         (0.077 Lpp) forward of the AP, i.e. 41.4 - 6.4 m aft of midships
     l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
     max_thrust:
-      value: 4.5e5
+      value: 7.0e5
       unit: N
       source: >-
         estimate: bollard thrust of a ~3 MW ducted azimuth (~150 N/kW); starting
@@ -33,7 +33,7 @@ thrusters:
         forward of midships
     l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
     max_thrust:
-      value: 4.5e5
+      value: 7.0e5
       unit: N
       source: >-
         thesis section 2.3: the two thrusters are the same size; same estimate and

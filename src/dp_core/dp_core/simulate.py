@@ -84,6 +84,7 @@ class Scenario:
     environment: Section
     warmup: float
     checks: dict[str, float] = field(default_factory=dict)
+    parts: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
@@ -131,7 +132,7 @@ class Scenario:
             raise ev.error("warmup", f"must be shorter than the duration ({duration:g} s)")
         checks_sec = ev.section("checks", optional=True)
         checks = {k: checks_sec.number(k) for k in checks_sec.keys()}
-        return cls(
+        sc = cls(
             name=sec.string("name"),
             path=path,
             description=sec.string("description", ""),
@@ -151,6 +152,10 @@ class Scenario:
             warmup=warmup,
             checks=checks,
         )
+        # Fail at load, not minutes into a run: every referenced file and the
+        # environment section are parsed and validated now.
+        sc.parts = build(sc)
+        return sc
 
 
 def _pose(sec: Section) -> np.ndarray:
@@ -237,6 +242,7 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
     """
     import time as _time
 
+    # Fresh objects for every run (controller, thruster and sensor state).
     parts = build(scenario)
     vessel, thr, alloc = parts["vessel"], parts["thrusters"], parts["allocator"]
     env, gps, gyro, ctrl = parts["environment"], parts["gps"], parts["gyro"], parts["controller"]

@@ -11,8 +11,12 @@ wrenches computed from the newest ground-truth odometry:
   relative current (eq. 21), ``Vessel.current_load``; the plant itself runs in
   still water.
 
-No odometry yet, or odometry older than ``odom_timeout_s``: nothing is
-published and ``/diagnostics`` says WARN.
+Timing: the wrenches are computed when a ground-truth odometry sample
+arrives whose stamp reaches the next publishing instant (every 1/``rate_hz``
+of sim time), and are stamped with that sample's time, so the loads are
+exactly as fresh as the plant's state and the rate is exact whatever the
+wall-clock load.  A sim-time watchdog reports stale or missing odometry
+(``odom_timeout_s``) on ``/diagnostics``.
 
 Run::
 
@@ -21,6 +25,7 @@ Run::
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -71,7 +76,12 @@ def _specs() -> list[ParamSpec]:
             range=(-1, 2**31 - 1),
             read_only=True,
         ),
-        ParamSpec("rate_hz", 20.0, "wrench publishing rate (sim Hz)", range=(0.1, 200.0)),
+        ParamSpec(
+            "rate_hz",
+            20.0,
+            "wrench rate (sim Hz); at most the plant's odometry rate, which triggers it",
+            range=(0.1, 200.0),
+        ),
         ParamSpec(
             "odom_timeout_s",
             1.0,
@@ -111,19 +121,24 @@ class DisturbanceNode(Node):
         validated_subscription(
             self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
         )
-        self._timer = self.create_timer(1.0 / p["rate_hz"], self._on_timer)
+        self.period = 1.0 / p["rate_hz"]
+        self._next_t = -math.inf
+        self._timer = self.create_timer(0.5, self._on_timer)  # sim-time watchdog
         register_update_checks(self, self._specs, self._on_update)
         self.diagnostics.warn("no odometry yet on /dp/vessel/odom")
 
     def _on_odom(self, msg: Odometry) -> None:
         eta, nu = convert.parse_odometry(msg)
-        self._truth = (stamp_to_sec(msg.header.stamp), eta, nu)
+        t = stamp_to_sec(msg.header.stamp)
+        self._truth = (t, eta, nu)
+        if t + 1e-6 >= self._next_t:
+            self._publish(t, eta, nu)
+            # Next instant on the grid of the period (no drift, no double publication).
+            self._next_t = (math.floor(t / self.period + 1e-6) + 1) * self.period
 
     def _on_update(self, changed: dict[str, Any]) -> None:
         if "rate_hz" in changed:
-            self._timer.cancel()
-            self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / changed["rate_hz"], self._on_timer)
+            self.period = 1.0 / changed["rate_hz"]
         if "odom_timeout_s" in changed:
             self.odom_timeout = changed["odom_timeout_s"]
 
@@ -131,10 +146,11 @@ class DisturbanceNode(Node):
         t = sim_now(self)
         if self._truth is None:
             return
-        t_odom, eta, nu = self._truth
+        t_odom = self._truth[0]
         if t - t_odom > self.odom_timeout:
             self.diagnostics.warn(f"odometry is {t - t_odom:.2f} s old: not publishing")
-            return
+
+    def _publish(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
         f = self.environment.forces(t, eta, nu)
         current = self.vessel.current_load(eta, nu, f.current_ned)
         for name, tau in (("wind", f.wind), ("waves", f.waves), ("current", current)):

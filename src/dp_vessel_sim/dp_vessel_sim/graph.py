@@ -52,6 +52,24 @@ class GraphRun:
     final_sim_time: float = 0.0
     errors: list[tuple[float, float, float]] = field(default_factory=list)  # (t, horizontal m, heading rad)
     diagnostics: dict[str, dict[str, str]] = field(default_factory=dict)  # latest values per status name
+    pids: dict[str, int] = field(default_factory=dict)  # exe -> pid (= process group id)
+    # Wall-clock receive times (s, monotonic) at the monitor, keyed by header stamp (ns):
+    # a gyro sample and the command computed from it carry the same stamp.
+    gyro_wall: dict[int, float] = field(default_factory=dict)
+    command_wall: dict[int, float] = field(default_factory=dict)
+    odom_wall: list[tuple[float, float]] = field(default_factory=list)  # (sim t, wall t)
+
+    def latencies_ms(self) -> np.ndarray:
+        """Gyro publication -> command latency (ms) for every command with a matching gyro stamp."""
+        common = sorted(set(self.gyro_wall) & set(self.command_wall))
+        return np.array([1e3 * (self.command_wall[k] - self.gyro_wall[k]) for k in common])
+
+    def achieved_rtf(self) -> float:
+        """Sim seconds per wall second over the run, from the ground-truth odometry."""
+        if len(self.odom_wall) < 2:
+            return math.nan
+        (t0, w0), (t1, w1) = self.odom_wall[0], self.odom_wall[-1]
+        return (t1 - t0) / max(1e-9, w1 - w0)
 
 
 def _p(name: str, value: object) -> list[str]:
@@ -109,6 +127,7 @@ def run_graph(
     progress: Callable[[str], None] | None = print,
     progress_period: float = 2.0,
     startup_timeout: float = 30.0,
+    measure_latency: bool = False,
 ) -> GraphRun:
     """Run the scenario's graph until the plant has simulated ``duration`` s.
 
@@ -128,12 +147,16 @@ def run_graph(
         Which controller node to run.
     progress : callable, optional
         Receives one progress line every ``progress_period`` wall seconds.
+    measure_latency : bool
+        Also record wall-clock receive times of gyro samples and commands
+        (:meth:`GraphRun.latencies_ms`).
     """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import Imu, JointState
 
     from dp_interfaces import convert
     from dp_interfaces.topics import TOPICS
@@ -162,6 +185,17 @@ def run_graph(
         e = eta - sc.setpoint
         state["t"] = t
         run.errors.append((t, math.hypot(e[0], e[1]), float(wrap_angle(e[2]))))
+        run.odom_wall.append((t, time.monotonic()))
+
+    def stamp_ns(msg: object) -> int:
+        st = msg.header.stamp  # type: ignore[attr-defined]
+        return st.sec * 1_000_000_000 + st.nanosec
+
+    def on_gyro(msg: Imu) -> None:
+        run.gyro_wall[stamp_ns(msg)] = time.monotonic()
+
+    def on_command(msg: JointState) -> None:
+        run.command_wall[stamp_ns(msg)] = time.monotonic()
 
     def on_diag(msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -169,6 +203,11 @@ def run_graph(
 
     node.create_subscription(Odometry, "/dp/vessel/odom", on_odom, TOPICS["/dp/vessel/odom"].qos)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, TOPICS["/diagnostics"].qos)
+    if measure_latency:
+        node.create_subscription(Imu, "/dp/sensors/gyro/imu", on_gyro, TOPICS["/dp/sensors/gyro/imu"].qos)
+        node.create_subscription(
+            JointState, "/dp/thrusters/command", on_command, TOPICS["/dp/thrusters/command"].qos
+        )
 
     def spin_for(seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -229,6 +268,7 @@ def run_graph(
         spin_for(0.5)  # last messages reach the recorder
         run.final_sim_time = float(state["t"])  # type: ignore[arg-type]
     finally:
+        run.pids = {p.exe: p.pid for p in group.processes}
         try:
             run.exit_codes = group.stop_all()
         finally:
@@ -254,20 +294,67 @@ def summarize(run: GraphRun, warmup: float) -> dict[str, float]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m dp_vessel_sim.graph SCENARIO [--duration S] [--rtf X] [--out DIR]``."""
-    ap = argparse.ArgumentParser(description="Run the DP node graph (one process per node).")
-    ap.add_argument("scenario", type=Path)
-    ap.add_argument("--duration", type=float, default=None)
-    ap.add_argument("--rtf", type=float, default=10.0)
-    ap.add_argument("--out", type=Path, default=None)
-    ap.add_argument("--controller", choices=("lqg", "pid"), default="lqg")
-    a = ap.parse_args(argv)
-    out = a.out or REPO / "runs" / time.strftime("%Y%m%d-%H%M%S")
-    run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
-    print(f"bag: {run.bag}")
-    print(summarize(run, Scenario.load(a.scenario).warmup))
+def analyze(run: GraphRun, sc: Scenario) -> int:
+    """Run ``dp-analyze`` on the run's bag into ``<out>/analysis``; print the headline numbers."""
+    import json
+
+    from dp_core.analysis import main as analyze_main
+
+    out = run.out_dir / "analysis"
+    code = analyze_main(
+        [
+            str(run.bag),
+            "--out",
+            str(out),
+            "--warmup",
+            str(min(sc.warmup, 0.5 * run.duration)),
+            "--thrusters",
+            str(sc.files["thrusters"]),
+            "--sensors",
+            str(sc.files["sensors"]),
+        ]
+    )
+    if code != 0:
+        return code
+    m = json.loads((out / "metrics.json").read_text())
+    print(f"report:  {out / 'report.md'}")
+    print(f"metrics: {out / 'metrics.json'}")
+    flat = {}
+    for k, v in m.items():
+        if isinstance(v, dict):
+            flat.update({f"{k}.{kk}": vv for kk, vv in v.items() if isinstance(vv, int | float)})
+        elif isinstance(v, int | float):
+            flat[k] = v
+    for k, v in flat.items():
+        if any(w in k for w in ("rms", "p95", "max", "peak")) and "rate" not in k:
+            print(f"  {k:>44}: {v:.3f}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m dp_vessel_sim.graph SCENARIO [--duration S] [--rtf X] [--out DIR] [--analyze]``."""
+    ap = argparse.ArgumentParser(description="Run the DP node graph (one process per node).")
+    ap.add_argument(
+        "scenario",
+        type=Path,
+        nargs="?",
+        default=REPO / "config" / "scenarios" / "exp6_full_environment_noise.yaml",
+    )
+    ap.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
+    ap.add_argument("--rtf", type=float, default=10.0, help="real-time factor (default 10)")
+    ap.add_argument("--out", type=Path, default=None, help="output folder (default runs/<timestamp>)")
+    ap.add_argument("--controller", choices=("lqg", "pid"), default="lqg")
+    ap.add_argument("--analyze", action="store_true", help="run dp-analyze on the bag afterwards")
+    a = ap.parse_args(argv)
+    sc = Scenario.load(a.scenario)
+    out = a.out or REPO / "runs" / time.strftime("%Y%m%d-%H%M%S")
+    T = sc.duration if a.duration is None else a.duration
+    print(f"{sc.name}: {sc.description}; {T:g} s of sim time at rtf {a.rtf:g}, one process per node")
+    run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+    print(f"all nodes stopped (exit codes {run.exit_codes}); wall time {run.wall_seconds:.1f} s")
+    print(f"bag:     {run.bag}")
+    print(f"logs:    {out / 'logs'}")
+    return analyze(run, sc) if a.analyze else 0
 
 
 if __name__ == "__main__":

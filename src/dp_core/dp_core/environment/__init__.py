@@ -38,6 +38,9 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         include_first_order: true
         include_second_order: true
 
+``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
+smoothly over that time (:meth:`Environment.ramp`).
+
 Sub-seeds: the scenario seed is split deterministically (``numpy.random.SeedSequence``
 with a fixed key per part) into one seed each for current, wind and waves, so
 switching one part off does not change the realisation of the others.
@@ -45,6 +48,7 @@ switching one part off does not change the realisation of the others.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -128,19 +132,42 @@ class Environment:
     waves : Waves or None
     """
 
-    def __init__(self, current: Current | None = None, wind: Wind | None = None, waves: Waves | None = None):
+    def __init__(
+        self,
+        current: Current | None = None,
+        wind: Wind | None = None,
+        waves: Waves | None = None,
+        ramp_time: float = 0.0,
+    ):
+        if not (math.isfinite(ramp_time) and ramp_time >= 0.0):
+            raise ValueError(f"ramp_time must be finite and >= 0 s, got {ramp_time}")
         self.current = current
         self.wind = wind
         self.waves = waves
+        self.ramp_time = float(ramp_time)
+
+    def ramp(self, t: float) -> float:
+        """Start-up factor in [0, 1]: 0.5 (1 - cos(pi t / ramp_time)) until ``ramp_time``, then 1.
+
+        Switching a storm on at t = 0 is an impulse no real vessel meets; a smooth
+        ramp (as in MSS/OrcaFlex-style simulations) lets the run start from rest.
+        """
+        if t >= self.ramp_time:
+            return 1.0
+        if t <= 0.0:
+            return 0.0
+        return 0.5 * (1.0 - math.cos(math.pi * t / self.ramp_time))
 
     def forces(self, t: float, eta: np.ndarray, nu: np.ndarray) -> EnvForces:
         """Loads and current at time ``t`` (s) for ``eta = [n, e, psi]``, ``nu = [u, v, r]``."""
-        wind = self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
+        k = self.ramp(t)
+        wind = k * self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
         if self.waves is not None:
             tau1, tau2 = self.waves.force(t, eta)
+            tau1, tau2 = k * tau1, k * tau2
         else:
             tau1, tau2 = np.zeros(3), np.zeros(3)
-        current = self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
+        current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
 
     @classmethod
@@ -165,7 +192,8 @@ class Environment:
         wave_load_model : WaveLoadModel, optional
             RAO source for the waves; default ``ParametricWaveLoads.from_vessel(vessel_params)``.
         """
-        sec.reject_unknown({"current", "wind", "waves"})
+        sec.reject_unknown({"current", "wind", "waves", "ramp"})
+        ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
 
         def part(key: str) -> Section | None:
             if key not in sec:
@@ -187,4 +215,4 @@ class Environment:
                 else ParametricWaveLoads.from_vessel(vessel_params)
             )
             waves = Waves(params, model, sub_seed(seed, "waves"))
-        return cls(current, wind, waves)
+        return cls(current, wind, waves, ramp_time)

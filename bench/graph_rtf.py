@@ -1,0 +1,101 @@
+"""Benchmark: how fast the node graph can run, and its sensor-to-command latency.
+
+For each real-time factor of a ladder, runs the full graph (one OS process per
+node, loopback DDS) on thesis experiment 6 for ``--duration`` sim seconds and
+checks, from the controller's /diagnostics and the monitor's receive times:
+
+- no missed cycle: the controller computed every control instant
+  (cycles >= duration / period - 1) and none was late (computed without the
+  gyro sample of its own instant);
+- every command came from a measurement less than one control period old
+  (``max_measurement_age_s`` < period);
+- the plant achieved at least 90 % of the requested rtf.
+
+``max_rtf`` is the highest rung that passes.  Latency: wall-clock time from a
+gyro sample's arrival at a monitor node to the arrival of the command stamped
+with the same instant (both over DDS at the monitor: one controller hop plus
+its computation), median and 95th percentile at the rtf of 10.
+
+Writes bench/results/graph_rtf.json.  Target: max_rtf >= 20, latency_ms_p50 < 2.
+
+    .venv/bin/python bench/graph_rtf.py [--ladder 5,10,20,30,40] [--duration 120]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+for pkg in ("dp_core", "dp_interfaces", "dp_vessel_sim"):
+    sys.path.insert(0, str(ROOT / "src" / pkg))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+import numpy as np  # noqa: E402
+from dp_vessel_sim.graph import run_graph  # noqa: E402
+
+SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+PERIOD = 0.1
+
+
+def rung(rtf: float, duration: float) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        run = run_graph(SCENARIO, tmp, duration=duration, rtf=rtf, progress=None, measure_latency=True)
+    diag = next(v for k, v in run.diagnostics.items() if k.startswith("lqg_controller"))
+    cycles, late = int(diag["cycles"]), int(diag["late_cycles"])
+    age = float(diag["max_measurement_age_s"])
+    lat = run.latencies_ms()
+    achieved = run.achieved_rtf()
+    expected = int(duration / PERIOD)
+    ok = cycles >= expected - 1 and late == 0 and age < PERIOD and achieved >= 0.9 * rtf
+    out = {
+        "rtf": rtf,
+        "achieved_rtf": round(achieved, 2),
+        "cycles": cycles,
+        "expected_cycles": expected,
+        "late_cycles": late,
+        "max_measurement_age_s": age,
+        "latency_ms_p50": float(np.percentile(lat, 50)) if lat.size else None,
+        "latency_ms_p95": float(np.percentile(lat, 95)) if lat.size else None,
+        "pass": bool(ok),
+    }
+    print(json.dumps(out), flush=True)
+    return out
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--ladder", default="5,10,20,30,40,60")
+    p.add_argument("--duration", type=float, default=120.0, help="sim seconds per rung")
+    p.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "graph_rtf.json")
+    a = p.parse_args()
+    rungs = []
+    for rtf in (float(x) for x in a.ladder.split(",")):
+        r = rung(rtf, a.duration)
+        rungs.append(r)
+        if not r["pass"]:
+            break
+    passed = [r["rtf"] for r in rungs if r["pass"]]
+    ref = next((r for r in rungs if r["rtf"] == 10.0), rungs[0])
+    result = {
+        "scenario": SCENARIO.stem,
+        "duration_s_per_rung": a.duration,
+        "max_rtf": max(passed) if passed else 0.0,
+        "latency_ms_p50": ref["latency_ms_p50"],
+        "latency_ms_p95": ref["latency_ms_p95"],
+        "latency_at_rtf": ref["rtf"],
+        "targets": {"max_rtf": 20.0, "latency_ms_p50": 2.0},
+        "rungs": rungs,
+    }
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps({k: v for k, v in result.items() if k != "rungs"}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

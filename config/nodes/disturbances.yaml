@@ -1,0 +1,9 @@
+# ROS 2 parameters of the `disturbances` node (dp_vessel_sim), for --params-file:
+#   ros2 run dp_vessel_sim disturbances --ros-args --params-file config/nodes/disturbances.yaml
+# The environment (current, wind, waves) is the scenario file's environment: section.
+disturbances:
+  ros__parameters:
+    use_sim_time: true
+    seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)
+    rate_hz: 20.0       # wrench rate (sim Hz), triggered by the plant's odometry
+    odom_timeout_s: 1.0

@@ -1,0 +1,13 @@
+# ROS 2 parameters of the `lqg_controller` node (dp_controller), for --params-file:
+#   ros2 run dp_controller lqg_controller --ros-args --params-file config/nodes/lqg_controller.yaml
+# The weights default to config/controller/lqg.yaml (installed to
+# share/dp_controller/config/controller/lqg.yaml) and are set here only to override
+# them; each is a Bryson limit (Q or R = 1/limit^2), run-time changeable, e.g.
+#     max_error_surge_m: 2.0
+#     max_force_sway_n: 300000.0
+#     integral_time_yaw_s: 60.0
+#     integral: false
+lqg_controller:
+  ros__parameters:
+    use_sim_time: true
+    sensor_timeout_s: 2.0

@@ -1,0 +1,14 @@
+# ROS 2 parameters of the `vessel_plant` node (dp_vessel_sim), for --params-file:
+#   ros2 run dp_vessel_sim vessel_plant --ros-args --params-file config/nodes/vessel_plant.yaml
+# Units are in the names (_hz, _s). The vessel, thrusters, plant model, dt and initial
+# pose come from the scenario file (default: the installed
+# share/dp_vessel_sim/config/scenarios/exp6_full_environment_noise.yaml).
+vessel_plant:
+  ros__parameters:
+    # The plant owns sim time: it publishes /clock and never listens to it.
+    use_sim_time: false
+    rtf: 1.0                   # sim seconds per wall second (run-time changeable)
+    odom_rate_hz: 20.0         # ground truth and thruster state
+    command_timeout_s: 1.0     # older command: thrusters ramp to zero
+    disturbance_timeout_s: 1.0 # older wrench: replaced by zero
+    duration_s: 0.0            # 0 = run until shut down

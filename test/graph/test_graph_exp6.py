@@ -1,0 +1,111 @@
+"""The whole graph end to end: thesis experiment 6 with every node its own OS process.
+
+Started as a user would (the executables ``ros2 run`` runs, on a random
+ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 10,
+recorded by our MCAP recorder.  Asserts the batch experiment's hold bounds,
+every topic at its configured rate within 10 %, the RMS horizontal error
+within 30 % of the batch simulator on the same scenario and seed, and that no
+process of the test is left running.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from dp_core.simulate import Scenario, evaluate, simulate  # noqa: E402
+from dp_interfaces.process import group_members  # noqa: E402
+from dp_vessel_sim.graph import run_graph  # noqa: E402
+from rosbags.highlevel import AnyReader  # noqa: E402
+
+pytestmark = pytest.mark.graph
+
+SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+DURATION = 600.0
+RTF = 10.0
+# Configured rates (sim Hz): plant dt 0.05 s, odometry 20 Hz, disturbances 20 Hz,
+# GPS 1 Hz, gyro 10 Hz, controller 10 Hz.
+RATES = {
+    "/clock": 20.0,
+    "/dp/vessel/odom": 20.0,
+    "/dp/thrusters/state": 20.0,
+    "/dp/disturbance/wind": 20.0,
+    "/dp/disturbance/waves": 20.0,
+    "/dp/disturbance/current": 20.0,
+    "/dp/sensors/gps/fix": 1.0,
+    "/dp/sensors/gyro/imu": 10.0,
+    "/dp/thrusters/command": 10.0,
+    "/dp/controller/estimate": 10.0,
+    "/dp/controller/tau": 10.0,
+}
+
+
+@pytest.fixture(scope="module")
+def graph_run(tmp_path_factory: pytest.TempPathFactory):
+    out = tmp_path_factory.mktemp("graph_exp6")
+    run = run_graph(SCENARIO, out, duration=DURATION, rtf=RTF, progress=None)
+    return run
+
+
+@pytest.fixture(scope="module")
+def bag_stamps(graph_run) -> dict[str, np.ndarray]:
+    stamps: dict[str, list[float]] = {}
+    with AnyReader([graph_run.bag]) as reader:
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            st = msg.clock if conn.topic == "/clock" else getattr(msg, "header", None)
+            st = st.stamp if hasattr(st, "stamp") else st
+            t = math.nan if st is None else st.sec + 1e-9 * st.nanosec
+            stamps.setdefault(conn.topic, []).append(t)
+    return {k: np.asarray(v) for k, v in stamps.items()}
+
+
+def test_no_process_left_running(graph_run) -> None:
+    assert set(graph_run.pids) >= {"vessel_plant", "disturbances", "gps", "gyro", "lqg_controller", "bag_recorder"}
+    for exe, pid in graph_run.pids.items():
+        assert group_members(pid) == [], f"{exe} (pid {pid}) left processes behind"
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+    assert graph_run.exit_codes["vessel_plant"] == 0
+
+
+def test_plant_reached_the_duration(graph_run) -> None:
+    assert graph_run.final_sim_time >= DURATION - 0.1
+
+
+def test_every_topic_at_its_rate(bag_stamps) -> None:
+    for topic, rate in RATES.items():
+        assert topic in bag_stamps, f"{topic} missing from the bag"
+        t = bag_stamps[topic]
+        window = (t >= 10.0) & (t <= DURATION - 10.0)  # away from start-up and shutdown
+        measured = window.sum() / (DURATION - 20.0)
+        assert measured == pytest.approx(rate, rel=0.10), f"{topic}: {measured:.2f} Hz, configured {rate} Hz"
+    assert "/dp/setpoint" in bag_stamps
+    assert "/diagnostics" in bag_stamps
+
+
+def test_holds_like_the_batch_experiment(graph_run) -> None:
+    sc = Scenario.load(SCENARIO)
+    err = np.array([e for e in graph_run.errors if e[0] >= sc.warmup])
+    assert err.shape[0] > 0.9 * 20.0 * (DURATION - sc.warmup)
+    assert np.all(np.isfinite(err))
+    horiz, head = err[:, 1], np.degrees(np.abs(err[:, 2]))
+    assert horiz.max() < 10.0
+    assert head.max() < 5.0
+    graph_rms = float(np.sqrt(np.mean(horiz**2)))
+    batch = evaluate(simulate(sc, duration=DURATION))
+    print(f"RMS horizontal error: graph {graph_rms:.2f} m, batch {batch['horizontal_rms_m']:.2f} m")
+    assert graph_rms == pytest.approx(batch["horizontal_rms_m"], rel=0.30)
+
+
+def test_controller_ran_every_cycle(graph_run) -> None:
+    diag = next(v for k, v in graph_run.diagnostics.items() if k.startswith("lqg_controller"))
+    cycles = int(diag["cycles"])
+    assert cycles >= 0.98 * DURATION / 0.1
+    assert int(diag["late_cycles"]) <= 0.01 * cycles
