@@ -49,6 +49,10 @@ demo: setup
 test: setup
 	$(PY) -m pytest -q
 
+MODE ?= batch
+experiments: setup
+	$(WS) python tools/experiments.py --mode $(MODE)
+
 bench: setup
 	$(PY) bench/batch_speed.py
 	$(PY) bench/graph_rtf.py

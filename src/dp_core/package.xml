@@ -14,6 +14,8 @@
   <exec_depend>python3-control-pip</exec_depend>
   <exec_depend>python3-pymap3d-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- frame conventions (dp_interfaces.frames, rclpy-free) used by the bag analysis -->
+  <exec_depend>dp_interfaces</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

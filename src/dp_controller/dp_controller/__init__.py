@@ -1,0 +1,1 @@
+"""DP controller nodes: lqg_controller and pid_controller."""

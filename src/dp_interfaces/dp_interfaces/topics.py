@@ -1,0 +1,180 @@
+"""The graph's contract: topic names, message types, QoS profiles and frame ids.
+
+Every node takes its topic names and QoS from here, so publisher and
+subscriber of a topic always agree (DESIGN.md section 4).  The table is
+also the recorder's default topic list and README's topic table.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
+
+from dp_interfaces.frames import FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP, THRUSTER_NAMES
+
+__all__ = [
+    "FRAME_BASE",
+    "FRAME_GPS",
+    "FRAME_IMU",
+    "FRAME_MAP",
+    "QOS_CLOCK",
+    "QOS_COMMAND",
+    "QOS_LATCHED",
+    "QOS_SENSOR",
+    "QOS_STATE",
+    "THRUSTER_NAMES",
+    "TOPICS",
+    "Topic",
+]
+
+# Frame ids and joint names live in the rclpy-free frames module (dp_core's bag
+# analysis needs them too); re-exported here as part of the graph's contract.
+
+# Sensor streams: best effort, shallow (rclpy's sensor-data profile).
+QOS_SENSOR = qos_profile_sensor_data
+# Commands, wrenches, odometry, diagnostics: reliable keep-last.
+QOS_COMMAND = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+QOS_STATE = QOS_COMMAND
+# Set point: the latest one reaches late joiners.
+QOS_LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+# /clock: rclpy's TimeSource subscribes best effort depth 1; a reliable publisher
+# is compatible with it and with reliable recorders.
+QOS_CLOCK = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One row of the topic table."""
+
+    name: str
+    type: str  # ROS type name, e.g. "nav_msgs/msg/Odometry"
+    qos: QoSProfile
+    publisher: str
+    subscribers: tuple[str, ...]
+    notes: str
+
+
+TOPICS: dict[str, Topic] = {
+    t.name: t
+    for t in (
+        Topic("/clock", "rosgraph_msgs/msg/Clock", QOS_CLOCK, "vessel_plant", ("all",), "sim time"),
+        Topic(
+            "/dp/vessel/odom",
+            "nav_msgs/msg/Odometry",
+            QOS_STATE,
+            "vessel_plant",
+            ("gps", "gyro", "disturbances", "bag_recorder"),
+            "ground truth, map (ENU) / base_link (FLU)",
+        ),
+        Topic(
+            "/dp/thrusters/state",
+            "sensor_msgs/msg/JointState",
+            QOS_STATE,
+            "vessel_plant",
+            ("bag_recorder",),
+            "actual azimuth angle (position, rad, FLU) and thrust (effort, N) after rate limits",
+        ),
+        Topic(
+            "/dp/disturbance/wind",
+            "geometry_msgs/msg/WrenchStamped",
+            QOS_COMMAND,
+            "disturbances",
+            ("vessel_plant",),
+            "base_link (FLU)",
+        ),
+        Topic(
+            "/dp/disturbance/waves",
+            "geometry_msgs/msg/WrenchStamped",
+            QOS_COMMAND,
+            "disturbances",
+            ("vessel_plant",),
+            "base_link (FLU), first + second order",
+        ),
+        Topic(
+            "/dp/disturbance/current",
+            "geometry_msgs/msg/WrenchStamped",
+            QOS_COMMAND,
+            "disturbances",
+            ("vessel_plant",),
+            "base_link (FLU), load due to the relative velocity",
+        ),
+        Topic(
+            "/dp/sensors/gps/fix",
+            "sensor_msgs/msg/NavSatFix",
+            QOS_SENSOR,
+            "gps",
+            ("lqg_controller",),
+            "geodetic, covariance from the noise model",
+        ),
+        Topic(
+            "/dp/sensors/gyro/imu",
+            "sensor_msgs/msg/Imu",
+            QOS_SENSOR,
+            "gyro",
+            ("lqg_controller",),
+            "orientation (ENU) + covariance; angular velocity and acceleration unknown (-1)",
+        ),
+        Topic(
+            "/dp/setpoint",
+            "geometry_msgs/msg/PoseStamped",
+            QOS_LATCHED,
+            "user",
+            ("lqg_controller",),
+            "transient-local; desired position/heading in map",
+        ),
+        Topic(
+            "/dp/thrusters/command",
+            "sensor_msgs/msg/JointState",
+            QOS_COMMAND,
+            "lqg_controller",
+            ("vessel_plant",),
+            "names azimuth_aft, azimuth_fwd; position = angle (rad, FLU), effort = thrust (N)",
+        ),
+        Topic(
+            "/dp/controller/estimate",
+            "nav_msgs/msg/Odometry",
+            QOS_STATE,
+            "lqg_controller",
+            ("bag_recorder",),
+            "Kalman estimate, map/base_link",
+        ),
+        Topic(
+            "/dp/controller/tau",
+            "geometry_msgs/msg/WrenchStamped",
+            QOS_COMMAND,
+            "lqg_controller",
+            ("bag_recorder",),
+            "demanded generalized force, base_link (FLU)",
+        ),
+        Topic(
+            "/diagnostics",
+            "diagnostic_msgs/msg/DiagnosticArray",
+            QOS_COMMAND,
+            "all",
+            ("bag_recorder",),
+            "sensor timeouts, saturation, dropped inputs",
+        ),
+    )
+}

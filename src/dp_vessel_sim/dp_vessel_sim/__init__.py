@@ -1,0 +1,1 @@
+"""DP simulator nodes: vessel_plant (+ /clock), disturbances, bag_recorder."""
