@@ -16,13 +16,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader
 
-pytest.importorskip("rclpy")
-
-from dp_core.simulate import Scenario, evaluate, simulate  # noqa: E402
-from dp_interfaces.process import group_members  # noqa: E402
-from dp_vessel_sim.graph import run_graph  # noqa: E402
-from rosbags.highlevel import AnyReader  # noqa: E402
+from dp_core.simulate import Scenario, evaluate, simulate
+from dp_interfaces.process import group_members
+from dp_vessel_sim.graph import run_graph
 
 pytestmark = pytest.mark.graph
 
@@ -67,7 +65,14 @@ def bag_stamps(graph_run) -> dict[str, np.ndarray]:
 
 
 def test_no_process_left_running(graph_run) -> None:
-    assert set(graph_run.pids) >= {"vessel_plant", "disturbances", "gps", "gyro", "lqg_controller", "bag_recorder"}
+    assert set(graph_run.pids) >= {
+        "vessel_plant",
+        "disturbances",
+        "gps",
+        "gyro",
+        "lqg_controller",
+        "bag_recorder",
+    }
     for exe, pid in graph_run.pids.items():
         assert group_members(pid) == [], f"{exe} (pid {pid}) left processes behind"
         with pytest.raises(ProcessLookupError):

@@ -254,7 +254,7 @@ def installed_config(package: str, relpath: str) -> str:
     """
     try:
         share = get_package_share_directory(package)
-    except (PackageNotFoundError, ValueError):
+    except (PackageNotFoundError, ValueError, OSError):  # OSError: AMENT_PREFIX_PATH unset
         return ""
     return str(Path(share) / "config" / relpath)
 

@@ -128,6 +128,7 @@ def run_graph(
     progress_period: float = 2.0,
     startup_timeout: float = 30.0,
     measure_latency: bool = False,
+    inject: Callable[[object, float], None] | None = None,
 ) -> GraphRun:
     """Run the scenario's graph until the plant has simulated ``duration`` s.
 
@@ -150,6 +151,9 @@ def run_graph(
     measure_latency : bool
         Also record wall-clock receive times of gyro samples and commands
         (:meth:`GraphRun.latencies_ms`).
+    inject : callable, optional
+        Called as ``inject(monitor_node, sim_time)`` about every 0.1 s of wall time
+        while the plant runs (tests use it to publish garbage into the graph).
     """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -158,7 +162,7 @@ def run_graph(
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import Imu, JointState
 
-    from dp_interfaces import convert
+    from dp_interfaces import convert, validate
     from dp_interfaces.topics import TOPICS
 
     sc = Scenario.load(scenario_path)
@@ -180,6 +184,8 @@ def run_graph(
     state: dict[str, object] = {"t": 0.0}
 
     def on_odom(msg: Odometry) -> None:
+        if validate.validate_odometry(msg) is not None:
+            return  # somebody else's garbage on the topic: not the plant's ground truth
         eta, _ = convert.parse_odometry(msg)
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         e = eta - sc.setpoint
@@ -252,6 +258,8 @@ def run_graph(
         next_report = time.monotonic() + progress_period
         while plant.alive:
             spin_for(0.1)
+            if inject is not None:
+                inject(node, float(state["t"]))  # type: ignore[arg-type]
             if progress is not None and time.monotonic() >= next_report:
                 next_report += progress_period
                 if run.errors:

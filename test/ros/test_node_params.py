@@ -1,0 +1,172 @@
+"""Node parameters: start-up validation, run-time rejection, LQG re-design; QoS compatibility.
+
+In-process nodes on a private rclpy context and a random domain (nothing is
+spun against other processes), plus start-up failures of the real executables.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSCompatibility, qos_check_compatible
+
+from dp_controller.lqg_controller import LqgControllerNode
+from dp_controller.pid_controller import PidControllerNode
+from dp_interfaces.node_util import StartupError
+from dp_interfaces.process import ExecutableNotFound, ros_env, start_node
+from dp_interfaces.topics import TOPICS
+from dp_vessel_sim.disturbances import DisturbanceNode
+from dp_vessel_sim.vessel_plant import VesselPlant
+
+pytestmark = pytest.mark.ros
+
+CONFIG = Path(__file__).resolve().parents[2] / "config"
+SCENARIO = CONFIG / "scenarios" / "exp6_full_environment_noise.yaml"
+
+
+def _files() -> list[Parameter]:
+    return [
+        Parameter("vessel_file", value=str(CONFIG / "vessel" / "supply.yaml")),
+        Parameter("thrusters_file", value=str(CONFIG / "thrusters" / "azimuths.yaml")),
+        Parameter("sensors_file", value=str(CONFIG / "sensors" / "pb200.yaml")),
+    ]
+
+
+@pytest.fixture
+def context():
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=random.randint(1, 101))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def _lqg(context, extra: list[Parameter] = ()) -> LqgControllerNode:
+    params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "lqg.yaml")), *extra]
+    return LqgControllerNode(context=context, parameter_overrides=params)
+
+
+def test_invalid_startup_value_raises_one_line(context) -> None:
+    with pytest.raises(StartupError) as info:
+        _lqg(context, [Parameter("max_error_surge_m", value=-1.0)])
+    msg = str(info.value)
+    assert "\n" not in msg
+    assert "max_error_surge_m" in msg
+    assert "[0.001, 1000.0]" in msg
+
+
+def test_invalid_runtime_update_rejected_with_reason(context) -> None:
+    node = VesselPlant(context=context, parameter_overrides=[Parameter("scenario_file", value=str(SCENARIO))])
+    try:
+        res = node.set_parameters([Parameter("rtf", value=-2.0)])[0]
+        assert not res.successful
+        assert "rtf" in res.reason and "0.01" in res.reason
+        assert node.get_parameter("rtf").value == 1.0
+        res = node.set_parameters([Parameter("rtf", value=20.0)])[0]
+        assert res.successful
+        assert node.rtf == 20.0
+        res = node.set_parameters([Parameter("duration_s", value=5.0)])[0]
+        assert not res.successful and "read-only" in res.reason
+    finally:
+        node.destroy_node()
+
+
+def test_changing_lqg_weights_redesigns(context) -> None:
+    node = _lqg(context)
+    try:
+        k_before = np.array(node.controller.gains.K_x)
+        res = node.set_parameters([Parameter("max_error_sway_m", value=1.0)])[0]
+        assert res.successful, res.reason
+        k_after = np.array(node.controller.gains.K_x)
+        assert node.redesigns == 1
+        # Tighter sway error limit: larger sway-position gain, surge untouched.
+        assert abs(k_after[1, 1]) > 1.2 * abs(k_before[1, 1])
+        assert k_after[0, 0] == pytest.approx(k_before[0, 0], rel=1e-6)
+        res = node.set_parameters([Parameter("integral", value="yes")])[0]
+        assert not res.successful
+    finally:
+        node.destroy_node()
+
+
+def test_pid_node_is_a_drop_in(context) -> None:
+    params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "pid.yaml"))]
+    node = PidControllerNode(context=context, parameter_overrides=params)
+    try:
+        res = node.set_parameters([Parameter("bandwidth_sway_rad_s", value=0.05)])[0]
+        assert res.successful, res.reason
+        assert node.redesigns == 1
+    finally:
+        node.destroy_node()
+
+
+def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
+    nodes = [
+        VesselPlant(context=context, parameter_overrides=[Parameter("scenario_file", value=str(SCENARIO))]),
+        DisturbanceNode(
+            context=context, parameter_overrides=[Parameter("scenario_file", value=str(SCENARIO))]
+        ),
+        _lqg(context),
+    ]
+    probe = rclpy.create_node("qos_probe", context=context)
+    # The two ends the graph leaves to users: a set-point publisher and a /diagnostics listener.
+    probe.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
+    probe.create_subscription(DiagnosticArray, "/diagnostics", lambda _: None, TOPICS["/diagnostics"].qos)
+    try:
+        deadline = time.monotonic() + 5.0
+        checked = 0
+        while time.monotonic() < deadline:
+            checked = 0
+            for name in TOPICS:
+                pubs = probe.get_publishers_info_by_topic(name)
+                subs = probe.get_subscriptions_info_by_topic(name)
+                for p in pubs:
+                    for s in subs:
+                        compat, reason = qos_check_compatible(p.qos_profile, s.qos_profile)
+                        assert compat != QoSCompatibility.ERROR, (
+                            f"{name}: {p.node_name} -> {s.node_name}: {reason}"
+                        )
+                        checked += 1
+            if checked >= 11:
+                break
+            time.sleep(0.2)
+        # clock x2, odometry, command, three wrenches, set point, diagnostics x3
+        assert checked >= 11
+    finally:
+        probe.destroy_node()
+        for n in nodes:
+            n.destroy_node()
+
+
+@pytest.mark.parametrize(
+    ("pkg", "exe", "arg", "name"),
+    [
+        ("dp_vessel_sim", "vessel_plant", "rtf:=0.0", "rtf"),
+        ("dp_controller", "lqg_controller", "max_force_yaw_nm:=-5.0", "max_force_yaw_nm"),
+        ("dp_vessel_sim", "disturbances", "rate_hz:=5000.0", "rate_hz"),
+    ],
+)
+def test_executable_exits_nonzero_on_bad_parameter(
+    tmp_path: Path, pkg: str, exe: str, arg: str, name: str
+) -> None:
+    env = ros_env(domain_id=random.randint(1, 101))
+    log = tmp_path / f"{exe}.log"
+    try:
+        proc = start_node(pkg, exe, ros_args=["-p", arg], env=env, log_path=log)
+    except ExecutableNotFound as exc:
+        pytest.fail(f"not built: {exc}")
+    try:
+        code = proc.wait(timeout=30.0)
+    finally:
+        proc.stop(5.0)
+    text = log.read_text()
+    errors = [line for line in text.splitlines() if line.startswith("error:")]
+    assert code == 2, text
+    assert len(errors) == 1 and name in errors[0], text
+    assert "Traceback" not in text
