@@ -17,6 +17,34 @@ dt:
 integral: true       # eq. 35-38; false reproduces thesis fig. 17 (offset in a current)
 anti_windup: true    # conditional integration while the allocation saturates
 
+# First-order low-pass 1/(T s + 1) on each DOF of the demanded force tau_d
+# (dp_core.lqg, LQGParams.command_filter_time).  The estimator passes GPS/gyro
+# noise and first-order wave motion into nu_hat; a DP controller must not answer
+# them (Fossen 2011 ch. 11-12).  Corners 1/T = 0.5-1 rad/s: above the regulator's
+# 0.09-0.19 rad/s, below the 0.2 Hz = 1.26 rad/s of the command-smoothness figure.
+# The regulator is designed without the filter (it is not in the LQR model).
+command_filter:
+  time_constant:
+    surge:
+      value: 2.0
+      unit: s
+      source: >-
+        tuned in batch sweeps of exp2/exp5/exp6 over (surge, sway, yaw) time
+        constants 0-5 s: with (2, 1, 2) s the exp6 > 0.2 Hz command RMS drops from
+        0.016 to 0.006 (fraction) and 3.6 to 1.3 deg (angle), exp5/exp6 hold errors
+        unchanged within 1 %, exp2 overshoot 1.8 m / 2.4 deg (was 3.8 m / 4.6 deg)
+    sway:
+      value: 1.0
+      unit: s
+      source: >-
+        tuned in the same sweeps: 2 s in sway (with 2 s in surge and yaw) lowers the
+        exp6 angle RMS only to 1.2 deg but the sway-yaw coupled lag raises the exp2
+        heading overshoot to 9.3 deg (limit 5 deg); 1 s keeps it at 2.4 deg
+    yaw:
+      value: 2.0
+      unit: s
+      source: "tuned in the same sweeps: as surge; the 2 deg gyro noise dominates the yaw moment command"
+
 regulator:
   max_error:
     surge:

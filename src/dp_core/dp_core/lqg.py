@@ -41,6 +41,13 @@ The estimator therefore carries three slowly varying force states (a random-walk
 under constant loads.  The regulator of eq. 33-38 is unchanged: the bias is not
 fed forward, the integral takes it out.
 
+*Command low-pass.*  Optionally (``command_filter`` in the YAML) each DOF of
+tau_d passes a first-order low-pass ``1 / (T s + 1)`` (exact ZOH recursion)
+before it leaves the controller, so that sensor noise and first-order wave
+motion that the estimator lets through do not reach the thruster commands
+(Fossen 2011 ch. 11-12).  The regulator is designed without it; the estimator
+is driven by the force the allocation achieved from the filtered demand.
+
 *Multi-rate fusion.*  A covariance-propagating (time-varying) Kalman filter,
 started from the steady-state covariance that ``control.dlqe`` returns for the
 discretised model.  Fixed steady-state gains per measurement subset would each be
@@ -318,6 +325,11 @@ class LQGParams:
         Control period (s).
     anti_windup : bool
         Conditional integration while the thrusters saturate.
+    command_filter_time : numpy.ndarray, shape (3,)
+        Time constants T (s) of the first-order low-pass ``1 / (T s + 1)`` on the
+        demanded force [X, Y, N] (0 = off for that DOF).  Keeps GPS/gyro noise and first-order wave
+        motion that the estimator passes out of the thruster commands (Fossen
+        2011 ch. 11-12: a DP controller must not react to wave-frequency motion).
     """
 
     Q: np.ndarray
@@ -327,6 +339,7 @@ class LQGParams:
     integral: bool = True
     dt: float = 0.1
     anti_windup: bool = True
+    command_filter_time: Any = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "Q", _positive("Q", self.Q, (6,)))
@@ -338,6 +351,13 @@ class LQGParams:
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be finite and > 0 s, got {self.dt}")
         object.__setattr__(self, "dt", dt)
+        tf = np.array(self.command_filter_time, dtype=float)
+        if tf.shape != (3,) or not np.all(np.isfinite(tf)) or np.any(tf < 0.0):
+            raise ValueError(
+                f"command_filter_time must be 3 finite numbers >= 0 s, got {self.command_filter_time}"
+            )
+        tf.setflags(write=False)
+        object.__setattr__(self, "command_filter_time", tf)
         for name in ("integral", "anti_windup"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -351,7 +371,7 @@ class LQGParams:
         ``Q = 1/max^2``, ``R = 1/max_force^2`` and
         ``Qi = 1/(max_error * integral_time)^2``.
         """
-        sec.reject_unknown({"dt", "integral", "anti_windup", "regulator", "estimator"})
+        sec.reject_unknown({"dt", "integral", "anti_windup", "command_filter", "regulator", "estimator"})
         reg = sec.section("regulator")
         reg.reject_unknown({"max_error", "max_velocity", "max_force", "integral_time"})
         max_error = _dof_quantities(reg, "max_error", ("length", "length", "angle"))
@@ -359,6 +379,11 @@ class LQGParams:
         max_force = _dof_quantities(reg, "max_force", ("force", "force", "moment"))
         integral_time = _dof_quantities(reg, "integral_time", ("time", "time", "time"))
         dt = sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0)
+        cf = sec.section("command_filter", optional=True)
+        cf.reject_unknown({"time_constant"})
+        tc = cf.section("time_constant", optional=True)
+        tc.reject_unknown(DOF)
+        filter_time = np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
         try:
             return cls(
                 Q=bryson(np.concatenate([max_error, max_velocity])),
@@ -368,6 +393,7 @@ class LQGParams:
                 integral=sec.boolean("integral", True),
                 dt=dt,
                 anti_windup=sec.boolean("anti_windup", True),
+                command_filter_time=filter_time,
             )
         except ConfigError:
             raise
@@ -798,6 +824,7 @@ class LQGController(ObserverController):
         self._z = np.zeros(3)  # integral of e_b (m*s, m*s, rad*s)
         self._xu = np.zeros(9)  # [e_b, nu_hat, tau] of the last period
         self._xz = np.zeros(9)  # [e_b, nu_hat, z] regulator input
+        self._tau_lp = np.zeros(3)  # state of the command low-pass (N, N, N*m)
         self._design(params)
 
     def _design(self, params: LQGParams) -> None:
@@ -817,6 +844,10 @@ class LQGController(ObserverController):
         self._Kfull = np.hstack([K_x, K_e])
         self._Iz = np.hstack([Ad_aug[6:9, 0:6], Bd_aug[6:9, :]])  # z[k+1] - z[k] from [x, tau]
         self._WG = self._Minv @ (-K_e)
+        # exact ZOH discretisation of 1 / (T s + 1): y += a (u - y), a = 1 - exp(-dt / T)
+        self._lp_alpha = np.array(
+            [1.0 if T == 0.0 else -math.expm1(-params.dt / T) for T in params.command_filter_time.tolist()]
+        )
 
     def redesign(self, params: LQGParams) -> None:
         """Recompute all gains for new ``params``; estimate and integral state are kept."""
@@ -844,7 +875,9 @@ class LQGController(ObserverController):
         xz[3:6] = est._s[0:3]
         xz[6:9] = self._z
         self._xu[0:6] = xz[0:6]
-        return -(self._Kfull @ xz)
+        lp = self._tau_lp
+        lp += self._lp_alpha * (-(self._Kfull @ xz) - lp)
+        return lp.copy()
 
     def _end_of_period(self) -> None:
         if not self.params.integral:
