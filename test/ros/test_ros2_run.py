@@ -48,7 +48,10 @@ EXECUTABLES = [
     ("dp_controller", "pid_controller"),
 ]
 START_TIMEOUT_S = 30.0  # 7 Python processes importing rclpy/numpy/scipy on a 2-core machine
-GONE_TIMEOUT_S = 10.0
+# A clean exit announces the participant's end, but that announcement is best effort;
+# if it is lost, the others drop the participant when its lease expires (Fast DDS
+# default lease duration: 20 s).
+GONE_TIMEOUT_S = 25.0
 
 
 def _module_file(pkg: str, exe: str) -> Path:

@@ -379,3 +379,20 @@ def test_run_node_turns_startup_error_into_status_2(capsys, ros_domain: int) -> 
     assert run_node(factory, args=["demo"]) == 2
     err = capsys.readouterr().err
     assert err == "error: demo: parameter 'x': must be a float in [0.0, 1.0], got 2.0\n"
+
+
+def test_list_parameters_round_trip(ros) -> None:
+    """rclpy returns numeric arrays as array.array; list specs accept them."""
+    from rclpy.node import Node
+
+    from dp_interfaces.node_util import declare_parameters
+
+    node = Node("list_params", context=ros.context)
+    try:
+        specs = [ParamSpec("gains", [1.0, 2.0], "gains"), ParamSpec("topics", ["/a"], "topics")]
+        values = declare_parameters(node, specs)
+        assert list(values["gains"]) == [1.0, 2.0] and values["topics"] == ["/a"]
+        assert check_value(specs[0], [1.0, "x"]) is not None
+        assert check_value(specs[1], "/a") is not None
+    finally:
+        node.destroy_node()

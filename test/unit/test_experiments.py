@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from dp_core.config import ConfigError
 from dp_core.simulate import Scenario, evaluate, high_frequency_rms, simulate
 

@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import array
 import math
 import os
 import sys
@@ -32,7 +33,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
@@ -41,6 +43,7 @@ from dp_interfaces.topics import TOPICS
 
 __all__ = [
     "ERROR",
+    "EXIT_STARTUP_ERROR",
     "OK",
     "WARN",
     "Diagnostics",
@@ -48,6 +51,7 @@ __all__ = [
     "ParameterError",
     "StartupError",
     "check_file",
+    "check_value",
     "declare_parameters",
     "installed_config",
     "prefer_sim_time",
@@ -56,6 +60,8 @@ __all__ = [
     "sim_now",
     "validated_subscription",
 ]
+
+_RCLError = _rclpy_impl.RCLError  # raised by rcl calls on a context that was shut down
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -154,7 +160,15 @@ def _type_name(value: Any) -> str:
 
 
 def check_value(spec: ParamSpec, value: Any, check_extra: bool = True) -> str | None:
-    """Reason why ``value`` is not allowed for ``spec``, or None."""
+    """Reason why ``value`` is not allowed for ``spec``, or None.
+
+    List parameters: rclpy hands numeric arrays back as ``array.array``; any
+    sequence whose elements have the default's element type is accepted.
+    """
+    if isinstance(spec.default, list):
+        if isinstance(value, list | tuple | array.array) and _elements_like(value, spec.default):
+            return spec.check(list(value)) if check_extra and spec.check is not None else None
+        return f"must be {spec.allowed}, got {value!r}"
     if type(value) is not type(spec.default):
         hint = f" (write {float(value)!r})" if isinstance(spec.default, float) and type(value) is int else ""
         return f"must be {spec.allowed}{hint}, got {value!r}"
@@ -167,6 +181,15 @@ def check_value(spec: ParamSpec, value: Any, check_extra: bool = True) -> str | 
     if check_extra and spec.check is not None:
         return spec.check(value)
     return None
+
+
+def _elements_like(value: Sequence[Any], default: list) -> bool:
+    if not default:
+        return True
+    kind = type(default[0])
+    if kind is float:
+        return all(isinstance(v, float | int) and not isinstance(v, bool) for v in value)
+    return all(type(v) is kind for v in value)
 
 
 def declare_parameters(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
@@ -431,16 +454,25 @@ def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None
         (:class:`StartupError`, printed as one line on stderr, no traceback).
     """
     rclpy.init(args=None if args is None else list(args))
+    # The executor exists before the node, so a signal arriving while the node
+    # is being built ends in ExternalShutdownException, not in a half-made executor.
+    executor = SingleThreadedExecutor()
     node = None
     try:
         node = node_factory()
-        rclpy.spin(node)
+        executor.add_node(node)
+        executor.spin()
     except StartupError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         return EXIT_STARTUP_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _RCLError:
+        if rclpy.ok():
+            raise
+        # SIGINT/SIGTERM shut the context down while the node was being set up: a clean stop.
     finally:
+        executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
