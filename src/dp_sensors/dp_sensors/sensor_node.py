@@ -4,9 +4,12 @@ A sensor node subscribes to the plant's ground truth ``/dp/vessel/odom``,
 keeps the newest valid sample, and at its own rate (a timer on the node's
 clock, sim time by default) hands the truth to a ``dp_core.sensors`` model
 and publishes the reading stamped with the sim time of the measurement.
-The truth is held from the newest odometry (at most one plant step old);
-with no odometry yet, or odometry older than ``odom_timeout_s``, nothing is
-published and ``/diagnostics`` says WARN.  Invalid odometry (non-finite,
+A sample is taken when an odometry message reaches the next instant of the
+sensor's sampling grid (k / rate_hz of sim time), from that message's state
+and stamped with its time, so the rate is exact and the reading is of the
+state at its stamp (the sensor rate must not exceed the plant's odometry
+rate).  A sim-time watchdog reports missing or stale odometry
+(``odom_timeout_s``) as WARN on ``/diagnostics``.  Invalid odometry (non-finite,
 wrong frame, ...) is dropped, counted and reported; it never reaches the
 model.
 
@@ -21,6 +24,7 @@ change of the noise model restarts its random stream from ``seed``.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import Any
 
@@ -111,7 +115,8 @@ class SensorNode(Node, ABC):
         )
         topic = TOPICS[self.TOPIC]
         self.publisher = self.create_publisher(self.MSG_TYPE, topic.name, topic.qos)
-        self._timer = self.create_timer(1.0 / values["rate_hz"], self._on_timer)
+        self._next_t = -math.inf
+        self._timer = self.create_timer(0.25, self._on_timer)  # sim-time watchdog
         register_update_checks(self, [file_spec, *specs], self._on_update)
         self.diagnostics.warn(f"no odometry yet on {ODOM_TOPIC}")
 
@@ -156,28 +161,25 @@ class SensorNode(Node, ABC):
     def _on_update(self, changed: dict[str, Any]) -> None:
         self.values.update(changed)
         if "rate_hz" in changed:
-            self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / self.values["rate_hz"], self._on_timer)
+            self._next_t = -math.inf  # restart the sampling grid at the next odometry
         if set(changed) - {"odom_timeout_s"}:
             self.model = self.build_model(self.values)
         self.get_logger().info(f"parameters updated: {changed}")
 
     def _on_odometry(self, msg: Odometry) -> None:
         eta, _nu = convert.parse_odometry(msg)
-        self._truth = (frames.stamp_to_sec(msg.header.stamp), eta)
+        t = frames.stamp_to_sec(msg.header.stamp)
+        self._truth = (t, eta)
+        # Sample when the ground truth reaches the next instant of the sensor's grid
+        # (k / rate_hz of sim time): the reading is of the state at its own stamp, the
+        # rate is exact whatever the wall-clock load, and no timer races the plant.
+        if t + 1e-6 >= self._next_t:
+            period = 1.0 / self.values["rate_hz"]
+            self._next_t = (math.floor(t / period + 1e-6) + 1) * period
+            self._publish_sample(t, eta)
 
-    def _on_timer(self) -> None:
-        now = sim_now(self)
-        if self._truth is None:
-            self.diagnostics.warn(f"no odometry yet on {ODOM_TOPIC}")
-            return
-        t_truth, eta = self._truth
-        age = now - t_truth
-        timeout = self.values["odom_timeout_s"]
-        if abs(age) > timeout:
-            self.diagnostics.warn(f"odometry stale: {age:.3g} s old (odom_timeout_s {timeout:g})")
-            return
-        msg = self.sample(now, eta)
+    def _publish_sample(self, t: float, eta: np.ndarray) -> None:
+        msg = self.sample(t, eta)
         if msg is None:
             self.dropouts += 1
             self.diagnostics.set_value("dropouts", self.dropouts)
@@ -186,3 +188,14 @@ class SensorNode(Node, ABC):
             self.published += 1
             self.diagnostics.set_value("published", self.published)
         self.diagnostics.ok(f"sampling at {self.values['rate_hz']:g} Hz")
+
+    def _on_timer(self) -> None:
+        """Sim-time watchdog: report missing or stale ground truth."""
+        now = sim_now(self)
+        if self._truth is None:
+            self.diagnostics.warn(f"no odometry yet on {ODOM_TOPIC}")
+            return
+        age = now - self._truth[0]
+        timeout = self.values["odom_timeout_s"]
+        if abs(age) > timeout:
+            self.diagnostics.warn(f"odometry stale: {age:.3g} s old (odom_timeout_s {timeout:g})")
