@@ -36,6 +36,7 @@ for pkg in ("dp_core", "dp_interfaces", "dp_vessel_sim"):
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 import numpy as np  # noqa: E402
+
 from dp_vessel_sim.graph import run_graph  # noqa: E402
 
 SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"

@@ -5,5 +5,5 @@ disturbances:
   ros__parameters:
     use_sim_time: true
     seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)
-    rate_hz: 20.0       # wrench rate (sim Hz), triggered by the plant's odometry
+    rate_hz: 10.0       # wrench rate (sim Hz), triggered by the plant's odometry
     odom_timeout_s: 1.0

@@ -27,15 +27,15 @@ pytestmark = pytest.mark.graph
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 DURATION = 600.0
 RTF = 10.0
-# Configured rates (sim Hz): plant dt 0.05 s, odometry 20 Hz, disturbances 20 Hz,
+# Configured rates (sim Hz): plant dt 0.05 s (/clock), odometry 10 Hz, disturbances 10 Hz,
 # GPS 1 Hz, gyro 10 Hz, controller 10 Hz.
 RATES = {
     "/clock": 20.0,
-    "/dp/vessel/odom": 20.0,
-    "/dp/thrusters/state": 20.0,
-    "/dp/disturbance/wind": 20.0,
-    "/dp/disturbance/waves": 20.0,
-    "/dp/disturbance/current": 20.0,
+    "/dp/vessel/odom": 10.0,
+    "/dp/thrusters/state": 10.0,
+    "/dp/disturbance/wind": 10.0,
+    "/dp/disturbance/waves": 10.0,
+    "/dp/disturbance/current": 10.0,
     "/dp/sensors/gps/fix": 1.0,
     "/dp/sensors/gyro/imu": 10.0,
     "/dp/thrusters/command": 10.0,
@@ -98,7 +98,7 @@ def test_every_topic_at_its_rate(bag_stamps) -> None:
 def test_holds_like_the_batch_experiment(graph_run) -> None:
     sc = Scenario.load(SCENARIO)
     err = np.array([e for e in graph_run.errors if e[0] >= sc.warmup])
-    assert err.shape[0] > 0.9 * 20.0 * (DURATION - sc.warmup)
+    assert err.shape[0] > 0.9 * 10.0 * (DURATION - sc.warmup)
     assert np.all(np.isfinite(err))
     horiz, head = err[:, 1], np.degrees(np.abs(err[:, 2]))
     assert horiz.max() < 10.0

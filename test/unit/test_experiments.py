@@ -37,7 +37,7 @@ def test_exp1_linear_model_returns_to_zero() -> None:
 
 
 def test_exp2_nonlinear_overshoot_and_settling() -> None:
-    res, m = run("exp2_nonlinear_offset")
+    _, m = run("exp2_nonlinear_offset")
     assert m["overshoot_m"] < 5.0
     assert m["overshoot_deg"] < 5.0
     assert m["settle_time_s"] <= 300.0, "within 1 m and 1 deg by 300 s"
@@ -112,7 +112,7 @@ GOOD = (SCENARIOS / "exp4_current_integral.yaml").read_text()
         ("duration: {value: 1200.0, unit: s}", "duration: {value: -5.0, unit: s}", "scenario.duration"),
         ("duration: {value: 1200.0, unit: s}", "duration: {value: 1200.0, unit: m}", "scenario.duration"),
         ("plant: nonlinear", "plant: quantum", "scenario.plant"),
-        ("thrusters: ../thrusters/azimuths.yaml", "thrusters: ../thrusters/none.yaml", "scenario.files.thrusters"),
+        ("thrusters: ../thrusters/azimuths.yaml", "thrusters: ../none.yaml", "scenario.files.thrusters"),
         ("speed: {value: 2.0, unit: kn", "speed: {value: 2.0, unit: kg", "speed"),
         ("  seed: 4\n", "  seed: 4\n  sead: 5\n", "sead"),
     ],

@@ -11,7 +11,7 @@ Timing: control instants are fixed on sim time, every ``control_period_s``,
 aligned with the gyro samples.  An instant is computed as soon as the gyro
 sample stamped at it arrives (so the command uses a measurement of its own
 instant and the wall-clock latency is one message hop), or, if that sample
-does not come, half a period late from a sim-time timer (counted as a late
+does not come, two periods late from a sim-time timer (counted as a late
 cycle, /diagnostics).  Each cycle: dp_core controller step with the newest GPS
 and gyro readings since the previous cycle, thrust allocation, anti-windup
 report, publish; commands are stamped with the control instant.
@@ -272,7 +272,9 @@ class ControllerNode(Node, ABC):
 
     def _on_timer(self) -> None:
         now = sim_now(self)
-        if self.next_tick is not None and now >= self.next_tick + 0.5 * self.dt:
+        # The gyro sample of an instant normally triggers it; only when it is two periods
+        # overdue (gyro dropout or failure) is the instant computed without it.
+        if self.next_tick is not None and now >= self.next_tick + 2.0 * self.dt:
             self._cycle(self.next_tick, late=True)
         stale = [
             n

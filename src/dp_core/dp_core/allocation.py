@@ -262,9 +262,11 @@ class Allocator:
             u = None
             for margin in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
                 k = 1.0 - margin
-                u = self._solve(k * scale_xy * X, k * scale_xy * Y, (k if scale_xy == 0.0 else 1.0) * scale_n * N)
+                kn = k if scale_xy == 0.0 else 1.0  # N is kept whole unless it alone saturates
+                Xs, Ys, Ns = k * scale_xy * X, k * scale_xy * Y, kn * scale_n * N
+                u = self._solve(Xs, Ys, Ns)
                 if u is not None:
-                    X, Y, N = k * scale_xy * X, k * scale_xy * Y, (k if scale_xy == 0.0 else 1.0) * scale_n * N
+                    X, Y, N = Xs, Ys, Ns
                     break
             if u is None:
                 raise RuntimeError(f"allocation found no feasible point for tau_d = {tau_d!r}")

@@ -25,9 +25,9 @@ import numpy as np
 import yaml
 
 __all__ = [
+    "UNITS",
     "ConfigError",
     "Section",
-    "UNITS",
     "load_yaml",
     "to_si",
 ]

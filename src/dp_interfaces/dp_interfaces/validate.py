@@ -68,9 +68,12 @@ def _first(*reasons: Callable[[], Reason]) -> Reason:
 @_never_raises
 def check_finite(what: str, values: Iterable[float]) -> Reason:
     """Reason if any of ``values`` is not a finite number."""
-    arr = np.asarray(list(values), dtype=float)
-    if not np.all(np.isfinite(arr)):
-        return f"non-finite {what}"
+    # Plain loop: for the handful of numbers in a message it is several times faster
+    # than building an array (validators run on every message of every subscription).
+    isfinite = math.isfinite
+    for v in values:
+        if not isfinite(v):
+            return f"non-finite {what}"
     return None
 
 
@@ -104,13 +107,15 @@ def check_covariance(cov: Any, n: int, what: str = "covariance") -> Reason:
     arr = np.asarray(cov, dtype=float).ravel()
     if arr.shape != (n * n,):
         return f"{what} has {arr.size} entries, expected {n * n}"
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         return f"non-finite {what}"
     mat = arr.reshape(n, n)
-    if np.any(np.diag(mat) < 0.0):
+    if (mat.diagonal() < 0.0).any():
         return f"{what} has a negative variance"
-    scale = max(1.0, float(np.max(np.abs(mat))))
-    if not np.allclose(mat, mat.T, rtol=0.0, atol=1e-9 * scale):
+    if not arr.any():
+        return None  # all zeros: "not given", the common case
+    scale = max(1.0, float(np.abs(arr).max()))
+    if float(np.abs(mat - mat.T).max()) > 1e-9 * scale:
         return f"{what} not symmetric"
     return None
 

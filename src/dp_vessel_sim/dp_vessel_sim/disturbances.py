@@ -78,7 +78,7 @@ def _specs() -> list[ParamSpec]:
         ),
         ParamSpec(
             "rate_hz",
-            20.0,
+            10.0,
             "wrench rate (sim Hz); at most the plant's odometry rate, which triggers it",
             range=(0.1, 200.0),
         ),

@@ -74,7 +74,7 @@ def _specs() -> list[ParamSpec]:
         ),
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
-            "odom_rate_hz", 20.0, "ground-truth odometry and thruster state rate (sim Hz)", range=(0.1, 200.0)
+            "odom_rate_hz", 10.0, "ground-truth odometry and thruster state rate (sim Hz)", range=(0.1, 200.0)
         ),
         ParamSpec(
             "command_timeout_s",
