@@ -95,8 +95,8 @@ def _write_scenario(tmp_path: Path, text: str) -> Path:
     for sub in ("vessel", "thrusters", "sensors", "controller"):
         d = tmp_path / sub
         d.mkdir(exist_ok=True)
-        src = next((SCENARIOS.parent / sub).glob("*.yaml"))
-        (d / src.name).write_text(src.read_text())
+        for src in (SCENARIOS.parent / sub).glob("*.yaml"):
+            (d / src.name).write_text(src.read_text())
     (tmp_path / "scenarios").mkdir(exist_ok=True)
     p = tmp_path / "scenarios" / "bad.yaml"
     p.write_text(text)
