@@ -256,7 +256,8 @@ def test_sensors_sample_truth_drop_garbage_and_report(graph: Sim) -> None:
     # gps odom_timeout_s 1.0, gyro 0.5 (config/nodes/*.yaml); one step of slack
     assert stamps(sim.rx.gps, last_truth + 1.0 + DT).size == 0
     assert stamps(sim.rx.imu, last_truth + 0.5 + DT).size == 0
-    assert stamps(sim.rx.imu, last_truth - DT).size >= 1  # it did publish up to the end
+    # it did publish up to the end: the last instant of its sampling grid before the truth stopped
+    assert stamps(sim.rx.imu, last_truth - 1.0 / GYRO_RATE - 1e-6).size >= 1
 
 
 def _set_params(sim: Sim, node: str, params: list[Parameter]):

@@ -11,9 +11,10 @@ Timing: control instants are fixed on sim time, every ``control_period_s``,
 aligned with the gyro samples.  An instant is computed as soon as the gyro
 sample stamped at it arrives (so the command uses a measurement of its own
 instant and the wall-clock latency is one message hop), or, if that sample
-does not come, two periods late from a sim-time timer (counted as a late
-cycle, /diagnostics).  Each cycle: dp_core controller step with the newest GPS
-and gyro readings since the previous cycle, thrust allocation, anti-windup
+does not come, two periods late in sim time and at least 0.1 s of wall time
+later (so a busy CPU delaying delivery is not mistaken for a dropout), from a
+sim-time timer (counted as a late cycle, /diagnostics).  Each cycle: dp_core
+controller step with the newest GPS and gyro readings since the previous cycle, thrust allocation, anti-windup
 report, publish; commands are stamped with the control instant.
 
 Invalid inputs (NaN, wrong frame, no fix, bad quaternion) are dropped, counted
@@ -59,6 +60,8 @@ from dp_interfaces.topics import TOPICS
 __all__ = ["PACKAGE", "ControllerNode"]
 
 PACKAGE = "dp_controller"
+# Wall-clock grace before an overdue control instant is computed without its gyro sample.
+FALLBACK_WALL_S = 0.1
 
 
 class _Gps(NamedTuple):
@@ -163,6 +166,7 @@ class ControllerNode(Node, ABC):
         self._gyro_time = -math.inf
         self.setpoint: np.ndarray | None = None
         self.next_tick: float | None = None
+        self._overdue_since: float | None = None
         self.last_angle = np.zeros(2)
         self.cycles = 0
         self.late_cycles = 0
@@ -273,9 +277,17 @@ class ControllerNode(Node, ABC):
     def _on_timer(self) -> None:
         now = sim_now(self)
         # The gyro sample of an instant normally triggers it; only when it is two periods
-        # overdue (gyro dropout or failure) is the instant computed without it.
+        # overdue in sim time AND has not come for FALLBACK_WALL_S of wall time (a gyro
+        # dropout or failure, not a busy CPU delaying its delivery) is the instant
+        # computed without it.
         if self.next_tick is not None and now >= self.next_tick + 2.0 * self.dt:
-            self._cycle(self.next_tick, late=True)
+            wall = time.monotonic()
+            if self._overdue_since is None:
+                self._overdue_since = wall
+            elif wall - self._overdue_since >= FALLBACK_WALL_S:
+                self._cycle(self.next_tick, late=True)
+        else:
+            self._overdue_since = None
         stale = [
             n
             for n, t in (("GPS", self._gps_time), ("gyro", self._gyro_time))
@@ -287,6 +299,7 @@ class ControllerNode(Node, ABC):
     # -- control cycle ------------------------------------------------------------------
     def _cycle(self, t: float, late: bool) -> None:
         self.next_tick = t + self.dt
+        self._overdue_since = None
         w0 = time.perf_counter()
         gps, gyro = self._gps_new, self._gyro_new
         self._gps_new = self._gyro_new = None

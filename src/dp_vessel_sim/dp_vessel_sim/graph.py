@@ -51,6 +51,7 @@ class GraphRun:
     exit_codes: dict[str, int] = field(default_factory=dict)
     final_sim_time: float = 0.0
     errors: list[tuple[float, float, float]] = field(default_factory=list)  # (t, horizontal m, heading rad)
+    poses: list[tuple[float, float, float, float]] = field(default_factory=list)  # (t, north, east, psi)
     diagnostics: dict[str, dict[str, str]] = field(default_factory=dict)  # latest values per status name
     pids: dict[str, int] = field(default_factory=dict)  # exe -> pid (= process group id)
     # Wall-clock receive times (s, monotonic) at the monitor, keyed by header stamp (ns):
@@ -191,6 +192,7 @@ def run_graph(
         e = eta - sc.setpoint
         state["t"] = t
         run.errors.append((t, math.hypot(e[0], e[1]), float(wrap_angle(e[2]))))
+        run.poses.append((t, float(eta[0]), float(eta[1]), float(eta[2])))
         run.odom_wall.append((t, time.monotonic()))
 
     def stamp_ns(msg: object) -> int:
