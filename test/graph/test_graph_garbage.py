@@ -1,6 +1,8 @@
 """Garbage into every subscribed topic while the graph holds position.
 
-The graph runs thesis experiment 6 (one process per node); from the monitor node
+The graph runs thesis experiment 4 (2 kn current 45 deg off broadside, integral
+action, a scenario the controller holds to centimetres; one process per node), so
+any effect of the garbage shows; from the monitor node
 the test publishes, several times a second, messages with NaN/Inf, wrong array
 sizes, unknown thruster names, negative thrust and wrong frames on every topic a
 node subscribes to.  The vessel must keep holding, no NaN may appear anywhere
@@ -26,7 +28,7 @@ from dp_vessel_sim.graph import run_graph
 
 pytestmark = pytest.mark.graph
 
-SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp4_current_integral.yaml"
 DURATION = 400.0
 NAN = float("nan")
 # Garbage is stamped this far in the future so the bag check can tell it from real traffic.
@@ -99,8 +101,9 @@ def test_still_holds(garbage_run) -> None:
     err = np.array([e for e in garbage_run.errors if e[0] >= 300.0])
     assert err.shape[0] > 0
     assert np.all(np.isfinite(err))
-    assert err[:, 1].max() < 10.0
-    assert np.degrees(np.abs(err[:, 2])).max() < 5.0
+    # Batch exp4 holds within 1 mm after 300 s; allow a metre for the graph's timing.
+    assert err[:, 1].max() < 1.0
+    assert np.degrees(np.abs(err[:, 2])).max() < 1.0
 
 
 def test_no_nan_downstream(garbage_run) -> None:
