@@ -323,10 +323,13 @@ class Gps:
         self._noise, self._drop = _streams(seed, _GPS_KEY)
         self._sigma = params.sigma_horizontal if params.enabled_noise else 0.0
 
-    def measure(self, t: float, eta: Any) -> GpsReading | None:
+    def measure(self, t: float, eta: Any, geodetic: bool = True) -> GpsReading | None:
         """Sample the position of ``eta`` (3,) at time ``t`` (s); None if the sample drops out.
 
         Call once per sample period; each call draws the next noise sample.
+        ``geodetic=False`` skips the latitude/longitude (NaN in the reading): the
+        batch simulator uses only the local position, and the conversion is most
+        of the cost of a fix.
         """
         _finite(t, "t")
         north, east = _eta_position(eta)
@@ -338,6 +341,8 @@ class Gps:
         p = self.params
         north += p.bias_north + self._sigma * n_north
         east += p.bias_east + self._sigma * n_east
+        if not geodetic:
+            return GpsReading(north, east, math.nan, math.nan, self._sigma)
         lat, lon, _ = self.frame.to_geodetic(north, east, 0.0)
         return GpsReading(north, east, lat, lon, self._sigma)
 

@@ -296,7 +296,7 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
     for k in range(n_steps + 1):
         t = k * dt
         if k % gps_every == 0:
-            r = gps.measure(t, eta)
+            r = gps.measure(t, eta, geodetic=False)
             if r is not None:
                 gps_new = r
                 last_gps = (r.north, r.east)
