@@ -27,10 +27,10 @@ pytestmark = pytest.mark.graph
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 DURATION = 600.0
 RTF = 10.0
-# Configured rates (sim Hz): plant dt 0.05 s (/clock), odometry 10 Hz, disturbances 10 Hz,
+# Configured rates (sim Hz): /clock 10 Hz (plant dt 0.05 s), odometry 10 Hz, disturbances 10 Hz,
 # GPS 1 Hz, gyro 10 Hz, controller 10 Hz.
 RATES = {
-    "/clock": 20.0,
+    "/clock": 10.0,
     "/dp/vessel/odom": 10.0,
     "/dp/thrusters/state": 10.0,
     "/dp/disturbance/wind": 10.0,
@@ -78,6 +78,8 @@ def test_no_process_left_running(graph_run) -> None:
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
     assert graph_run.exit_codes["vessel_plant"] == 0
+    # 0 = closed its bag on SIGINT (a negative status would mean it had to be killed)
+    assert graph_run.exit_codes["bag_recorder"] == 0, graph_run.exit_codes
 
 
 def test_plant_reached_the_duration(graph_run) -> None:

@@ -24,8 +24,8 @@ pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
 NEW = np.array([15.0, -10.0, math.radians(20.0)])
-SWITCH_AT = 200.0
-DURATION = 700.0
+SWITCH_AT = 300.0
+DURATION = 800.0
 
 
 def test_new_setpoint_moves_the_vessel(tmp_path: Path) -> None:

@@ -263,9 +263,10 @@ class ControllerNode(Node, ABC):
         self._gyro_time = t
         if self.next_tick is None:
             self.next_tick = t
-        # Compute every instant up to this sample's (normally exactly one).
+        # Compute every instant up to this sample's (normally exactly one); an earlier
+        # instant whose own sample never came is computed late, without it.
         while self.next_tick is not None and self.next_tick <= t + 1e-6:
-            self._cycle(self.next_tick, late=False)
+            self._cycle(self.next_tick, late=self.next_tick < t - 1e-6)
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         self.setpoint = convert.parse_pose(msg)
@@ -322,11 +323,12 @@ class ControllerNode(Node, ABC):
         ctrl.report_applied(alloc.tau, bool(alloc.saturated))
         self.last_angle = np.asarray(alloc.angle, dtype=float)
         thrust = np.asarray(alloc.fraction, dtype=float) * self.max_thrust
+        # The command first: it is what the plant waits for; the rest is for recording.
         self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, alloc.angle, thrust, t))
+        self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
         eta_hat, nu_hat = ctrl.estimate
         self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t))
         self.pub_tau.publish(convert.wrench_msg(tau_d, t))
-        self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
         self.cycles += 1
         self.late_cycles += int(late)
         self.saturated_cycles += int(bool(alloc.saturated))

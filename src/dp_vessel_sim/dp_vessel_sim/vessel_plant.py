@@ -3,7 +3,9 @@
 Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
 (eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
 time, paced against the wall clock by ``rtf`` (1.0 = real time), and
-publishes ``/clock`` after every step.  Inputs are held between messages
+publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 10 Hz, the
+control rate: every node processes every clock message, so it is not sent
+faster than the graph needs).  Inputs are held between messages
 (zero-order hold): the newest thruster command and the newest wind, wave and
 current wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
@@ -74,6 +76,13 @@ def _specs() -> list[ParamSpec]:
         ),
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
+            "clock_rate_hz",
+            10.0,
+            "/clock publishing rate (sim Hz): the resolution of every node's sim time; at most 1/dt",
+            range=(0.1, 1000.0),
+            read_only=True,
+        ),
+        ParamSpec(
             "odom_rate_hz", 10.0, "ground-truth odometry and thruster state rate (sim Hz)", range=(0.1, 200.0)
         ),
         ParamSpec(
@@ -124,6 +133,8 @@ class VesselPlant(Node):
         self.disturbance_timeout = p["disturbance_timeout_s"]
         self.duration = p["duration_s"]
         self.odom_every = max(1, round(1.0 / (p["odom_rate_hz"] * self.dt)))
+        # Every node processes every /clock message: publish it no faster than needed.
+        self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
 
         self.eta = sc.initial_eta.copy()
         self.nu = sc.initial_nu.copy()
@@ -250,7 +261,8 @@ class VesselPlant(Node):
         # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
         self.eta, self.nu = self.vessel.step(self.eta, self.nu, tau, self.dt)
         self.k += 1
-        self._publish_clock()
+        if self.k % self.clock_every == 0:
+            self._publish_clock()
         if self.k % self.odom_every == 0:
             self._publish_state()
 
