@@ -147,7 +147,7 @@ def table1(sc: Scenario) -> tuple[dict, str, bool]:
     diffs = {k: float(np.max(np.abs(np.sort_complex(ev[k]) - plant))) for k in ("regulator", "estimator")}
     ok = all(d < 1e-3 for d in diffs.values())
     text = (
-        f"plant {', '.join(f'{x.real:.4f}' for x in plant)}; max |difference| "
+        f"plant {', '.join(f'{x.real:.4f}' for x in plant)}; largest difference from the plant: "
         f"regulator {diffs['regulator']:.1e}, estimator {diffs['estimator']:.1e} (< 1e-3)"
     )
     data = {k: [float(x.real) for x in np.sort_complex(ev[k])] for k in ("plant", "regulator", "estimator")}
