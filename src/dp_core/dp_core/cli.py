@@ -13,6 +13,7 @@ import numpy as np
 
 from dp_core.config import ConfigError
 from dp_core.simulate import Scenario, SimResult, evaluate, simulate
+from dp_core.vessel import wrap_angle
 
 REPO = Path(__file__).resolve().parents[3]
 DEFAULT_SCENARIO = REPO / "config" / "scenarios" / "exp5_full_environment.yaml"
@@ -33,8 +34,11 @@ def plot_batch(result: SimResult, path: Path) -> Path:
         ax[i, 0].plot(t, result.setpoint[:, i], "k--", label="set point")
         ax[i, 0].set_ylabel(f"{name} [{unit}]")
         ax[i, 0].legend(loc="upper right")
-    ax[2, 0].plot(t, np.degrees(result.eta[:, 2]) % 360.0, label="true heading")
-    ax[2, 0].plot(t, np.degrees(result.setpoint[:, 2]) % 360.0, "k--", label="set point")
+    # Heading drawn continuously around the set point (no jumps at north).
+    sp_deg = np.degrees(result.setpoint[:, 2]) % 360.0
+    psi_deg = sp_deg + np.degrees(wrap_angle(result.eta[:, 2] - result.setpoint[:, 2]))
+    ax[2, 0].plot(t, psi_deg, label="true heading")
+    ax[2, 0].plot(t, sp_deg, "k--", label="set point")
     ax[2, 0].set_ylabel("heading [deg from north]")
     ax[2, 0].legend(loc="upper right")
     e = result.error_ned
