@@ -1,7 +1,7 @@
 """The whole graph end to end: thesis experiment 6 with every node its own OS process.
 
 Started as a user would (the executables ``ros2 run`` runs, on a random
-ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 10,
+ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 5 (rtf 10 loses gyro samples on 2 cores; see README),
 recorded by our MCAP recorder.  Asserts the batch experiment's hold bounds,
 every topic at its configured rate within 10 %, the RMS horizontal error
 within 30 % of the batch simulator on the same scenario and seed, and that no
@@ -26,11 +26,11 @@ pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 DURATION = 600.0
-RTF = 10.0
+RTF = 5.0
 # Configured rates (sim Hz): /clock 10 Hz (plant dt 0.05 s), odometry 10 Hz, disturbances 10 Hz,
 # GPS 1 Hz, gyro 10 Hz, controller 10 Hz.
 RATES = {
-    "/clock": 10.0,
+    "/clock": 20.0,
     "/dp/vessel/odom": 10.0,
     "/dp/thrusters/state": 10.0,
     "/dp/disturbance/wind": 10.0,

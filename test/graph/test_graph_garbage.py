@@ -92,7 +92,7 @@ def garbage_run(tmp_path_factory: pytest.TempPathFactory):
             sent["n"] += 1
 
     out = tmp_path_factory.mktemp("graph_garbage")
-    run = run_graph(SCENARIO, out, duration=DURATION, rtf=10.0, progress=None, inject=inject)
+    run = run_graph(SCENARIO, out, duration=DURATION, rtf=5.0, progress=None, inject=inject)
     assert sent["n"] > 1000
     return run
 

@@ -37,7 +37,7 @@ def test_new_setpoint_moves_the_vessel(tmp_path: Path) -> None:
             pub.publish(convert.pose_msg(NEW, t))
             state["pub"] = pub  # kept alive: transient-local keeps the latest for late joiners
 
-    run = run_graph(SCENARIO, tmp_path, duration=DURATION, rtf=20.0, progress=None, inject=inject)
+    run = run_graph(SCENARIO, tmp_path, duration=DURATION, rtf=10.0, progress=None, inject=inject)
     assert "pub" in state
     samples = np.array(run.errors)  # (t, horizontal error to the scenario's set point, heading error)
     before = samples[(samples[:, 0] > SWITCH_AT - 20.0) & (samples[:, 0] < SWITCH_AT)]

@@ -3,9 +3,9 @@
 Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
 (eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
 time, paced against the wall clock by ``rtf`` (1.0 = real time), and
-publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 10 Hz, the
-control rate: every node processes every clock message, so it is not sent
-faster than the graph needs).  Inputs are held between messages
+publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 20 Hz, every
+step: a coarser clock saves work in every node but measurably degraded the
+graph's timing in tests).  Inputs are held between messages
 (zero-order hold): the newest thruster command and the newest wind, wave and
 current wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
@@ -61,7 +61,8 @@ __all__ = ["VesselPlant", "main"]
 PACKAGE = "dp_vessel_sim"
 DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
 DISTURBANCES = ("wind", "waves", "current")
-# Steps run in one wall tick at most when the plant falls behind its rtf.
+# Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
+# the plant re-anchors (the achieved rtf drops).
 MAX_CATCH_UP_STEPS = 50
 
 
@@ -77,7 +78,7 @@ def _specs() -> list[ParamSpec]:
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
             "clock_rate_hz",
-            10.0,
+            20.0,
             "/clock publishing rate (sim Hz): the resolution of every node's sim time; at most 1/dt",
             range=(0.1, 1000.0),
             read_only=True,
