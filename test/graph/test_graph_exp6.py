@@ -1,7 +1,8 @@
 """The whole graph end to end: thesis experiment 6 with every node its own OS process.
 
 Started as a user would (the executables ``ros2 run`` runs, on a random
-ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 5 (rtf 10 loses gyro samples on 2 cores; see README),
+ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 5 (at rtf 10
+the graph loses gyro samples on two cores; see README),
 recorded by our MCAP recorder.  Asserts the batch experiment's hold bounds,
 every topic at its configured rate within 10 %, the RMS horizontal error
 within 30 % of the batch simulator on the same scenario and seed, and that no
