@@ -21,11 +21,14 @@ import argparse
 import math
 import os
 import random
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -178,6 +181,10 @@ def run_graph(
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
+    # rclpy's own handlers only shut the monitor's context down; a SIGTERM or SIGHUP
+    # (timeout(1), a closed terminal, CI) must unwind through the ``finally`` below so
+    # that every node process is stopped, never orphaned.
+    previous = _raise_on_signals()
     node = rclpy.create_node("dp_graph_monitor", context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
@@ -285,8 +292,36 @@ def run_graph(
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
+            _restore_signals(previous)
     run.wall_seconds = time.monotonic() - wall0
     return run
+
+
+class GraphInterrupted(SystemExit):
+    """Raised in the main thread by SIGINT, SIGTERM or SIGHUP while the graph runs."""
+
+
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def _raise_on_signals() -> dict[int, Any]:
+    if threading.current_thread() is not threading.main_thread():
+        return {}  # signal handlers can only be set in the main thread; the caller owns them
+
+    raised = []
+
+    def handler(signum: int, frame: object) -> None:
+        if raised:
+            return  # already unwinding: let the clean-up (bounded by its timeouts) finish
+        raised.append(signum)
+        raise GraphInterrupted(128 + signum)
+
+    return {sig: signal.signal(sig, handler) for sig in _STOP_SIGNALS}
+
+
+def _restore_signals(previous: dict[int, Any]) -> None:
+    for sig, old in previous.items():
+        signal.signal(sig, old)
 
 
 def summarize(run: GraphRun, warmup: float) -> dict[str, float]:
@@ -360,7 +395,11 @@ def main(argv: list[str] | None = None) -> int:
     out = a.out or REPO / "runs" / time.strftime("%Y%m%d-%H%M%S")
     T = sc.duration if a.duration is None else a.duration
     print(f"{sc.name}: {sc.description}; {T:g} s of sim time at rtf {a.rtf:g}, one process per node")
-    run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+    try:
+        run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+    except GraphInterrupted as exc:
+        print(f"interrupted: every node stopped; partial bag in {out / 'bag'}", flush=True)
+        return int(exc.code)
     print(f"all nodes stopped (exit codes {run.exit_codes}); wall time {run.wall_seconds:.1f} s")
     print(f"bag:     {run.bag}")
     print(f"logs:    {out / 'logs'}")
