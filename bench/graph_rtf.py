@@ -4,10 +4,10 @@ For each real-time factor of a ladder, runs the full graph (one OS process per
 node, loopback DDS) on thesis experiment 6 for ``--duration`` sim seconds and
 checks, from the controller's /diagnostics and the monitor's receive times:
 
-- no missed cycle: the controller computed its instants (at least 90 % of
-  duration / period by its last /diagnostics report, which lags the end by up to
-  a second of wall time) and none of them late, i.e. without the gyro sample of
-  its own instant;
+- no missed cycle: the bag holds a command for every control instant from the
+  controller's first to the end of the run (the recorder subscribes reliably),
+  and the controller's /diagnostics count none of them late, i.e. computed
+  without the gyro sample of its own instant;
 - every command came from a measurement less than one control period old
   (``max_measurement_age_s`` < period);
 - the plant achieved at least 90 % of the requested rtf.
@@ -37,6 +37,7 @@ for pkg in ("dp_core", "dp_interfaces", "dp_vessel_sim"):
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 import numpy as np  # noqa: E402
+from rosbags.highlevel import AnyReader  # noqa: E402
 
 from dp_vessel_sim.graph import run_graph  # noqa: E402
 
@@ -44,25 +45,45 @@ SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 PERIOD = 0.1
 
 
+def command_instants(bag: Path) -> np.ndarray:
+    """Control instants (header.stamp, in periods) of every command in the bag."""
+    with AnyReader([bag]) as reader:
+        cons = [c for c in reader.connections if c.topic == "/dp/thrusters/command"]
+        stamps = [
+            (m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec) / PERIOD
+            for m in (reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=cons))
+        ]
+    return np.rint(np.array(sorted(stamps))).astype(int)
+
+
 def rung(rtf: float, duration: float) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         run = run_graph(SCENARIO, tmp, duration=duration, rtf=rtf, progress=None, measure_latency=True)
+        # Missed cycles from the bag (the recorder subscribes reliably): every instant
+        # from the controller's first command to the end of the run has its command.
+        k = command_instants(run.bag)
+    last = round(duration / PERIOD)
+    missed = int(last - k[0] + 1 - np.unique(k).size) if k.size else last
     diag = next(v for k, v in run.diagnostics.items() if k.startswith("lqg_controller"))
-    # From the controller's own /diagnostics (last report of the run, <= 1 s of wall
-    # time before the end): instants computed, and instants computed without their own
-    # gyro sample (late, or caught up after it was lost). The monitor's receive log is
-    # used for the latency only (best-effort, it may itself drop samples).
-    cycles, late = int(diag["cycles"]), int(diag["late_cycles"])
-    expected_min = int(0.9 * duration / PERIOD)
+    # From the controller's own /diagnostics (last report, up to a wall second before
+    # the end): instants computed without their own gyro sample (late, or caught up
+    # after it was lost) and the age of the newest measurement used. The monitor's
+    # receive log is used for the latency only.
+    late = int(diag["late_cycles"])
     lat = run.latencies_ms()
     achieved = run.achieved_rtf()
     age = float(diag["max_measurement_age_s"])
-    ok = cycles >= expected_min and late == 0 and age < PERIOD and achieved >= 0.9 * rtf
+    ok = k.size > 0 and missed == 0 and k[-1] >= last - 1 and late == 0 and age < PERIOD
+    ok = ok and achieved >= 0.9 * rtf
     out = {
         "rtf": rtf,
         "achieved_rtf": round(achieved, 2),
-        "cycles": cycles,
+        "cycles": int(np.unique(k).size),
+        "missed_cycles": missed,
+        "last_command_s": round(float(k[-1]) * PERIOD, 2) if k.size else None,
         "late_cycles": late,
+        "late_cycles_sample_lost": int(diag.get("late_cycles_sample_lost", -1)),
+        "late_cycles_fallback": int(diag.get("late_cycles_fallback", -1)),
         "max_measurement_age_s": age,
         "latency_ms_p50": float(np.percentile(lat, 50)) if lat.size else None,
         "latency_ms_p95": float(np.percentile(lat, 95)) if lat.size else None,

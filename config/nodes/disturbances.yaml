@@ -5,5 +5,8 @@ disturbances:
   ros__parameters:
     use_sim_time: true
     seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)
-    rate_hz: 10.0       # wrench rate (sim Hz), triggered by the plant's odometry
+    # Wrench rates (sim Hz), triggered by the plant's odometry (at most its rate).
+    waves_rate_hz: 10.0 # first-order wave force: periods down to 3-4 s
+    wind_rate_hz: 2.0   # gusts: energy at periods of tens of seconds
+    current_rate_hz: 2.0
     odom_timeout_s: 1.0

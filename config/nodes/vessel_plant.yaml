@@ -8,7 +8,7 @@ vessel_plant:
     # The plant owns sim time: it publishes /clock and never listens to it.
     use_sim_time: false
     rtf: 1.0                   # sim seconds per wall second (run-time changeable)
-    clock_rate_hz: 20.0        # /clock rate: every node processes every clock message
+    clock_rate_hz: 5.0         # /clock rate: every sim-time node processes every clock message
     odom_rate_hz: 10.0         # ground truth and thruster state
     command_timeout_s: 1.0     # older command: thrusters ramp to zero
     disturbance_timeout_s: 1.0 # older wrench: replaced by zero

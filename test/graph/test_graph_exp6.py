@@ -1,8 +1,7 @@
 """The whole graph end to end: thesis experiment 6 with every node its own OS process.
 
 Started as a user would (the executables ``ros2 run`` runs, on a random
-ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 5 (at rtf 10
-the graph loses gyro samples on two cores; see README),
+ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 10,
 recorded by our MCAP recorder.  Asserts the batch experiment's hold bounds,
 every topic at its configured rate within 10 %, the RMS horizontal error
 within 30 % of the batch simulator on the same scenario and seed, and that no
@@ -21,22 +20,22 @@ from rosbags.highlevel import AnyReader
 
 from dp_core.simulate import Scenario, evaluate, simulate
 from dp_interfaces.process import group_members
+from dp_vessel_sim.disturbances import DEFAULT_RATES_HZ
 from dp_vessel_sim.graph import run_graph
+from dp_vessel_sim.vessel_plant import DEFAULT_CLOCK_RATE_HZ
 
 pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 DURATION = 600.0
-RTF = 5.0
-# Configured rates (sim Hz): /clock 10 Hz (plant dt 0.05 s), odometry 10 Hz, disturbances 10 Hz,
-# GPS 1 Hz, gyro 10 Hz, controller 10 Hz.
+RTF = 10.0
+# Configured rates (sim Hz): the nodes' defaults (the graph runner passes no rate
+# parameters), GPS 1 Hz and gyro 10 Hz from config/sensors/pb200.yaml, controller 10 Hz.
 RATES = {
-    "/clock": 20.0,
+    "/clock": DEFAULT_CLOCK_RATE_HZ,
     "/dp/vessel/odom": 10.0,
     "/dp/thrusters/state": 10.0,
-    "/dp/disturbance/wind": 10.0,
-    "/dp/disturbance/waves": 10.0,
-    "/dp/disturbance/current": 10.0,
+    **{f"/dp/disturbance/{name}": rate for name, rate in DEFAULT_RATES_HZ.items()},
     "/dp/sensors/gps/fix": 1.0,
     "/dp/sensors/gyro/imu": 10.0,
     "/dp/thrusters/command": 10.0,
@@ -136,10 +135,14 @@ def test_holds_within_the_issue_bounds(graph_run) -> None:
     assert head.max() < 5.0
 
 
-def test_controller_ran_every_cycle(graph_run) -> None:
+def test_controller_ran_every_cycle(graph_run, bag_stamps) -> None:
+    # Every 10 Hz instant from the first command to the end has its command in the bag
+    # (the recorder subscribes reliably, so a gap is a cycle the controller missed).
+    k = np.unique(np.rint(bag_stamps["/dp/thrusters/command"] / 0.1).astype(int))
+    assert k[-1] >= round(DURATION / 0.1) - 1
+    assert k.size == k[-1] - k[0] + 1, f"{k[-1] - k[0] + 1 - k.size} control instants without a command"
     diag = next(v for k, v in graph_run.diagnostics.items() if k.startswith("lqg_controller"))
     cycles = int(diag["cycles"])
-    assert cycles >= 0.98 * DURATION / 0.1
     # Late = computed without the gyro sample of its own instant (best-effort sample lost
     # or delayed on a loaded 2-core machine); bench/graph_rtf.py reports the strict figure.
     assert int(diag["late_cycles"]) <= 0.03 * cycles

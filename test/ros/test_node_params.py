@@ -149,7 +149,7 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
     [
         ("dp_vessel_sim", "vessel_plant", "rtf:=0.0", "rtf"),
         ("dp_controller", "lqg_controller", "max_force_yaw_nm:=-5.0", "max_force_yaw_nm"),
-        ("dp_vessel_sim", "disturbances", "rate_hz:=5000.0", "rate_hz"),
+        ("dp_vessel_sim", "disturbances", "wind_rate_hz:=5000.0", "wind_rate_hz"),
     ],
 )
 def test_executable_exits_nonzero_on_bad_parameter(
@@ -170,3 +170,21 @@ def test_executable_exits_nonzero_on_bad_parameter(
     assert code == 2, text
     assert len(errors) == 1 and name in errors[0], text
     assert "Traceback" not in text
+
+
+def test_unknown_parameter_is_reported_not_silently_ignored(tmp_path: Path) -> None:
+    # rclpy drops values for undeclared parameters without a word; a renamed or
+    # misspelt parameter (e.g. the old disturbances 'rate_hz') must be visible.
+    env = ros_env(domain_id=random.randint(1, 101))
+    log = tmp_path / "gyro.log"
+    proc = start_node("dp_sensors", "gyro", ros_args=["-p", "rate_hz_typo:=5.0"], env=env, log_path=log)
+    try:
+        deadline = time.monotonic() + 30.0
+        while "ignoring unknown parameter" not in log.read_text() and time.monotonic() < deadline:
+            assert proc.alive, log.read_text()
+            time.sleep(0.2)
+        text = log.read_text()
+        assert "ignoring unknown parameter 'rate_hz_typo'" in text, text
+        assert proc.alive, "an unknown parameter is a warning, not a reason to stop"
+    finally:
+        proc.stop(5.0)

@@ -170,6 +170,8 @@ class ControllerNode(Node, ABC):
         self.last_angle = np.zeros(2)
         self.cycles = 0
         self.late_cycles = 0
+        self.skipped_cycles = 0  # computed when a later gyro sample came first (one lost)
+        self.fallback_cycles = 0  # computed by the timer: no gyro sample for a while
         self.saturated_cycles = 0
         self.max_age = 0.0
         self.compute_s = 0.0
@@ -266,7 +268,9 @@ class ControllerNode(Node, ABC):
         # Compute every instant up to this sample's (normally exactly one); an earlier
         # instant whose own sample never came is computed late, without it.
         while self.next_tick is not None and self.next_tick <= t + 1e-6:
-            self._cycle(self.next_tick, late=self.next_tick < t - 1e-6)
+            skipped = self.next_tick < t - 1e-6
+            self.skipped_cycles += int(skipped)
+            self._cycle(self.next_tick, late=skipped)
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         self.setpoint = convert.parse_pose(msg)
@@ -286,6 +290,7 @@ class ControllerNode(Node, ABC):
             if self._overdue_since is None:
                 self._overdue_since = wall
             elif wall - self._overdue_since >= FALLBACK_WALL_S:
+                self.fallback_cycles += 1
                 self._cycle(self.next_tick, late=True)
         else:
             self._overdue_since = None
@@ -337,6 +342,8 @@ class ControllerNode(Node, ABC):
         d = self.diagnostics
         d.set_value("cycles", self.cycles)
         d.set_value("late_cycles", self.late_cycles)
+        d.set_value("late_cycles_sample_lost", self.skipped_cycles)
+        d.set_value("late_cycles_fallback", self.fallback_cycles)
         d.set_value("saturated_cycles", self.saturated_cycles)
         d.set_value("max_measurement_age_s", f"{self.max_age:.3f}")
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")

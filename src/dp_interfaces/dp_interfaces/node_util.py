@@ -54,11 +54,14 @@ __all__ = [
     "check_value",
     "declare_parameters",
     "installed_config",
+    "make_executor",
     "prefer_sim_time",
     "register_update_checks",
     "run_node",
     "sim_now",
+    "spin",
     "validated_subscription",
+    "warn_unknown_overrides",
 ]
 
 _RCLError = _rclpy_impl.RCLError  # raised by rcl calls on a context that was shut down
@@ -440,6 +443,84 @@ def validated_subscription(
 # -- main() ----------------------------------------------------------------------
 
 
+def _events_executor(context: Any = None) -> Any:
+    from rclpy.experimental import EventsExecutor
+
+    # EventsExecutor() calls faulthandler.enable() on sys.stderr, which needs a real
+    # file descriptor; where stderr is replaced by one without (pytest's capture),
+    # let it use the process's own stderr instead of failing.
+    saved = sys.stderr
+    try:
+        sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        sys.stderr = sys.__stderr__
+    try:
+        return EventsExecutor(context=context)
+    finally:
+        sys.stderr = saved
+
+
+#: Executors a node can spin on, chosen with the ``DP_EXECUTOR`` environment variable.
+#: ``events`` (default) is rclpy's C++ EventsExecutor: it dispatches a callback in
+#: microseconds where SingleThreadedExecutor rebuilds its wait set in Python for every
+#: callback, which is what limits the graph's real-time factor on two cores.
+EXECUTORS: dict[str, Callable[..., Any]] = {
+    "events": _events_executor,
+    "single": SingleThreadedExecutor,
+}
+
+
+def make_executor(context: Any = None) -> Any:
+    """A new executor of the kind named by ``DP_EXECUTOR`` (``events``, the default, or ``single``).
+
+    Parameters
+    ----------
+    context : rclpy.Context, optional
+        Default: rclpy's default context.
+
+    Raises
+    ------
+    StartupError
+        ``DP_EXECUTOR`` names no known executor.
+    """
+    name = os.environ.get("DP_EXECUTOR", "events")
+    if name not in EXECUTORS:
+        raise StartupError(f"DP_EXECUTOR={name!r}: must be one of {', '.join(EXECUTORS)}")
+    return EXECUTORS[name](context=context)
+
+
+def spin(executor: Any) -> None:
+    """Spin until the context shuts down (Ctrl-C, SIGTERM, or a node's own ``try_shutdown``).
+
+    A ``spin_once`` loop rather than ``executor.spin()``: the Jazzy wheel's EventsExecutor
+    never runs timers from ``spin()`` and does not return from it on shutdown.
+    """
+    context = executor.context
+    while context.ok():
+        executor.spin_once(timeout_sec=0.2)
+
+
+def warn_unknown_overrides(node: Node) -> list[str]:
+    """Log one warning per ``-p``/``--params-file`` value the node has no parameter for.
+
+    rclpy ignores such values silently; a misspelt or renamed parameter would then
+    leave its default in force unnoticed. Not an error: a params file may carry
+    values for several nodes (``/**:``).
+
+    Returns
+    -------
+    list of str
+        The unknown names, sorted.
+    """
+    overrides = getattr(node, "_parameter_overrides", {})
+    unknown = sorted(name for name in overrides if not node.has_parameter(name))
+    for name in unknown:
+        node.get_logger().warning(
+            f"ignoring unknown parameter '{name}' (not a parameter of {node.get_name()})"
+        )
+    return unknown
+
+
 def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Run one node until shutdown; the whole body of a node's ``main()``.
 
@@ -456,12 +537,14 @@ def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None
     rclpy.init(args=None if args is None else list(args))
     # The executor exists before the node, so a signal arriving while the node
     # is being built ends in ExternalShutdownException, not in a half-made executor.
-    executor = SingleThreadedExecutor()
+    executor = None
     node = None
     try:
+        executor = make_executor()
         node = node_factory()
+        warn_unknown_overrides(node)
         executor.add_node(node)
-        executor.spin()
+        spin(executor)
     except StartupError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         return EXIT_STARTUP_ERROR
@@ -472,7 +555,8 @@ def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None
             raise
         # SIGINT/SIGTERM shut the context down while the node was being set up: a clean stop.
     finally:
-        executor.shutdown(timeout_sec=1.0)
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -396,6 +396,7 @@ def start_node(
     env: Mapping[str, str] | None = None,
     log_path: str | os.PathLike[str] | None = None,
     args: Sequence[str] = (),
+    niceness: int = 0,
 ) -> NodeProcess:
     """Start ``pkg``'s executable ``exe`` in a new session.
 
@@ -414,6 +415,9 @@ def start_node(
         File for the child's stdout and stderr (appended); default: inherited.
     args : sequence of str
         Plain arguments before ``--ros-args``.
+    niceness : int
+        Added to the child's nice value (0..19) once it runs: a background consumer
+        (the recorder) yields the CPU to the control loop on a loaded machine.
 
     Raises
     ------
@@ -422,6 +426,8 @@ def start_node(
     FileNotFoundError
         If ``params_file`` does not exist.
     """
+    if not 0 <= niceness <= 19:
+        raise ValueError(f"niceness must be in 0..19, got {niceness}")
     child_env = ros_env() if env is None else dict(env)
     child_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     child_env.setdefault("PYTHONUNBUFFERED", "1")
@@ -443,6 +449,8 @@ def start_node(
     finally:
         if out is not None:
             out.close()
+    if niceness:
+        os.setpriority(os.PRIO_PROCESS, popen.pid, os.getpriority(os.PRIO_PROCESS, popen.pid) + niceness)
     return NodeProcess(pkg, exe, popen, cmd, log)
 
 

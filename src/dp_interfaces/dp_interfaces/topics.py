@@ -37,12 +37,22 @@ __all__ = [
 # Frame ids and joint names live in the rclpy-free frames module (dp_core's bag
 # analysis needs them too); re-exported here as part of the graph's contract.
 
-# Sensor streams: best effort, shallow (rclpy's sensor-data profile).
-QOS_SENSOR = qos_profile_sensor_data
+# Queue depth of the streaming profiles. A node on a loaded two-core machine can be
+# descheduled for tens of milliseconds; at rtf 20 the 10 Hz streams arrive every 5 ms
+# of wall time, so a depth of 5 or 10 (rclpy's defaults) overwrites samples the node
+# would have processed a moment later. 50 holds 250 ms of wall time at rtf 20.
+STREAM_DEPTH = 50
+# Sensor streams: best effort (rclpy's sensor-data profile), with a deeper queue.
+QOS_SENSOR = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=STREAM_DEPTH,
+    reliability=qos_profile_sensor_data.reliability,
+    durability=qos_profile_sensor_data.durability,
+)
 # Commands, wrenches, odometry, diagnostics: reliable keep-last.
 QOS_COMMAND = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=STREAM_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )

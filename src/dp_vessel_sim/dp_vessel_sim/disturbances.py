@@ -1,22 +1,32 @@
 """``disturbances`` node: wind, wave and current loads on the vessel (thesis 2.2).
 
 Builds the scenario's environment with dp_core (same seed, same realisation as
-the batch simulator) and, at ``rate_hz`` of sim time, publishes three body-frame
-wrenches computed from the newest ground-truth odometry:
+the batch simulator) and publishes three body-frame wrenches computed from the
+newest ground-truth odometry, each at its own rate of sim time:
 
-- ``/dp/disturbance/wind``: eq. 23-25 with the relative wind (gusts, slowly
-  varying mean and direction);
-- ``/dp/disturbance/waves``: first-order wave force plus second-order drift;
-- ``/dp/disturbance/current``: the extra damping and cross-flow drag due to the
-  relative current (eq. 21), ``Vessel.current_load``; the plant itself runs in
-  still water.
+- ``/dp/disturbance/waves`` (``waves_rate_hz``, default 10 Hz): first-order wave
+  force plus second-order drift; the first-order force has periods down to
+  3-4 s, so it needs the plant's full odometry rate;
+- ``/dp/disturbance/wind`` (``wind_rate_hz``, default 2 Hz): eq. 23-25 with the
+  relative wind (gusts, slowly varying mean and direction); the gust spectrum's
+  energy is at periods of tens of seconds;
+- ``/dp/disturbance/current`` (``current_rate_hz``, default 2 Hz): the extra
+  damping and cross-flow drag due to the relative current (eq. 21),
+  ``Vessel.current_load``; it changes with the low-frequency velocity (periods
+  of a minute) and a little with the wave-frequency one. The plant runs in still
+  water and holds each wrench until the next (zero-order hold).
 
-Timing: the wrenches are computed when a ground-truth odometry sample
-arrives whose stamp reaches the next publishing instant (every 1/``rate_hz``
-of sim time), and are stamped with that sample's time, so the loads are
-exactly as fresh as the plant's state and the rate is exact whatever the
-wall-clock load.  A sim-time watchdog reports stale or missing odometry
-(``odom_timeout_s``) on ``/diagnostics``.
+The slower wind and current streams are a choice for the graph's speed: every
+message costs each of its subscribers a DDS delivery, and those, not the
+physics, bound the real-time factor on a small machine. Set all three to the
+odometry rate to come closest to the batch simulator, which evaluates the
+environment at every plant step.
+
+Timing: a wrench is computed when a ground-truth odometry sample arrives whose
+stamp reaches the next instant of its grid (every 1/rate of sim time), and is
+stamped with that sample's time, so the loads are exactly as fresh as the
+plant's state and the rates are exact whatever the wall-clock load.  A sim-time
+watchdog reports stale or missing odometry (``odom_timeout_s``) on ``/diagnostics``.
 
 Run::
 
@@ -76,11 +86,14 @@ def _specs() -> list[ParamSpec]:
             range=(-1, 2**31 - 1),
             read_only=True,
         ),
-        ParamSpec(
-            "rate_hz",
-            10.0,
-            "wrench rate (sim Hz); at most the plant's odometry rate, which triggers it",
-            range=(0.1, 200.0),
+        *(
+            ParamSpec(
+                f"{name}_rate_hz",
+                rate,
+                f"/dp/disturbance/{name} rate (sim Hz); at most the plant's odometry rate, which triggers it",
+                range=(0.1, 200.0),
+            )
+            for name, rate in DEFAULT_RATES_HZ.items()
         ),
         ParamSpec(
             "odom_timeout_s",
@@ -89,6 +102,10 @@ def _specs() -> list[ParamSpec]:
             range=(0.001, 3600.0),
         ),
     ]
+
+
+#: Default publishing rate of each wrench (sim Hz); see the module docstring.
+DEFAULT_RATES_HZ = {"waves": 10.0, "wind": 2.0, "current": 2.0}
 
 
 class DisturbanceNode(Node):
@@ -121,8 +138,8 @@ class DisturbanceNode(Node):
         validated_subscription(
             self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
         )
-        self.period = 1.0 / p["rate_hz"]
-        self._next_t = -math.inf
+        self.period = {name: 1.0 / p[f"{name}_rate_hz"] for name in DEFAULT_RATES_HZ}
+        self._next_t = dict.fromkeys(DEFAULT_RATES_HZ, -math.inf)
         self._timer = self.create_timer(0.5, self._on_timer)  # sim-time watchdog
         register_update_checks(self, self._specs, self._on_update)
         self.diagnostics.warn("no odometry yet on /dp/vessel/odom")
@@ -131,14 +148,18 @@ class DisturbanceNode(Node):
         eta, nu = convert.parse_odometry(msg)
         t = stamp_to_sec(msg.header.stamp)
         self._truth = (t, eta, nu)
-        if t + 1e-6 >= self._next_t:
-            self._publish(t, eta, nu)
-            # Next instant on the grid of the period (no drift, no double publication).
-            self._next_t = (math.floor(t / self.period + 1e-6) + 1) * self.period
+        due = [name for name, t_next in self._next_t.items() if t + 1e-6 >= t_next]
+        if due:
+            self._publish(t, eta, nu, due)
+            for name in due:
+                # Next instant on the grid of the period (no drift, no double publication).
+                period = self.period[name]
+                self._next_t[name] = (math.floor(t / period + 1e-6) + 1) * period
 
     def _on_update(self, changed: dict[str, Any]) -> None:
-        if "rate_hz" in changed:
-            self.period = 1.0 / changed["rate_hz"]
+        for name in DEFAULT_RATES_HZ:
+            if f"{name}_rate_hz" in changed:
+                self.period[name] = 1.0 / changed[f"{name}_rate_hz"]
         if "odom_timeout_s" in changed:
             self.odom_timeout = changed["odom_timeout_s"]
 
@@ -150,16 +171,17 @@ class DisturbanceNode(Node):
         if t - t_odom > self.odom_timeout:
             self.diagnostics.warn(f"odometry is {t - t_odom:.2f} s old: not publishing")
 
-    def _publish(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
+    def _publish(self, t: float, eta: np.ndarray, nu: np.ndarray, due: list[str]) -> None:
         f = self.environment.forces(t, eta, nu)
-        current = self.vessel.current_load(eta, nu, f.current_ned)
-        for name, tau in (("wind", f.wind), ("waves", f.waves), ("current", current)):
-            if not np.all(np.isfinite(tau)):
+        loads = {"wind": f.wind, "waves": f.waves}
+        if "current" in due:
+            loads["current"] = self.vessel.current_load(eta, nu, f.current_ned)
+        for name in due:
+            if not np.all(np.isfinite(loads[name])):
                 self.diagnostics.error(f"non-finite {name} load at t = {t:.2f} s: not published")
                 return
-        self.pubs["wind"].publish(convert.wrench_msg(f.wind, t))
-        self.pubs["waves"].publish(convert.wrench_msg(f.waves, t))
-        self.pubs["current"].publish(convert.wrench_msg(current, t))
+        for name in due:
+            self.pubs[name].publish(convert.wrench_msg(loads[name], t))
         self.published += 1
         self.diagnostics.ok("publishing")
         self.diagnostics.set_value("published", self.published)

@@ -39,6 +39,7 @@ from dp_interfaces.process import NodeGroup, ros_env
 __all__ = ["GraphRun", "run_graph"]
 
 REPO = Path(__file__).resolve().parents[3]
+RECORDER_NICENESS = 5
 NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "disturbances")
 
 
@@ -163,10 +164,10 @@ def run_graph(
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import Imu, JointState
 
     from dp_interfaces import convert, validate
+    from dp_interfaces.node_util import make_executor
     from dp_interfaces.topics import TOPICS
 
     sc = Scenario.load(scenario_path)
@@ -186,7 +187,7 @@ def run_graph(
     # that every node process is stopped, never orphaned.
     previous = _raise_on_signals()
     node = rclpy.create_node("dp_graph_monitor", context=context)
-    executor = SingleThreadedExecutor(context=context)
+    executor = make_executor(context)
     executor.add_node(node)
     setpoint_pub = node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
     state: dict[str, object] = {"t": 0.0}
@@ -233,7 +234,11 @@ def run_graph(
     group = NodeGroup(env=env, log_dir=out / "logs", stop_timeout=10.0)
     try:
         group.start(
-            "dp_vessel_sim", "bag_recorder", ros_args=[*_p("output", str(bag)), *_p("use_sim_time", False)]
+            "dp_vessel_sim",
+            "bag_recorder",
+            ros_args=[*_p("output", str(bag)), *_p("use_sim_time", False)],
+            # The recorder's reliable queues let it lag; the control loop must not.
+            niceness=RECORDER_NICENESS,
         )
         args = node_arguments(sc, controller)
         for pkg, exe, ros_args in args.values():

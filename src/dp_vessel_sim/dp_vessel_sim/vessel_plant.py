@@ -3,9 +3,11 @@
 Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
 (eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
 time, paced against the wall clock by ``rtf`` (1.0 = real time), and
-publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 20 Hz, every
-step: a coarser clock saves work in every node but measurably degraded the
-graph's timing in tests).  Inputs are held between messages
+publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 5 Hz: every
+sim-time node takes every clock message, and those deliveries, not the physics,
+bound the graph's real-time factor on a small machine; no node needs finer sim
+time, since sensors, disturbances and controller stamp their outputs with the
+stamps of the messages that trigger them).  Inputs are held between messages
 (zero-order hold): the newest thruster command and the newest wind, wave and
 current wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
@@ -61,6 +63,7 @@ __all__ = ["VesselPlant", "main"]
 PACKAGE = "dp_vessel_sim"
 DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
 DISTURBANCES = ("wind", "waves", "current")
+DEFAULT_CLOCK_RATE_HZ = 5.0
 # Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
 # the plant re-anchors (the achieved rtf drops).
 MAX_CATCH_UP_STEPS = 50
@@ -78,7 +81,7 @@ def _specs() -> list[ParamSpec]:
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
             "clock_rate_hz",
-            20.0,
+            DEFAULT_CLOCK_RATE_HZ,
             "/clock publishing rate (sim Hz): the resolution of every node's sim time; at most 1/dt",
             range=(0.1, 1000.0),
             read_only=True,
