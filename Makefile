@@ -39,8 +39,8 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 # Commands run inside the workspace environment (what `source install/setup.bash` gives).
 WS := source $(VENV)/bin/activate && export AMENT_PREFIX_PATH="$$VIRTUAL_ENV$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}" \
 	&& source install/setup.bash &&
-DEMO_DURATION ?= 400
-DEMO_RTF ?= 5
+DEMO_DURATION ?= 500
+DEMO_RTF ?= 10
 
 demo: setup
 	$(WS) python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \

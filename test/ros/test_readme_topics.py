@@ -1,0 +1,35 @@
+"""README's topic table is the graph's contract as built (dp_interfaces.topics)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+from dp_interfaces.topics import TOPICS
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def _rows() -> dict[str, list[str]]:
+    text = README.read_text()
+    table = text.split("## Topics", 1)[1].split("\n\n", 2)[1]
+    rows = {}
+    for line in table.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        rows[cells[0]] = cells
+    return rows
+
+
+def test_every_topic_in_readme_with_its_type_and_qos() -> None:
+    rows = _rows()
+    assert set(rows) == set(TOPICS), "README topic table and dp_interfaces.topics differ"
+    for name, topic in TOPICS.items():
+        _, msg_type, _, qos, _ = rows[name]
+        assert msg_type == topic.type.replace("/msg/", "/"), name
+        reliable = topic.qos.reliability == ReliabilityPolicy.RELIABLE
+        assert qos.startswith("reliable" if reliable else "best effort"), (name, qos)
+        assert ("transient-local" in qos) == (topic.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL), name
+        depth = re.search(r"depth (\d+)", qos)
+        assert depth is not None and int(depth.group(1)) == topic.qos.depth, (name, qos, topic.qos.depth)
