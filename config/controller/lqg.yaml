@@ -99,12 +99,16 @@ estimator:
   # Qn = B diag(process_noise^2) B'.
   process_noise:
     surge:
-      value: 1.0e5
+      value: 2.0e5
       unit: N
       source: >-
-        thesis 3.2.2: magnitude of B_w set to 1e5, the order of the largest expected
-        disturbance (about a 4 m wave); read as N per sqrt(Hz) of white force
-    sway: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5"}
+        thesis 3.2.2 gives 1e5 (the order of the largest expected disturbance, read as
+        N per sqrt(Hz) of white force); raised to 2e5 once the WF states below take the
+        first-order wave motion: batch sweeps of exp2/5/6 (5 seeds) gave a faster
+        low-frequency estimate in wave-drift groups (exp6 seed 6 max 28 -> 24 m, p95 of
+        seeds 1-5 down 1.5-2 m) at the cost of > 0.2 Hz azimuth-angle command RMS
+        (1.1-1.4 -> 1.7-2.7 deg); 3e5 lowers the max further (21 m) but doubles that cost
+    sway: {value: 2.0e5, unit: N, source: "tuned with surge in the same sweeps"}
     yaw:
       value: 1.0e6
       unit: N*m
@@ -130,6 +134,37 @@ estimator:
     value: 600.0
     unit: s
     source: "estimate: 10 min, the time scale of mean wind and current changes (thesis 2.2.3: slowly varying mean)"
+  # Wave filtering (dp_core.lqg.WaveModelParams, Fossen 2011 sec. 11.2.2): per DOF a
+  # linear 2nd-order wave model K_w s / (s^2 + 2 zeta w0 s + w0^2) whose output adds to
+  # the low-frequency position in the measurement, so that the regulator sees the
+  # wave-filtered (low-frequency) position and velocity.
+  wave_model:
+    peak_frequency:
+      value: 0.63
+      unit: rad/s
+      source: >-
+        estimate: 2 pi / Tp with Tp = 10 s, the design sea state of exp5/exp6
+        (config/scenarios, Hs 4 m); a real DP system adapts it to the measured sea
+    damping:
+      value: 0.1
+      unit: "1"
+      source: "Fossen 2011 sec. 11.2.2: relative damping 0.05-0.1 of the linear wave model; 0.3 measured no better"
+    motion_std:
+      surge:
+        value: 0.4
+        unit: m
+        source: "measured: > 0.05 Hz part of the true surge motion in exp5 (batch, seed 5): 0.38 m RMS"
+      sway:
+        value: 0.7
+        unit: m
+        source: "measured: > 0.05 Hz part of the true sway motion in exp5 (batch, seed 5): 0.67 m RMS"
+      yaw:
+        value: 0.3
+        unit: deg
+        source: >-
+          tuned: the measured > 0.05 Hz yaw motion is 0.94 deg RMS, but 1 deg here lets
+          the filter explain low-frequency yaw as wave motion (exp5/exp6 max heading
+          error +0.4/+1.0 deg); 0.3 deg keeps the heading loop as without WF states
   # Measurement noise, Rn = diag(sigma^2) per sample (thesis eq. 32: Rn = Dv Dv').
   measurement_sigma:
     north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}

@@ -58,15 +58,18 @@ def test_exp4_current_with_integral_returns_to_set_point() -> None:
 # strict xfail, so a change that meets the issue's number makes these tests fail until
 # the marker is removed.  See the issue notes and results/experiments.md.
 MISS_EXP5_HEADING = (
-    "known miss: exp5 max heading error 6.4 deg (target < 5 deg);"
+    "known miss: exp5 max heading error 6.3 deg (target < 5 deg);"
     " first-order wave yaw alone reaches 3.5-4 deg"
 )
 MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 28 m (target < 10 m) in a wave-drift group near t = 1600 s"
-    " (27 m without sensor noise too)"
+    "known miss: exp6 max horizontal error 23.5 m (target < 10 m) in a wave-drift group near t = 1630 s"
+    " where the forward azimuth saturates (28 m before the WF states and process-noise retune)"
 )
-MISS_EXP6_HEADING = "known miss: exp6 max heading error 8.6 deg (target < 5 deg)"
-MISS_EXP6_ANGLE = "known miss: exp6 azimuth-angle command > 0.2 Hz RMS 1.34 deg (target < 1 deg)"
+MISS_EXP6_HEADING = "known miss: exp6 max heading error 9.0 deg (target < 5 deg)"
+MISS_EXP6_ANGLE = (
+    "known miss: exp6 azimuth-angle command > 0.2 Hz RMS 1.78 deg (target < 1 deg;"
+    " 1.34 deg before the process-noise retune, which traded it for position hold)"
+)
 
 
 @pytest.mark.parametrize(

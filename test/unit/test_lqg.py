@@ -226,7 +226,8 @@ def test_discrete_closed_loops_stable_with_shipped_weights(shipped):
     assert np.max(np.abs(eig_reg)) < 1.0
     assert np.max(np.abs(np.linalg.eigvals(g.Ad - g.Bd @ g.K))) < 1.0
     est = ctl.estimator
-    H = np.hstack([np.eye(3), np.zeros((3, 6))])
+    H = est.C  # y = p (+ eta_w with the WF states of the shipped wave model)
+    assert H.shape == (3, est.n_states)
     assert np.max(np.abs(np.linalg.eigvals(est.Phi - g.L @ H))) < 1.0
     # the ZOH plant is exact: compare with the matrix exponential
     np.testing.assert_allclose(g.Ad, expm(linear_model(M, D)[0] * shipped.dt), rtol=1e-10, atol=1e-14)
@@ -384,7 +385,9 @@ def test_multirate_fusion_tracks_a_moving_vessel(shipped):
     rms = np.sqrt(np.mean(errs**2, axis=0))
     assert np.all(rms[:2] < 1.5)  # m, from 3 m GPS noise
     assert rms[2] < 1.0 * DEG  # from 2 deg gyro noise
-    assert np.all(rms[3:5] < 0.05)  # m/s
+    # m/s; 0.051 with the shipped process noise 2e5 N (raised from 1e5 N with the WF
+    # states, to follow wave-drift loads faster: config/controller/lqg.yaml)
+    assert np.all(rms[3:5] < 0.06)
     # the vessel turned through +-180 deg on the way without a jump in the estimate
     assert plant.eta[2] > math.pi
     # periodic (not steady-state) covariance: smallest at a GPS fix, growing until the next

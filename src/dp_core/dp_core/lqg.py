@@ -83,6 +83,7 @@ __all__ = [
     "LQGGains",
     "LQGParams",
     "ObserverController",
+    "WaveModelParams",
     "bryson",
     "conditional_integration",
     "design_gains",
@@ -255,6 +256,87 @@ def _positive(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class WaveModelParams:
+    """Linear wave-frequency (WF) motion model of the estimator (Fossen 2011, sec. 11.2.2).
+
+    Per DOF the first-order wave-induced motion is modelled as white noise through
+    the second-order resonant filter (Fossen's linear wave model)::
+
+        xi1_dot = xi2
+        xi2_dot = -omega0^2 xi1 - 2 zeta omega0 xi2 + K_w w,     eta_w = xi2
+
+    i.e. ``eta_w(s) / w(s) = K_w s / (s^2 + 2 zeta omega0 s + omega0^2)``, and the
+    measurement is the low-frequency position plus ``eta_w``.  With unit-intensity
+    white noise ``w`` the stationary variance of ``eta_w`` is ``K_w^2 / (4 zeta omega0)``,
+    so the gain is written through the WF motion standard deviation:
+    ``K_w = motion_std * sqrt(4 zeta omega0)``.
+
+    Attributes
+    ----------
+    peak_frequency : float
+        omega0 (rad/s), the peak (modal) frequency of the wave-induced motion, > 0.
+    damping : float
+        Relative damping zeta of the filter, in (0, 1].
+    motion_std : numpy.ndarray, shape (3,)
+        Standard deviation of the WF motion [surge (m), sway (m), yaw (rad)], each > 0.
+    """
+
+    peak_frequency: float
+    damping: float
+    motion_std: np.ndarray
+
+    def __post_init__(self) -> None:
+        w0, z = float(self.peak_frequency), float(self.damping)
+        if not (math.isfinite(w0) and w0 > 0.0):
+            raise ValueError(f"peak_frequency must be finite and > 0 rad/s, got {self.peak_frequency}")
+        if not (math.isfinite(z) and 0.0 < z <= 1.0):
+            raise ValueError(f"damping must be in (0, 1], got {self.damping}")
+        object.__setattr__(self, "peak_frequency", w0)
+        object.__setattr__(self, "damping", z)
+        object.__setattr__(self, "motion_std", _positive("motion_std", self.motion_std, (3,)))
+
+    @property
+    def gain(self) -> np.ndarray:
+        """K_w (3,): noise gain giving the stationary standard deviation ``motion_std``."""
+        return self.motion_std * math.sqrt(4.0 * self.damping * self.peak_frequency)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Continuous state space of the WF model, states ``[xi1 (3), xi2 (3)]``.
+
+        Returns
+        -------
+        A_w : numpy.ndarray, shape (6, 6)
+        B_w : numpy.ndarray, shape (6, 3)
+            Input matrix of the unit-intensity white noise.
+        C_w : numpy.ndarray, shape (3, 6)
+            ``eta_w = C_w xi``.
+        """
+        w0, z = self.peak_frequency, self.damping
+        Z, I = np.zeros((3, 3)), np.eye(3)
+        A_w = np.block([[Z, I], [-(w0**2) * I, -2.0 * z * w0 * I]])
+        B_w = np.vstack([Z, np.diag(self.gain)])
+        C_w = np.hstack([Z, I])
+        return A_w, B_w, C_w
+
+    def transfer(self, omega: Any) -> np.ndarray:
+        """Frequency response ``eta_w / w`` at ``omega`` (rad/s), complex, shape ``(3, *omega.shape)``."""
+        s = 1j * np.asarray(omega, dtype=float)
+        w0, z = self.peak_frequency, self.damping
+        h = s / (s**2 + 2.0 * z * w0 * s + w0**2)
+        return self.gain.reshape((3,) + (1,) * h.ndim) * h
+
+    @classmethod
+    def from_section(cls, sec: Section) -> WaveModelParams:
+        """Read an ``estimator.wave_model`` mapping (see ``config/controller/lqg.yaml``)."""
+        sec.reject_unknown({"peak_frequency", "damping", "motion_std"})
+        return cls(
+            peak_frequency=sec.quantity("peak_frequency", "angular_rate", gt=0.0, le=10.0),
+            damping=sec.number("damping", gt=0.0, le=1.0),
+            motion_std=_dof_quantities(sec, "motion_std", ("length", "length", "angle")),
+        )
+
+
+@dataclass(frozen=True)
 class EstimatorParams:
     """Noise model of the Kalman estimator (thesis eq. 30, 32).
 
@@ -272,12 +354,15 @@ class EstimatorParams:
     sigma : numpy.ndarray, shape (3,)
         Measurement noise standard deviations [north (m), east (m), heading (rad)];
         Rn = diag(sigma**2) per sample.
+    wave_model : WaveModelParams or None
+        Wave-frequency motion states (wave filtering); None = no WF states.
     """
 
     process_noise: np.ndarray
     bias_change: np.ndarray
     bias_time: float
     sigma: np.ndarray
+    wave_model: WaveModelParams | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "process_noise", _positive("process_noise", self.process_noise, (3,)))
@@ -287,13 +372,18 @@ class EstimatorParams:
         if not (math.isfinite(t) and t > 0.0):
             raise ValueError(f"bias_time must be finite and > 0 s, got {self.bias_time}")
         object.__setattr__(self, "bias_time", t)
+        if self.wave_model is not None and not isinstance(self.wave_model, WaveModelParams):
+            kind = type(self.wave_model).__name__
+            raise ValueError(f"wave_model must be WaveModelParams or None, got {kind}")
 
     @classmethod
     def from_section(cls, sec: Section) -> EstimatorParams:
         """Read an ``estimator:`` mapping (see ``config/controller/lqg.yaml``)."""
-        sec.reject_unknown({"process_noise", "bias_change", "bias_time", "measurement_sigma"})
+        sec.reject_unknown({"process_noise", "bias_change", "bias_time", "measurement_sigma", "wave_model"})
         force3 = ("force", "force", "moment")
+        wave = sec.section("wave_model") if "wave_model" in sec else None
         return cls(
+            wave_model=None if wave is None else WaveModelParams.from_section(wave),
             process_noise=_dof_quantities(sec, "process_noise", force3),
             bias_change=_dof_quantities(sec, "bias_change", force3),
             bias_time=sec.quantity("bias_time", "time", gt=0.0),
@@ -445,6 +535,11 @@ class KalmanEstimator:
         nu_dot = -M^-1 D nu + M^-1 (tau + w) + a_b      (w: white force, eq. 30)
         a_b_dot = w_b                                    (a_b = M^-1 b, random walk)
 
+    and, if ``params.wave_model`` is set, six wave-frequency states ``xi``
+    (:class:`WaveModelParams`, Fossen 2011 sec. 11.2) with the measurement
+    ``y = p + eta_w``: the estimate of eta and nu is then the low-frequency
+    (wave-filtered) motion, which is what the regulator must act on.
+
     discretised with a zero-order hold (``scipy.signal.cont2discrete``).  The bias
     is carried as the acceleration ``a_b = M^-1 b`` so that the covariance is
     well scaled.  The covariance starts from the steady-state solution of
@@ -467,7 +562,7 @@ class KalmanEstimator:
         self._design(params, dt)
         self._P = self.P_steady.copy()
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
-        self._s = np.zeros(9)  # [nu_hat (3), a_b (3), tau_applied (3)]
+        self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
         self._pending_xy: tuple[float, float] | None = None
         self._pending_psi: float | None = None
         self.initialised = False
@@ -481,27 +576,49 @@ class KalmanEstimator:
             raise ValueError(f"dt must be finite and > 0 s, got {dt}")
         A6, B6, _ = linear_model(self._M, self._D)
         Minv = np.linalg.inv(self._M)
-        A = np.zeros((9, 9))
+        wave = params.wave_model
+        nw = 0 if wave is None else 6
+        n = 9 + nw
+        if getattr(self, "_n_states", n) != n:
+            raise ValueError("redesign cannot switch the wave model on or off (state dimension changes)")
+        A = np.zeros((n, n))
         A[:6, :6] = A6
         A[3:6, 6:9] = np.eye(3)
-        B = np.vstack([B6, np.zeros((3, 3))])
-        C = np.hstack([np.eye(3), np.zeros((3, 6))])
-        Phi, Gam, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 3))), dt, method="zoh")
-        # Discrete noise: the white force held over the step has variance W/dt and
-        # enters through Gam; the bias random walk adds variance W_b*dt per step.
+        B = np.zeros((n, 6))  # [tau (3), unit white noise of the wave model (3)]
+        B[:6, :3] = B6
+        C = np.zeros((3, n))
+        C[:, :3] = np.eye(3)
+        if wave is not None:
+            A_w, B_w, C_w = wave.matrices()
+            A[9:, 9:] = A_w
+            B[9:, 3:] = B_w
+            C[:, 9:] = C_w
+        Phi, Gam_all, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 6))), dt, method="zoh")
+        Gam = Gam_all[:, :3]
+        # Discrete noise: white noise held over the step has variance (intensity)/dt and
+        # enters through its ZOH input matrix; the bias random walk adds W_b*dt per step.
         W = params.process_noise**2  # N^2*s (intensity)
         Wb = (Minv @ np.diag(params.bias_change**2 / params.bias_time) @ Minv.T).diagonal()
-        G = np.hstack([Gam, np.vstack([np.zeros((6, 3)), np.eye(3)])])
-        Qn = np.diag(np.concatenate([W / dt, Wb * dt]))
+        E_b = np.zeros((n, 3))
+        E_b[6:9] = np.eye(3)
+        G_parts, q_parts = [Gam, E_b], [W / dt, Wb * dt]
+        if wave is not None:
+            G_parts.append(Gam_all[:, 3:])
+            q_parts.append(np.full(3, 1.0 / dt))
+        G = np.hstack(G_parts)
+        Qn = np.diag(np.concatenate(q_parts))
         Rn = np.diag(params.sigma**2)
         L, P, _ = control.dlqe(Phi, G, C, Qn, Rn)
         self.params = params
         self.dt = dt
+        self._n_states = n
+        self._nw = nw
         self.Phi, self.Gamma = Phi, Gam
+        self.C = C
         self.Qd = G @ Qn @ G.T
         self.L_steady = np.asarray(L)  # predictor-form gain (x[n+1] = ... + L (y - C x))
         self.P_steady = np.asarray(P)  # a-priori steady-state covariance
-        self._Fs = np.hstack([Phi[:, 3:9], Gam])  # acts on [nu, a_b, tau]
+        self._Fs = np.hstack([Phi[:, 3:n], Gam])  # acts on [nu, a_b, xi, tau]
         self._F = Phi.copy()
         self._F[:3, :3] = np.eye(3)
         self._Ft = self._F.T.copy()
@@ -524,8 +641,23 @@ class KalmanEstimator:
         return self._M @ self._s[3:6]
 
     @property
+    def wave_motion(self) -> np.ndarray:
+        """Estimated wave-frequency motion eta_w (3,) (m, m, rad, heading-aligned).
+
+        Zeros without WF states.
+        """
+        if self._nw == 0:
+            return np.zeros(3)
+        return self._s[9:12].copy()
+
+    @property
+    def n_states(self) -> int:
+        """Dimension of the filter state: 9 ([p, nu, a_b]) or 15 (with the WF states xi)."""
+        return self._n_states
+
+    @property
     def covariance(self) -> np.ndarray:
-        """Error covariance (9, 9) of [p, nu, a_b], position axes aligned with the heading."""
+        """Error covariance (n, n) of [p, nu, a_b, xi], position axes aligned with the heading."""
         return self._P.copy()
 
     def reset(self) -> None:
@@ -541,8 +673,9 @@ class KalmanEstimator:
         if not self.initialised:
             return
         s = self._s
-        s[6:9] = tau
-        new = self._Fs @ s  # body-aligned displacement, new nu, new a_b
+        n = self._n_states
+        s[n - 3 :] = tau
+        new = self._Fs @ s  # body-aligned displacement, new nu, new a_b, new xi
         dn, de, dpsi = new[0:3].tolist()
         # frame rotation of the covariance since the last step folded into F = Phi J
         c, sn = math.cos(self._psi - self._frame), math.sin(self._psi - self._frame)
@@ -560,7 +693,7 @@ class KalmanEstimator:
         self._n += cm * dn - sm * de
         self._e += sm * dn + cm * de
         self._psi = _wrap(self._psi + dpsi)
-        s[0:6] = new[3:9]
+        s[0 : n - 3] = new[3:n]
 
     def correct(self, xy: tuple[float, float] | None, psi: float | None) -> None:
         """Apply a GPS fix ``(north, east)`` (m) and/or a heading ``psi`` (rad).
@@ -589,22 +722,36 @@ class KalmanEstimator:
             c, sn = math.cos(self._frame), math.sin(self._frame)
             inn_n, inn_e = xy[0] - self._n, xy[1] - self._e
             i0, i1 = c * inn_n + sn * inn_e, -sn * inn_n + c * inn_e
+            if self._nw:
+                # y = p + eta_w: H has ones at p and at the WF position state xi2
+                i0 -= self._s[9]
+                i1 -= self._s[10]
+                PHt = P[:, 0:2] + P[:, 12:14]
+                HPHt = PHt[0:2] + PHt[12:14]
+            else:
+                PHt = P[:, 0:2]
+                HPHt = PHt[0:2]
             s2n, s2e, _ = self._sig2
             r00 = c * c * s2n + sn * sn * s2e
             r11 = sn * sn * s2n + c * c * s2e
             r01 = c * sn * (s2e - s2n)
-            a, b, d = P[0, 0] + r00, P[0, 1] + r01, P[1, 1] + r11
+            a, b, d = HPHt[0, 0] + r00, HPHt[0, 1] + r01, HPHt[1, 1] + r11
             det = a * d - b * b
             Sinv = np.array([[d, -b], [-b, a]]) / det
-            PHt = P[:, 0:2]
             K = PHt @ Sinv
             dx = K @ np.array([i0, i1])
             P = P - K @ PHt.T
             self._apply(dx, c, sn)
         if psi is not None:
-            inn = _wrap(psi - self._psi)
-            K = P[:, 2] / (P[2, 2] + self._sig2[2])
-            P = P - np.outer(K, P[2])
+            if self._nw:
+                inn = _wrap(psi - self._psi - self._s[11])
+                Ph = P[:, 2] + P[:, 14]
+                K = Ph / (Ph[2] + Ph[14] + self._sig2[2])
+            else:
+                inn = _wrap(psi - self._psi)
+                Ph = P[:, 2]
+                K = Ph / (Ph[2] + self._sig2[2])
+            P = P - np.outer(K, Ph)
             self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
         self._P = 0.5 * (P + P.T)
 
@@ -613,7 +760,7 @@ class KalmanEstimator:
         self._n += c * d0 - sn * d1
         self._e += sn * d0 + c * d1
         self._psi = _wrap(self._psi + d2)
-        self._s[0:6] += dx[3:9]
+        self._s[0 : self._n_states - 3] += dx[3:]
 
 
 # ---------------------------------------------------------------------------
@@ -632,8 +779,8 @@ class LQGGains:
         Feedback on the integral ``z`` of e_b (zeros without integral action).
     K : numpy.ndarray, shape (3, 6)
         The plain regulator (eq. 33) for the same Q, R.
-    L : numpy.ndarray, shape (9, 3)
-        Steady-state predictor gain from ``control.dlqe`` (estimator with bias states,
+    L : numpy.ndarray, shape (n, 3)
+        Steady-state predictor gain from ``control.dlqe`` (estimator with bias states and, n = 15, WF states;
         all measurements every period); the running filter starts from its covariance.
     Ad, Bd : numpy.ndarray
         Zero-order-hold plant (6, 6), (6, 3) at the control period.
