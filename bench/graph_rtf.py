@@ -4,13 +4,21 @@ For each real-time factor of a ladder, runs the full graph (one OS process per
 node, loopback DDS) on thesis experiment 6 for ``--duration`` sim seconds and
 checks, from the controller's /diagnostics and the monitor's receive times:
 
-- no missed cycle: the bag holds a command for every control instant from the
-  controller's first to the end of the run (the recorder subscribes reliably),
-  and the controller's /diagnostics count none of them late, i.e. computed
-  without the gyro sample of its own instant;
+- no missed cycle: the controller's first command is for an instant within the
+  first two seconds (it starts on its first GPS fix and gyro sample, both due at
+  t = 0; the 1 Hz fix at t = 0 may be lost to discovery), the bag holds a
+  command for every control instant from there to the end of the run (the
+  recorder subscribes reliably), and the controller's /diagnostics count none
+  of them late, i.e. computed without the gyro sample of its own instant;
 - every command came from a measurement less than one control period old
-  (``max_measurement_age_s`` < period);
+  (``max_measurement_age_s`` < period: the gyro sample of the instant);
 - the plant achieved at least 90 % of the requested rtf.
+
+Reported, not a criterion: ``max_gps_fix_age_s``, the largest delay from a GPS
+fix's stamp to the cycle that first uses it. The 1 Hz fix and the gyro sample of
+the same instant race to the controller, which computes the instant when its
+gyro sample arrives; a fix that loses the race is used one cycle (or, on a
+saturated machine, two) later.
 
 ``max_rtf`` is the highest rung that passes.  Latency: wall-clock time from a
 gyro sample's arrival at a monitor node to the arrival of the command stamped
@@ -26,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
@@ -43,6 +52,10 @@ from dp_vessel_sim.graph import run_graph  # noqa: E402
 
 SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 PERIOD = 0.1
+# The controller starts on its first GPS fix and gyro sample (both at t = 0); a fix
+# published before the controller has matched the GPS publisher is lost (best
+# effort), so allow the start on the fix at 1 s.
+FIRST_COMMAND_BY_S = 2.0
 
 
 def command_instants(bag: Path) -> np.ndarray:
@@ -73,11 +86,16 @@ def rung(rtf: float, duration: float) -> dict:
     lat = run.latencies_ms()
     achieved = run.achieved_rtf()
     age = float(diag["max_measurement_age_s"])
-    ok = k.size > 0 and missed == 0 and k[-1] >= last - 1 and late == 0 and age < PERIOD
-    ok = ok and achieved >= 0.9 * rtf
+    gps_age = float(diag.get("max_gps_fix_age_s", "nan"))
+    first = float(k[0]) * PERIOD if k.size else math.inf
+    # Control from the start (the first GPS fix and gyro sample are at t = 0), every
+    # instant to the end, none late, each computed with the gyro sample of its instant.
+    ok = first <= FIRST_COMMAND_BY_S and missed == 0 and k[-1] >= last - 1 and late == 0
+    ok = ok and age < PERIOD and achieved >= 0.9 * rtf
     out = {
         "rtf": rtf,
         "achieved_rtf": round(achieved, 2),
+        "first_command_s": round(first, 2),
         "cycles": int(np.unique(k).size),
         "missed_cycles": missed,
         "last_command_s": round(float(k[-1]) * PERIOD, 2) if k.size else None,
@@ -85,6 +103,7 @@ def rung(rtf: float, duration: float) -> dict:
         "late_cycles_sample_lost": int(diag.get("late_cycles_sample_lost", -1)),
         "late_cycles_fallback": int(diag.get("late_cycles_fallback", -1)),
         "max_measurement_age_s": age,
+        "max_gps_fix_age_s": gps_age,
         "latency_ms_p50": float(np.percentile(lat, 50)) if lat.size else None,
         "latency_ms_p95": float(np.percentile(lat, 95)) if lat.size else None,
         "pass": bool(ok),

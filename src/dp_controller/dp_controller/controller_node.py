@@ -174,6 +174,7 @@ class ControllerNode(Node, ABC):
         self.fallback_cycles = 0  # computed by the timer: no gyro sample for a while
         self.saturated_cycles = 0
         self.max_age = 0.0
+        self.max_gps_age = 0.0  # sim time from a GPS fix's stamp to the cycle that first uses it
         self.compute_s = 0.0
         self.redesigns = 0
 
@@ -339,6 +340,8 @@ class ControllerNode(Node, ABC):
         self.saturated_cycles += int(bool(alloc.saturated))
         age = t - max(self._gyro_time, -1e9)
         self.max_age = max(self.max_age, age)
+        if gps is not None:
+            self.max_gps_age = max(self.max_gps_age, t - self._gps_time)
         d = self.diagnostics
         d.set_value("cycles", self.cycles)
         d.set_value("late_cycles", self.late_cycles)
@@ -346,6 +349,7 @@ class ControllerNode(Node, ABC):
         d.set_value("late_cycles_fallback", self.fallback_cycles)
         d.set_value("saturated_cycles", self.saturated_cycles)
         d.set_value("max_measurement_age_s", f"{self.max_age:.3f}")
+        d.set_value("max_gps_fix_age_s", f"{self.max_gps_age:.3f}")
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")
         if not late:
             d.ok("holding" if not alloc.saturated else "holding, thrusters saturated")

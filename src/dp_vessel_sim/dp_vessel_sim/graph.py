@@ -40,6 +40,9 @@ __all__ = ["GraphRun", "run_graph"]
 
 REPO = Path(__file__).resolve().parents[3]
 RECORDER_NICENESS = 5
+#: Niceness of the other nodes (none: a niced GPS delivered its fixes 0.2 s of sim time
+#: late at rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine).
+NICENESS: dict[str, int] = {}
 NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "disturbances")
 
 
@@ -242,7 +245,7 @@ def run_graph(
         )
         args = node_arguments(sc, controller)
         for pkg, exe, ros_args in args.values():
-            group.start(pkg, exe, ros_args=ros_args)
+            group.start(pkg, exe, ros_args=ros_args, niceness=NICENESS.get(exe, 0))
         wanted = {*NODES_REQUIRED, f"{controller}_controller"}
         deadline = time.monotonic() + startup_timeout
         while True:
@@ -252,10 +255,15 @@ def run_graph(
                 raise RuntimeError(
                     f"node(s) exited during start-up: {', '.join(dead)} (logs in {out / 'logs'})"
                 )
-            if wanted <= names:
+            # Node names appear as soon as a node exists; its publishers and subscriptions
+            # only once its constructor has run (the controller designs its gains first).
+            # Start the plant when every endpoint of the graph (except the plant's own) is
+            # there, or the first samples go unheard.
+            if wanted <= names and not _missing_endpoints(node, controller):
                 break
             if time.monotonic() > deadline:
-                raise RuntimeError(f"nodes not up after {startup_timeout:g} s: {sorted(wanted - names)}")
+                missing = sorted(wanted - names) or _missing_endpoints(node, controller)
+                raise RuntimeError(f"nodes not up after {startup_timeout:g} s: {missing}")
             spin_for(0.2)
         setpoint_pub.publish(convert.pose_msg(sc.setpoint, 0.0))
         spin_for(1.0)  # let the recorder and controller match every publisher
@@ -266,6 +274,8 @@ def run_graph(
                 *_p("scenario_file", str(sc.path.resolve())),
                 *_p("rtf", float(rtf)),
                 *_p("duration_s", float(T)),
+                # Its subscribers in the topic table, and this monitor.
+                *_p("wait_for_odom_subscribers", len(TOPICS["/dp/vessel/odom"].subscribers) + 1),
             ],
         )
         budget = 60.0 + 3.0 * T / rtf
@@ -300,6 +310,27 @@ def run_graph(
             _restore_signals(previous)
     run.wall_seconds = time.monotonic() - wall0
     return run
+
+
+def _missing_endpoints(node: Any, controller: str) -> list[str]:
+    """Endpoints of the topic table not yet seen by ``node`` (the plant's excluded)."""
+    from dp_interfaces.topics import TOPICS
+
+    def actual(name: str) -> str:
+        return f"{controller}_controller" if name == "lqg_controller" else name
+
+    missing = []
+    for topic in TOPICS.values():
+        if topic.name in ("/clock", "/diagnostics"):
+            continue
+        pubs = {i.node_name for i in node.get_publishers_info_by_topic(topic.name)}
+        subs = {i.node_name for i in node.get_subscriptions_info_by_topic(topic.name)}
+        if topic.publisher not in ("vessel_plant", "user") and actual(topic.publisher) not in pubs:
+            missing.append(f"{actual(topic.publisher)} -> {topic.name}")
+        for sub in topic.subscribers:
+            if sub != "vessel_plant" and actual(sub) not in subs:
+                missing.append(f"{topic.name} -> {actual(sub)}")
+    return missing
 
 
 class GraphInterrupted(SystemExit):

@@ -102,6 +102,21 @@ def _specs() -> list[ParamSpec]:
             range=(0.05, 3600.0),
         ),
         ParamSpec(
+            "wait_for_odom_subscribers",
+            0,
+            "before the first step, wait (up to start_timeout_s of wall time) until /dp/vessel/odom "
+            "has this many matched subscriptions and the command and wrench topics a publisher each",
+            range=(0, 1000),
+            read_only=True,
+        ),
+        ParamSpec(
+            "start_timeout_s",
+            30.0,
+            "longest wait for wait_for_odom_subscribers (wall s); then start anyway, with a warning",
+            range=(0.0, 3600.0),
+            read_only=True,
+        ),
+        ParamSpec(
             "duration_s",
             0.0,
             "stop after this much sim time and exit (0 = run until shut down)",
@@ -136,6 +151,9 @@ class VesselPlant(Node):
         self.command_timeout = p["command_timeout_s"]
         self.disturbance_timeout = p["disturbance_timeout_s"]
         self.duration = p["duration_s"]
+        self.wait_for_subscribers = p["wait_for_odom_subscribers"]
+        self.start_timeout = p["start_timeout_s"]
+        self.started = self.wait_for_subscribers == 0
         self.odom_every = max(1, round(1.0 / (p["odom_rate_hz"] * self.dt)))
         # Every node processes every /clock message: publish it no faster than needed.
         self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
@@ -180,8 +198,9 @@ class VesselPlant(Node):
         self._anchor_k = 0
         self._tick_period = max(0.001, min(0.02, self.dt / self.rtf))
         self._timer = self.create_timer(self._tick_period, self._on_tick, clock=self._wall)
-        self._publish_clock()
-        self._publish_state()
+        if self.started:
+            self._publish_clock()
+            self._publish_state()
         self.finished = False
         self.get_logger().info(
             f"plant '{sc.plant}' from {p['scenario_file']}: dt {self.dt:g} s, rtf {self.rtf:g}"
@@ -223,9 +242,30 @@ class VesselPlant(Node):
             self.odom_every = max(1, round(1.0 / (changed["odom_rate_hz"] * self.dt)))
 
     # -- stepping ----------------------------------------------------------------
+    def _graph_ready(self) -> bool:
+        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in DISTURBANCES)]
+        return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
+            self.count_publishers(topic) > 0 for topic in inputs
+        )
+
     def _on_tick(self) -> None:
         if self.finished:
             return
+        if not self.started:
+            # Discovery of a new publisher takes a while (about a second of wall time on a
+            # loaded machine); stepping before the subscribers have matched would run the
+            # first seconds of sim time unobserved and uncontrolled.
+            waited = time.monotonic() - self._anchor_wall
+            if not self._graph_ready() and waited < self.start_timeout:
+                return
+            if waited >= self.start_timeout:
+                self.get_logger().warning(
+                    f"starting after {waited:.1f} s without {self.wait_for_subscribers} odometry subscribers"
+                )
+            self.started = True
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+            self._publish_clock()  # t = 0 again, now that the subscribers hear it
+            self._publish_state()
         due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
         n = due - self.k
         if n > MAX_CATCH_UP_STEPS:
