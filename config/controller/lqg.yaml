@@ -34,16 +34,18 @@ command_filter:
         0.016 to 0.006 (fraction) and 3.6 to 1.3 deg (angle), exp5/exp6 hold errors
         unchanged within 1 %, exp2 overshoot 1.8 m / 2.4 deg (was 3.8 m / 4.6 deg)
     sway:
-      value: 1.0
-      unit: s
-      source: >-
-        tuned in the same sweeps: 2 s in sway (with 2 s in surge and yaw) lowers the
-        exp6 angle RMS only to 1.2 deg but the sway-yaw coupled lag raises the exp2
-        heading overshoot to 9.3 deg (limit 5 deg); 1 s keeps it at 2.4 deg
-    yaw:
       value: 2.0
       unit: s
-      source: "tuned in the same sweeps: as surge; the 2 deg gyro noise dominates the yaw moment command"
+      source: >-
+        re-tuned with the wave-frequency states and the thruster bias
+        (config/thrusters/azimuths.yaml allocation_bias 0.2): (2, 2, 3) s gives an
+        exp6 > 0.2 Hz angle-command RMS of 0.88 deg (1.15 deg with sway 1 s) and exp2
+        overshoot 0.69 m / 0.67 deg; (2, 2, 2) s raised the exp2 heading overshoot to
+        9.2 deg through the sway-yaw coupled lag, a slower yaw filter removes it
+    yaw:
+      value: 3.0
+      unit: s
+      source: "tuned in the same sweeps: (2, 2, 3) s; the 2 deg gyro noise dominates the yaw moment command"
 
 regulator:
   max_error:

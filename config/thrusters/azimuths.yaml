@@ -48,3 +48,16 @@ thrusters:
     value: 12.0
     unit: deg/s
     source: "estimate: 2 rpm steering speed, typical of large azimuth thrusters"
+  # Thruster biasing (dp_core.allocation): an opposing pair of surge forces, aft unit
+  # forward and forward unit aft, added through the allocation's null space.
+  allocation_bias:
+    value: 0.2
+    unit: "1"
+    source: >-
+      tuned in batch sweeps of exp2/exp5/exp6 (bias 0-0.4, with the command filter of
+      config/controller/lqg.yaml): the lightly loaded aft azimuth (mean 0.29 of full
+      thrust in exp6) turned with the sensor noise in the demanded sway force; with
+      0.2 (140 kN a unit at zero demand) the exp6 > 0.2 Hz angle-command RMS is
+      0.72-0.88 deg on seeds 1-6 (1.5 deg without bias); 0.1 gave 1.4 deg, 0.4 1.1 deg
+      with the earlier filter. It costs thrust, not capacity: the feasible forces
+      are the same, exp5 peaks at 0.96

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -16,8 +17,14 @@ DEFAULT = REPO / "config" / "thrusters" / "azimuths.yaml"
 
 
 @pytest.fixture(scope="module")
-def params() -> ThrusterParams:
+def shipped() -> ThrusterParams:
     return load_thrusters(DEFAULT)
+
+
+@pytest.fixture(scope="module")
+def params(shipped) -> ThrusterParams:
+    """The shipped geometry without thruster bias (minimum-norm allocation)."""
+    return dataclasses.replace(shipped, allocation_bias=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -237,3 +244,57 @@ def test_rejects_bad_input(params, tau, current):
 def test_rejects_bad_deadband(params):
     with pytest.raises(ValueError):
         Allocator(params, deadband=-0.01)
+
+
+# -- thruster biasing -------------------------------------------------------------
+
+
+def test_shipped_file_biases_the_thrusters(shipped):
+    assert 0.0 < shipped.allocation_bias <= 0.5
+
+
+def test_bias_at_zero_demand_is_an_opposing_surge_pair(shipped):
+    res = Allocator(shipped).allocate([0.0, 0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_allclose(res.fraction, [shipped.allocation_bias] * 2, rtol=1e-12)
+    assert res.angle[0] == pytest.approx(0.0, abs=1e-12)  # aft unit pushes forward
+    assert abs(res.angle[1]) == pytest.approx(math.pi, abs=1e-12)  # forward unit pushes aft
+    assert np.all(np.abs(res.tau) <= 1e-6 * scale_of(shipped))
+    assert not res.saturated
+
+
+@pytest.mark.parametrize("bias", [0.1, 0.2, 0.5])
+def test_bias_keeps_allocation_exact_and_feasibility_unchanged(params, bias):
+    p = dataclasses.replace(params, allocation_bias=bias)
+    plain, biased = Allocator(params), Allocator(p)
+    th = AzimuthThrusters(p)
+    scale = scale_of(p)
+    k = p.max_thrust
+    taus = random_attainable(p, 2000, seed=5) * 1.2  # some beyond reach
+    shifted = 0
+    for tau_d in taus:
+        a, b = plain.allocate(tau_d), biased.allocate(tau_d)
+        assert a.saturated == b.saturated  # which t is chosen never changes feasibility
+        applied = th.force(b.fraction, b.angle)
+        np.testing.assert_allclose(applied, a.tau, atol=1e-6 * scale.max())
+        assert np.all(np.abs(applied - b.tau) <= 1e-9 * scale)
+        assert np.all((b.fraction >= 0.0) & (b.fraction <= 1.0 + 1e-12))
+        if b.saturated:
+            continue
+        u = np.linalg.pinv(B_of(p)) @ tau_d
+        ux_aft = b.fraction[0] * math.cos(b.angle[0])
+        ux_fwd = b.fraction[1] * math.cos(b.angle[1])
+        # The bias is all in surge and cancels: K1 dux1 = -K2 dux2.
+        assert k[0] * (ux_aft - u[0]) == pytest.approx(-k[1] * (ux_fwd - u[2]), abs=1e-6 * k.sum())
+        # Where the full bias fits in both circles it is applied exactly.
+        full = np.array([u[0] + bias, u[1], u[2] - bias * k[0] / k[1], u[3]])
+        if np.all(np.hypot(full[0::2], full[1::2]) <= 1.0):
+            assert ux_aft - u[0] == pytest.approx(bias, abs=1e-9)
+            shifted += 1
+    assert shifted >= 200
+
+
+def test_bias_outside_range_is_rejected(params):
+    with pytest.raises(ValueError, match="allocation_bias"):
+        dataclasses.replace(params, allocation_bias=0.6)
+    with pytest.raises(ValueError, match="allocation_bias"):
+        dataclasses.replace(params, allocation_bias=-0.1)

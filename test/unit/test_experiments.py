@@ -62,14 +62,10 @@ MISS_EXP5_HEADING = (
     " first-order wave yaw alone reaches 3.5-4 deg"
 )
 MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 23.5 m (target < 10 m) in a wave-drift group near t = 1630 s"
+    "known miss: exp6 max horizontal error 23.9 m (target < 10 m) in a wave-drift group near t = 1630 s"
     " where the forward azimuth saturates (28 m before the WF states and process-noise retune)"
 )
-MISS_EXP6_HEADING = "known miss: exp6 max heading error 9.0 deg (target < 5 deg)"
-MISS_EXP6_ANGLE = (
-    "known miss: exp6 azimuth-angle command > 0.2 Hz RMS 1.78 deg (target < 1 deg;"
-    " 1.34 deg before the process-noise retune, which traded it for position hold)"
-)
+MISS_EXP6_HEADING = "known miss: exp6 max heading error 8.9 deg (target < 5 deg)"
 
 
 @pytest.mark.parametrize(
@@ -120,8 +116,8 @@ def test_exp6_thrust_commands_smooth() -> None:
     assert m["hf_fraction_rms"] < 0.02
 
 
-@pytest.mark.xfail(strict=True, reason=MISS_EXP6_ANGLE)
 def test_exp6_angle_commands_smooth() -> None:
+    # 0.88 deg with the thruster bias (config/thrusters/azimuths.yaml), 1.5-1.8 deg without.
     _, m = run("exp6_full_environment_noise")
     assert m["hf_angle_rms_deg"] < 1.0
 

@@ -12,10 +12,19 @@ Method (extended thrust formulation, Fossen 2011 section 12.3):
 2. Feasibility.  Each unit must stay inside its thrust circle,
    ``|u_0,i + t n_i| <= 1``: a closed interval of ``t`` per unit (a line through a
    disc).  ``tau_d`` is feasible exactly when the two intervals intersect.  The
-   ``t`` chosen is the one closest to 0 in the intersection, so the result is the
-   minimum-norm solution whenever that is feasible, and otherwise the exact
-   solution with the least departure from it (surge moved to the unit that has
-   room).  Either way ``B u_a = tau_d`` exactly (to rounding).
+   ``t`` chosen is the one closest to ``t_b`` in the intersection, so the result
+   is the biased solution (below) whenever that is feasible, and otherwise the
+   exact solution with the least departure from it (surge moved to the unit that
+   has room).  Either way ``B u_a = tau_d`` exactly (to rounding), and which
+   ``t`` is chosen never changes which ``tau_d`` are feasible.
+   Bias: ``t_b`` is the null-space step that makes the aft unit push forward and
+   the forward unit aft by ``allocation_bias`` of their maxima on top of the
+   minimum-norm solution (``t_b = 0`` without bias: minimum norm).  A unit
+   demanded near zero thrust points wherever the (noisy) demand points, so its
+   angle command swings with the sensor noise; the opposing pair of surge forces
+   cancels in ``tau`` but keeps both thrust vectors long, so the same force
+   noise turns them through a smaller angle (Fossen 2011 section 12.3: biasing).
+   The price is thrust: ``allocation_bias * K_i`` per unit at zero demand.
 3. Saturation (``tau_d`` infeasible).  The yaw moment is kept first, because it
    holds the heading and a heading error swings the vessel into larger wind and
    wave loads: the horizontal force ``(X, Y)`` is scaled by the largest factor
@@ -117,6 +126,10 @@ class Allocator:
         self.B.setflags(write=False)
         pinv = np.linalg.pinv(B)  # (4, 3), B^+ = B^T (B B^T)^-1
         null = np.linalg.svd(B)[2][-1]  # unit vector, B @ null = 0
+        if null[0] < 0.0:
+            null = -null  # t > 0 moves the aft unit forward (x) and, opposite, the forward unit
+        # Bias step: aft unit +bias (fraction) in x, so t_b = bias / n_x1.
+        self._t_bias = params.allocation_bias / float(null[0]) if params.allocation_bias > 0.0 else 0.0
         # Per unit i the null vector has a 2-D part q_i; it is never zero (each unit's two
         # columns of B are independent, so the other unit cannot absorb the whole null
         # vector).  Along the line p + t q_i, |.| <= 1 is t in m_i -+ w_i with
@@ -162,7 +175,7 @@ class Allocator:
         iv = self._interval(u)
         if iv is None:
             return None
-        t = min(max(0.0, iv[0]), iv[1])
+        t = min(max(self._t_bias, iv[0]), iv[1])
         if t != 0.0:
             u = [ui + t * ni for ui, ni in zip(u, self._null)]
         return u

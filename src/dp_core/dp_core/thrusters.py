@@ -113,6 +113,12 @@ class ThrusterParams:
     names : tuple of str
         Unit names, fixed to :data:`THRUSTER_NAMES` (the JointState names on
         ``/dp/thrusters/command`` and ``/dp/thrusters/state``).
+    allocation_bias : float
+        Opposing surge thrust (fraction of the aft unit's maximum, in [0, 0.5]; the
+        forward unit takes the same force the other way) that the allocation adds
+        through its null space so that neither unit idles near zero thrust, where
+        sensor noise in the demand swings its angle
+        (:class:`dp_core.allocation.Allocator`). 0 (default) disables it.
 
     Raises
     ------
@@ -126,6 +132,7 @@ class ThrusterParams:
     max_thrust_rate: float
     max_slew_rate: float
     names: tuple[str, str] = field(default=THRUSTER_NAMES)
+    allocation_bias: float = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -146,6 +153,9 @@ class ThrusterParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be finite and > 0, got {value}")
+        set_(self, "allocation_bias", float(self.allocation_bias))
+        if not (0.0 <= self.allocation_bias <= 0.5):
+            raise ValueError(f"allocation_bias must be in [0, 0.5], got {self.allocation_bias}")
 
     @classmethod
     def from_section(cls, sec: Section) -> ThrusterParams:
@@ -153,14 +163,15 @@ class ThrusterParams:
 
         The mapping holds one sub-mapping per unit (``azimuth_aft``,
         ``azimuth_fwd``, each with ``l_x``, ``l_y``, ``max_thrust``) and the
-        shared ``max_thrust_rate`` (1/s) and ``max_slew_rate`` (angular rate).
+        shared ``max_thrust_rate`` (1/s) and ``max_slew_rate`` (angular rate),
+        and optionally ``allocation_bias`` (dimensionless, default 0).
 
         Raises
         ------
         dp_core.config.ConfigError
             Naming the file and key of the first invalid entry.
         """
-        sec.reject_unknown({*THRUSTER_NAMES, "max_thrust_rate", "max_slew_rate"})
+        sec.reject_unknown({*THRUSTER_NAMES, "max_thrust_rate", "max_slew_rate", "allocation_bias"})
         units = [sec.section(name) for name in THRUSTER_NAMES]
         for unit in units:
             unit.reject_unknown({"l_x", "l_y", "max_thrust"})
@@ -178,6 +189,7 @@ class ThrusterParams:
             max_thrust=np.array([u.quantity("max_thrust", "force", gt=0.0) for u in units]),
             max_thrust_rate=sec.quantity("max_thrust_rate", "rate", gt=0.0),
             max_slew_rate=sec.quantity("max_slew_rate", "angular_rate", gt=0.0),
+            allocation_bias=sec.number("allocation_bias", 0.0, ge=0.0, le=0.5),
         )
 
 
