@@ -16,9 +16,10 @@ checks, from the controller's /diagnostics and the monitor's receive times:
 
 Reported, not a criterion: ``max_gps_fix_age_s``, the largest delay from a GPS
 fix's stamp to the cycle that first uses it. The 1 Hz fix and the gyro sample of
-the same instant race to the controller, which computes the instant when its
-gyro sample arrives; a fix that loses the race is used one cycle (or, on a
-saturated machine, two) later.
+the same instant race to the controller, which waits at a GPS instant for both
+(``wait_for_gps_fix``) until the next gyro sample; a fix later than that is used
+a cycle or more after its stamp, and its instant is computed late
+(``late_cycles_gps_wait_timeout``).
 
 ``max_rtf`` is the highest rung that passes.  Latency: wall-clock time from a
 gyro sample's arrival at a monitor node to the arrival of the command stamped
@@ -102,6 +103,7 @@ def rung(rtf: float, duration: float) -> dict:
         "late_cycles": late,
         "late_cycles_sample_lost": int(diag.get("late_cycles_sample_lost", -1)),
         "late_cycles_fallback": int(diag.get("late_cycles_fallback", -1)),
+        "late_cycles_gps_wait_timeout": int(diag.get("gps_wait_timeouts", -1)),
         "max_measurement_age_s": age,
         "max_gps_fix_age_s": gps_age,
         "latency_ms_p50": float(np.percentile(lat, 50)) if lat.size else None,

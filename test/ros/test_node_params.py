@@ -6,6 +6,7 @@ spun against other processes), plus start-up failures of the real executables.
 
 from __future__ import annotations
 
+import math
 import random
 import time
 from pathlib import Path
@@ -188,3 +189,71 @@ def test_unknown_parameter_is_reported_not_silently_ignored(tmp_path: Path) -> N
         assert proc.alive, "an unknown parameter is a warning, not a reason to stop"
     finally:
         proc.stop(5.0)
+
+
+class _Recorder:
+    def __init__(self) -> None:
+        self.stamps: list[float] = []
+
+    def publish(self, msg) -> None:
+        self.stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+
+
+def _fix(node, t: float):
+    from dp_interfaces import convert
+
+    lat, lon, alt = node.frame.to_geodetic(0.0, 0.0, 0.0)
+    return convert.navsatfix_msg(lat, lon, alt, 3.0, 3.0, t)
+
+
+def _heading(t: float):
+    from dp_interfaces import convert
+
+    return convert.imu_msg(0.0, math.radians(2.0), t)
+
+
+def test_gps_instant_waits_for_its_fix(context) -> None:
+    # The 1 Hz fix and the gyro sample of the same instant race to the controller: with
+    # wait_for_gps_fix the instant is computed when both are in (fused at its instant).
+    node = _lqg(context, [Parameter("wait_for_gps_fix", value=True)])
+    try:
+        cmd = node.pub_cmd = _Recorder()
+        node.pub_est = node.pub_tau = _Recorder()
+        node._on_gyro(_heading(0.0))  # gyro first: t = 0 is a GPS instant, wait
+        assert cmd.stamps == []
+        node._on_gps(_fix(node, 0.0))  # the fix completes it
+        assert cmd.stamps == [0.0]
+        for k in range(1, 10):  # not GPS instants: the gyro alone triggers them
+            node._on_gyro(_heading(0.1 * k))
+        assert len(cmd.stamps) == 10
+        node._on_gps(_fix(node, 1.0))  # fix first this time
+        node._on_gyro(_heading(1.0))
+        assert len(cmd.stamps) == 11 and cmd.stamps[-1] == pytest.approx(1.0)
+        assert node.max_gps_age == pytest.approx(0.0, abs=1e-9)
+        assert node.late_cycles == 0 and node.gps_waits == 1
+        # A fix that never comes: the next gyro sample ends the wait (a period late).
+        for k in range(11, 20):
+            node._on_gyro(_heading(0.1 * k))
+        node._on_gyro(_heading(2.0))
+        assert cmd.stamps[-1] == pytest.approx(1.9)
+        node._on_gyro(_heading(2.1))
+        assert [round(x, 1) for x in cmd.stamps[-2:]] == [2.0, 2.1]
+        assert node.gps_wait_timeouts == 1 and node.late_cycles == 1 and node.skipped_cycles == 0
+    finally:
+        node.destroy_node()
+
+
+def test_gps_wait_is_off_by_default(context) -> None:
+    node = _lqg(context)
+    try:
+        cmd = node.pub_cmd = _Recorder()
+        node.pub_est = node.pub_tau = _Recorder()
+        node._on_gps(_fix(node, 0.0))
+        node._on_gyro(_heading(0.0))
+        node._on_gyro(_heading(0.1))
+        node._on_gyro(_heading(1.0))  # skips 0.2..0.9: computed late, without their samples
+        node._on_gyro(_heading(1.1))
+        assert cmd.stamps[-1] == pytest.approx(1.1)  # 1.0 did not wait for its fix
+        assert node.gps_waits == 0
+    finally:
+        node.destroy_node()

@@ -128,6 +128,7 @@ class ControllerNode(Node, ABC):
         vessel = Vessel(vp)
         self._M, self._D = vessel.M, vessel.D
         self.frame = sp.gps.frame()
+        self._gps_period = 1.0 / sp.gps.rate_hz
         self.allocator = Allocator(tp)
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
 
@@ -138,6 +139,18 @@ class ControllerNode(Node, ABC):
                 "control period (sim s); default from controller_file",
                 range=(0.01, 10.0),
                 read_only=True,
+            ),
+            # Off by default: a fix that loses the race to the gyro sample of its instant is
+            # then fused a cycle later (0.1 s of GPS latency, harmless to a DP loop); on, the
+            # fix is fused at its own instant as in the batch simulator, but a fix later than
+            # the next gyro sample delays that instant's command by a period (once in 1200
+            # cycles at rtf 20 in bench/graph_rtf.py).
+            ParamSpec(
+                "wait_for_gps_fix",
+                False,
+                "at an instant of the GPS grid (sensors_file rate), compute the cycle when the fix "
+                "of that instant has arrived too, not only the gyro sample (at most until the next "
+                "gyro sample), so the fix is fused at its own instant as in the batch simulator",
             ),
             ParamSpec(
                 "sensor_timeout_s",
@@ -172,6 +185,9 @@ class ControllerNode(Node, ABC):
         self.late_cycles = 0
         self.skipped_cycles = 0  # computed when a later gyro sample came first (one lost)
         self.fallback_cycles = 0  # computed by the timer: no gyro sample for a while
+        self.gps_waits = 0  # cycles that waited for the GPS fix of their instant
+        self._waiting_gps = False
+        self.gps_wait_timeouts = 0  # ... which then came after the next gyro sample, or never
         self.saturated_cycles = 0
         self.max_age = 0.0
         self.max_gps_age = 0.0  # sim time from a GPS fix's stamp to the cycle that first uses it
@@ -258,20 +274,51 @@ class ControllerNode(Node, ABC):
             return
         self._gps_new = _Gps(north, east)
         self._gps_time = stamp_to_sec(msg.header.stamp)
+        # The instant waiting for this fix (its gyro sample is in): compute it now.
+        if self.next_tick is not None and self._gyro_time >= self.next_tick - 1e-6:
+            self._run_due(self._gyro_time)
 
     def _on_gyro(self, msg: Imu) -> None:
         psi, _ = convert.parse_imu(msg)
         t = stamp_to_sec(msg.header.stamp)
+        if self._waiting_gps and self.next_tick is not None and t > self.next_tick + 1e-6:
+            # The fix of the waiting instant did not come before the next gyro sample:
+            # compute that instant now, a period late, with its own gyro sample.
+            self.gps_wait_timeouts += 1
+            self._waiting_gps = False
+            self._cycle(self.next_tick, late=True)
         self._gyro_new = _Gyro(psi)
         self._gyro_time = t
         if self.next_tick is None:
             self.next_tick = t
-        # Compute every instant up to this sample's (normally exactly one); an earlier
-        # instant whose own sample never came is computed late, without it.
+        self._run_due(t)
+
+    def _awaits_gps(self, tk: float) -> bool:
+        """True if instant ``tk`` is on the GPS grid and its fix has not arrived yet."""
+        if not self.values["wait_for_gps_fix"] or self._gps_time >= tk - 1e-6:
+            return False
+        k = tk / self._gps_period
+        return abs(k - round(k)) * self._gps_period < 1e-6
+
+    def _run_due(self, t: float) -> None:
+        """Compute every instant up to ``t``, the stamp of the newest gyro sample.
+
+        Normally exactly one. An earlier instant whose own gyro sample never came is
+        computed late, without it. The instant ``t`` itself waits if it is a GPS
+        instant whose fix is still on its way (the fix and the gyro sample of the same
+        instant race to this node); the next gyro sample ends the wait.
+        """
         while self.next_tick is not None and self.next_tick <= t + 1e-6:
-            skipped = self.next_tick < t - 1e-6
+            tk = self.next_tick
+            if tk >= t - 1e-6 and self._awaits_gps(tk):
+                if not self._waiting_gps:
+                    self._waiting_gps = True
+                    self.gps_waits += 1
+                return
+            skipped = tk < t - 1e-6  # its gyro sample never came
             self.skipped_cycles += int(skipped)
-            self._cycle(self.next_tick, late=skipped)
+            self._waiting_gps = False
+            self._cycle(tk, late=skipped)
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         self.setpoint = convert.parse_pose(msg)
@@ -347,6 +394,8 @@ class ControllerNode(Node, ABC):
         d.set_value("late_cycles", self.late_cycles)
         d.set_value("late_cycles_sample_lost", self.skipped_cycles)
         d.set_value("late_cycles_fallback", self.fallback_cycles)
+        d.set_value("gps_waits", self.gps_waits)
+        d.set_value("gps_wait_timeouts", self.gps_wait_timeouts)
         d.set_value("saturated_cycles", self.saturated_cycles)
         d.set_value("max_measurement_age_s", f"{self.max_age:.3f}")
         d.set_value("max_gps_fix_age_s", f"{self.max_gps_age:.3f}")
