@@ -93,6 +93,9 @@ def _write(tmp_path: Path, mutate) -> Path:
         (lambda t: t["max_slew_rate"].update(unit="m/s"), "thrusters.max_slew_rate"),
         (lambda t: t.pop("max_slew_rate"), "thrusters.max_slew_rate"),
         (lambda t: t["azimuth_aft"].update(l_z=1.0), "thrusters.azimuth_aft.l_z"),
+        (lambda t: t["allocation_bias"].update(value=0.6), "thrusters.allocation_bias"),
+        (lambda t: t["allocation_bias"].update(value=float("nan")), "thrusters.allocation_bias"),
+        (lambda t: t["allocation_bias"].update(unit="m"), "thrusters.allocation_bias"),
     ],
 )
 def test_bad_yaml_names_file_and_key(tmp_path, mutate, key):

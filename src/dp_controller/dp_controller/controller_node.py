@@ -13,9 +13,12 @@ sample stamped at it arrives (so the command uses a measurement of its own
 instant and the wall-clock latency is one message hop), or, if that sample
 does not come, two periods late in sim time and at least 0.1 s of wall time
 later (so a busy CPU delaying delivery is not mistaken for a dropout), from a
-sim-time timer (counted as a late cycle, /diagnostics).  Each cycle: dp_core
-controller step with the newest GPS and gyro readings since the previous cycle, thrust allocation, anti-windup
-report, publish; commands are stamped with the control instant.
+sim-time timer (counted as a late cycle, /diagnostics).  With
+``wait_for_gps_fix`` an instant of the GPS grid also waits for the fix of that
+instant, at most until the next gyro sample.  Each cycle: dp_core controller
+step with the newest GPS and gyro readings since the previous cycle, thrust
+allocation, anti-windup report, publish; commands are stamped with the
+control instant.
 
 Invalid inputs (NaN, wrong frame, no fix, bad quaternion) are dropped, counted
 and reported; the controller never publishes a non-finite command.
@@ -274,8 +277,7 @@ class ControllerNode(Node, ABC):
             return
         self._gps_new = _Gps(north, east)
         self._gps_time = stamp_to_sec(msg.header.stamp)
-        # The instant waiting for this fix (its gyro sample is in): compute it now.
-        if self.next_tick is not None and self._gyro_time >= self.next_tick - 1e-6:
+        if self._waiting_gps:  # the instant waiting for this fix has its gyro sample: go
             self._run_due(self._gyro_time)
 
     def _on_gyro(self, msg: Imu) -> None:

@@ -39,10 +39,9 @@ from dp_interfaces.process import NodeGroup, ros_env
 __all__ = ["GraphRun", "run_graph"]
 
 REPO = Path(__file__).resolve().parents[3]
+# Only the recorder is niced: a niced GPS delivered its fixes 0.2 s of sim time late at
+# rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine.
 RECORDER_NICENESS = 5
-#: Niceness of the other nodes (none: a niced GPS delivered its fixes 0.2 s of sim time
-#: late at rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine).
-NICENESS: dict[str, int] = {}
 NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "disturbances")
 
 
@@ -245,7 +244,7 @@ def run_graph(
         )
         args = node_arguments(sc, controller)
         for pkg, exe, ros_args in args.values():
-            group.start(pkg, exe, ros_args=ros_args, niceness=NICENESS.get(exe, 0))
+            group.start(pkg, exe, ros_args=ros_args)
         wanted = {*NODES_REQUIRED, f"{controller}_controller"}
         deadline = time.monotonic() + startup_timeout
         while True:

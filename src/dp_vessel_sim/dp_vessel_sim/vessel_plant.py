@@ -260,11 +260,13 @@ class VesselPlant(Node):
                 return
             if waited >= self.start_timeout:
                 self.get_logger().warning(
-                    f"starting after {waited:.1f} s without {self.wait_for_subscribers} odometry subscribers"
+                    f"starting after {waited:.1f} s although the graph is incomplete: "
+                    f"{self.pub_odom.get_subscription_count()} of {self.wait_for_subscribers} odometry "
+                    "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
-            self._publish_clock()  # t = 0 again, now that the subscribers hear it
+            self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
         due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
         n = due - self.k
