@@ -7,6 +7,7 @@ disturbances:
     seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)
     # Wrench rates (sim Hz), triggered by the plant's odometry (at most its rate).
     waves_rate_hz: 10.0 # first-order wave force: periods down to 3-4 s
+    wave_drift_rate_hz: 2.0 # second-order drift: wave-group periods of tens of seconds
     wind_rate_hz: 2.0   # gusts: energy at periods of tens of seconds
     current_rate_hz: 2.0
     odom_timeout_s: 1.0

@@ -68,6 +68,33 @@ vessel:
     unit: SI
     source: "MSS supply.mat vessel.B(:,:,1) + vessel.Bv(:,:,1) (w_min), rows/columns 1, 2, 6"
 
+  # First-order (wave-frequency) motion, dp_core.wave_motion: the first-order wave load
+  # drives (M_RB + M_A) xi_ddot + D xi_dot = tau_wave1 with the hydrodynamic coefficients
+  # at a wave frequency, superposed on the low-frequency model above (Fossen 2011,
+  # sec. 10.3).  A(w_min) and D(w_min) at wave frequencies would overstate the sway and
+  # yaw motion 1.5-2 times against ShipX's motion RAOs (test/unit/test_wave_motion.py).
+  wave_frequency:
+    frequency:
+      value: 0.6283185
+      unit: rad/s
+      source: >-
+        MSS supply.mat vessel.freqs(20), the tabulated frequency at the spectral peak of
+        the design sea state (Tp = 10 s, config/scenarios/exp5 and exp6)
+    M_A:
+      value:
+        - [1949721.012, 0.0, 0.0]
+        - [0.0, 6490033.0, -10789023.94]
+        - [0.0, -10789023.94, 2540661510.0]
+      unit: SI
+      source: "MSS supply.mat vessel.A(:,:,20) (w = 0.628 rad/s), rows/columns 1, 2, 6"
+    D:
+      value:
+        - [518887.7135, 0.0, 0.0]
+        - [0.0, 1520171.467, -2698456.649]
+        - [0.0, -2698456.649, 484761869.9]
+      unit: SI
+      source: "MSS supply.mat vessel.B(:,:,20) + vessel.Bv(:,:,20) (w = 0.628 rad/s), rows/columns 1, 2, 6"
+
   # Cross-flow drag, eq. 13-15 (see dp_core.vessel.Vessel.crossflow_drag for the sign convention).
   area_frontal_submerged:
     value: 115.2

@@ -50,7 +50,7 @@ def _garbage(t: float) -> list[tuple[str, type, object]]:
     out.append(("/dp/thrusters/command", JointState, short))
     negative = convert.joint_state_msg(("azimuth_aft", "azimuth_fwd"), [0.1, 0.2], [-1e5, 1e5], t)
     out.append(("/dp/thrusters/command", JointState, negative))
-    for name in ("wind", "waves", "current"):
+    for name in ("wind", "waves", "wave_drift", "current"):
         w = convert.wrench_msg([1e6, math.inf, 0.0], t)
         out.append((f"/dp/disturbance/{name}", WrenchStamped, w))
         wrong = convert.wrench_msg([1e6, 0.0, 0.0], t)
@@ -115,6 +115,7 @@ def test_no_nan_downstream(garbage_run) -> None:
         "/dp/controller/tau",
         "/dp/disturbance/wind",
         "/dp/disturbance/waves",
+        "/dp/disturbance/wave_drift",
         "/dp/disturbance/current",
     }
     counts = dict.fromkeys(topics, 0)

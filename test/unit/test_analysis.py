@@ -179,6 +179,9 @@ def run_messages(topics: set[str] | None = None) -> list[tuple[str, str, float, 
             ("/dp/disturbance/waves", "geometry_msgs/msg/WrenchStamped", t, wrench(t, waves, waves, 1e5))
         )
         out.append(
+            ("/dp/disturbance/wave_drift", "geometry_msgs/msg/WrenchStamped", t, wrench(t, -2e4, -5e4, 2e5))
+        )
+        out.append(
             ("/dp/disturbance/current", "geometry_msgs/msg/WrenchStamped", t, wrench(t, 3e4, 6e4, -4e5))
         )
         out.append(("/dp/controller/estimate", "nav_msgs/msg/Odometry", t, odometry(t, *truth_at(t - 0.5))))
@@ -348,6 +351,7 @@ def test_missing_topics_give_what_they_can(tmp_path, capsys):
         "/dp/thrusters/state",
         "/dp/disturbance/wind",
         "/dp/disturbance/waves",
+        "/dp/disturbance/wave_drift",
         "/dp/disturbance/current",
     ]
     assert len(missing) == len(expected)
@@ -367,7 +371,7 @@ def test_sensor_only_bag_has_no_reference_but_does_not_fail(tmp_path, capsys):
     bag = write_bag(tmp_path / "sensors", run_messages({"/dp/sensors/gps/fix", "/dp/sensors/gyro/imu"}))
     code, _, err = _cli(capsys, bag, "--out", tmp_path / "out", "--datum", DATUM_ARG)
     assert code == 0, err
-    assert len([line for line in err.splitlines() if "missing topic" in line]) == 8
+    assert len([line for line in err.splitlines() if "missing topic" in line]) == 9
     assert "no error can be computed" in err
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["position_error_gps_m"] is None and metrics["heading_error_gyro_deg"] is None

@@ -64,6 +64,14 @@ def test_full_environment_from_yaml(tmp_path, vessel):
     assert isinstance(out, EnvForces)
     assert [a.shape for a in out] == [(3,), (3,), (3,), (3,), (2,)]
     np.testing.assert_allclose(out.waves, out.waves_first + out.waves_second)
+    # the waves can be evaluated at another (the mean) pose; the wind stays at eta
+    eta, mean = np.array([1.0, -2.0, 0.5]), np.array([40.0, 30.0, 0.8])
+    moved = env.forces(10.0, eta, np.zeros(3), wave_eta=mean)
+    at_mean = env.forces(10.0, mean, np.zeros(3))
+    np.testing.assert_array_equal(moved.waves_first, at_mean.waves_first)
+    np.testing.assert_array_equal(moved.waves_second, at_mean.waves_second)
+    np.testing.assert_array_equal(moved.wind, out.wind)
+    assert not np.allclose(moved.waves_first, out.waves_first)
     np.testing.assert_allclose(out.current_ned, 2 * 1852 / 3600 * np.array([1, 1]) / math.sqrt(2))
     # 60 kn from 30 deg on a vessel heading 0.5 rad (1.4 deg off the bow): pushed astern by
     # about the head-wind load 1/2 rho V^2 CD_lAF(0) A_F (gusts and the slow direction change it)

@@ -3,10 +3,10 @@
 import math
 import time
 import types
-from pathlib import Path
 
 import numpy as np
 import pytest
+from mss_data import SUPPLY_MAT
 
 from dp_core.config import ConfigError, Section
 from dp_core.environment.waves import (
@@ -17,7 +17,7 @@ from dp_core.environment.waves import (
     relative_wave_heading,
 )
 
-MSS_FILE = Path("/work/shared/data/mss/supply.mat")
+MSS_FILE = SUPPLY_MAT
 RHO, G = 1025.0, 9.81
 
 

@@ -58,14 +58,14 @@ def test_exp4_current_with_integral_returns_to_set_point() -> None:
 # strict xfail, so a change that meets the issue's number makes these tests fail until
 # the marker is removed.  See the issue notes and results/experiments.md.
 MISS_EXP5_HEADING = (
-    "known miss: exp5 max heading error 6.3 deg (target < 5 deg);"
-    " first-order wave yaw alone reaches 3.5-4 deg"
+    "known miss: exp5 max heading error 7.6 deg (target < 5 deg) at t = 1680 s, a wave-drift"
+    " yaw-moment group on a wind gust (-7 to -12 MN m in 5 s); wave-frequency yaw 1.3 deg of it"
 )
 MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 23.9 m (target < 10 m) in a wave-drift group near t = 1630 s"
-    " where the forward azimuth saturates (28 m before the WF states and process-noise retune)"
+    "known miss: exp6 max horizontal error 20.7 m (target < 10 m) in a wave-drift group near t = 1630 s"
+    " where the forward azimuth saturates"
 )
-MISS_EXP6_HEADING = "known miss: exp6 max heading error 8.9 deg (target < 5 deg)"
+MISS_EXP6_HEADING = "known miss: exp6 max heading error 9.9 deg (target < 5 deg)"
 
 
 @pytest.mark.parametrize(

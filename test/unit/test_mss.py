@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mss_data import SUPPLY_MAT, needs_mat
 
 from dp_core.config import ConfigError
 from dp_core.mss import MSS_DEFAULTS, MssWaveData, load_mss_vessel, load_mss_wave_data
@@ -13,12 +14,6 @@ from dp_core.vessel import Vessel, load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 SUPPLY_YAML = REPO / "config" / "vessel" / "supply.yaml"
-SUPPLY_MAT = Path("/work/shared/data/mss/supply.mat")
-
-needs_mat = pytest.mark.skipif(
-    not SUPPLY_MAT.is_file(),
-    reason=f"MSS reference data {SUPPLY_MAT} not present (optional; the project runs without shared/)",
-)
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +37,13 @@ def test_mss_vessel_equals_yaml():
         assert np.all(np.abs(a - b) <= 1e-6 * scale), key
     for key in ("lpp", "beam", "draft", "mass", "rho_water", "x_g"):
         assert getattr(mat_params, key) == pytest.approx(getattr(yaml_params, key), rel=1e-6), key
+    # wave-frequency coefficients at the same tabulated frequency
+    wf_mat, wf_yaml = mat_params.wave_frequency, yaml_params.wave_frequency
+    assert wf_mat.frequency == pytest.approx(wf_yaml.frequency, rel=1e-6)
+    for key in ("M_A", "D"):
+        a, b = getattr(wf_mat, key), getattr(wf_yaml, key)
+        scale = np.sqrt(np.outer(np.diag(np.abs(b)), np.diag(np.abs(b))))
+        assert np.all(np.abs(a - b) <= 1e-6 * scale), f"wave_frequency.{key}"
     # non-hydrodynamic fields come from the companion
     assert mat_params.area_lateral_wind == yaml_params.area_lateral_wind
     assert mat_params.cn_max == yaml_params.cn_max

@@ -32,6 +32,7 @@ is the optional path for MSS users who have such files.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,8 +41,10 @@ import numpy as np
 
 from dp_core.config import ConfigError
 from dp_core.vessel import VesselParams, _validated_damping, _validated_inertia
+from dp_core.wave_motion import WaveFrequencyParams
 
 __all__ = [
+    "DEFAULT_WAVE_FREQUENCY",
     "MSS_DEFAULTS",
     "MssWaveData",
     "load_mss_vessel",
@@ -59,6 +62,10 @@ DOF3 = (0, 1, 5)
 #: windage ``A_Fw = frontal_wind_over_b2 * B^2``, ``A_Lw = lateral_wind_over_loa2 * Loa^2``;
 #: drag maxima cx (ITTC-1957 friction estimate), cy (Hoerner 2-D cross-flow drag at
 #: B/2T = 1.6), cn (Munk-moment estimate).
+#: Frequency (rad/s) of the wave-frequency added mass and damping: the spectral peak
+#: 2 pi / Tp of the design sea state (Tp = 10 s) of the shipped scenarios.
+DEFAULT_WAVE_FREQUENCY = 2.0 * math.pi / 10.0
+
 MSS_DEFAULTS: dict[str, float] = {
     "loa_over_lpp": 1.063,
     "frontal_wind_over_b2": 0.84,
@@ -109,25 +116,33 @@ def _scalar(path: Path, obj: Any, dotted: str) -> float:
     return float(arr)
 
 
-def _at_first_frequency(path: Path, obj: Any, dotted: str, nf: int) -> np.ndarray:
-    """3-DOF block of a (6, 6), (6, 6, nf) or (6, 6, nf, nspeed) field at freqs[0], speed 0."""
+def _at_frequency(path: Path, obj: Any, dotted: str, nf: int, index: int = 0) -> np.ndarray:
+    """3-DOF block of a (6, 6), (6, 6, nf) or (6, 6, nf, nspeed) field at freqs[index], speed 0."""
     arr = _array(path, obj, dotted, (2, 3, 4))
     if arr.shape[:2] != (6, 6) or (arr.ndim >= 3 and arr.shape[2] != nf):
         raise ConfigError(
             f"{path}: vessel.{dotted}: expected shape (6, 6[, {nf}[, nspeed]]), got {arr.shape}"
         )
-    while arr.ndim > 2:
+    if arr.ndim == 4:
         arr = arr[..., 0]
+    if arr.ndim == 3:
+        arr = arr[:, :, index]
     return arr[np.ix_(DOF3, DOF3)]
 
 
-def load_mss_vessel(path: str | Path, companion: VesselParams | None = None) -> VesselParams:
+def load_mss_vessel(
+    path: str | Path,
+    companion: VesselParams | None = None,
+    wave_frequency: float = DEFAULT_WAVE_FREQUENCY,
+) -> VesselParams:
     """3-DOF vessel parameters from an MSS vessel .mat file.
 
     ``M_RB = MRB[1,2,6]``, ``M_A = A(w_min)`` and ``D = B(w_min) + Bv(w_min)``
     (rows/columns surge, sway, yaw; w_min = first entry of ``freqs``; first
     speed), mass, CG, Lpp, B, T and rho from ``main``; the same data and the
-    same validation as ``config/vessel/supply.yaml``.
+    same validation as ``config/vessel/supply.yaml``.  The wave-frequency
+    coefficients (:class:`dp_core.wave_motion.WaveFrequencyParams`) are ``A`` and
+    ``B + Bv`` at the tabulated frequency nearest to ``wave_frequency``.
 
     Parameters
     ----------
@@ -138,6 +153,8 @@ def load_mss_vessel(path: str | Path, companion: VesselParams | None = None) -> 
         submerged areas, drag maxima and windage areas.  Without it these are
         derived from the main dimensions with :data:`MSS_DEFAULTS`, the name
         is the file stem.
+    wave_frequency : float
+        Frequency (rad/s) at which to take the wave-frequency added mass and damping.
 
     Returns
     -------
@@ -165,8 +182,13 @@ def load_mss_vessel(path: str | Path, companion: VesselParams | None = None) -> 
     if m_rb.shape != (6, 6):
         raise ConfigError(f"{path}: vessel.MRB: expected shape (6, 6), got {m_rb.shape}")
     m_rb = m_rb[np.ix_(DOF3, DOF3)]
-    m_a = _at_first_frequency(path, ves, "A", nf)
-    damping = _at_first_frequency(path, ves, "B", nf) + _at_first_frequency(path, ves, "Bv", nf)
+    m_a = _at_frequency(path, ves, "A", nf)
+    damping = _at_frequency(path, ves, "B", nf) + _at_frequency(path, ves, "Bv", nf)
+    if not (math.isfinite(wave_frequency) and wave_frequency > 0.0):
+        raise ValueError(f"wave_frequency must be finite and > 0 rad/s, got {wave_frequency}")
+    iw = int(np.argmin(np.abs(freqs - wave_frequency)))
+    m_a_w = _at_frequency(path, ves, "A", nf, iw)
+    d_w = _at_frequency(path, ves, "B", nf, iw) + _at_frequency(path, ves, "Bv", nf, iw)
 
     field_of = {"M_RB": "MRB", "M_A": "A", "D": "B + vessel.Bv"}
 
@@ -202,7 +224,14 @@ def load_mss_vessel(path: str | Path, companion: VesselParams | None = None) -> 
             "area_frontal_wind": MSS_DEFAULTS["frontal_wind_over_b2"] * beam**2,
             "area_lateral_wind": MSS_DEFAULTS["lateral_wind_over_loa2"] * loa**2,
         }
+    try:
+        wf = WaveFrequencyParams(
+            frequency=float(freqs[iw]), M_A=0.5 * (m_a_w + m_a_w.T), D=0.5 * (d_w + d_w.T)
+        )
+    except ValueError as exc:
+        raise ConfigError(f"{path}: vessel.A/B at freqs({iw + 1}): {exc}") from None
     return VesselParams(
+        wave_frequency=wf,
         lpp=lpp,
         beam=beam,
         draft=draft,

@@ -43,6 +43,7 @@ from dp_core.environment import Environment
 from dp_core.sensors import Gps, Gyro, load_sensors
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
+from dp_core.wave_motion import WaveFrequencyMotion
 
 __all__ = ["Scenario", "SimResult", "evaluate", "high_frequency_rms", "simulate"]
 
@@ -178,8 +179,9 @@ class SimResult:
 
     scenario: Scenario
     t: np.ndarray  # (n,) s
-    eta: np.ndarray  # (n, 3) true pose
+    eta: np.ndarray  # (n, 3) true pose (low-frequency + wave-frequency motion)
     nu: np.ndarray  # (n, 3) true velocity
+    eta_wave: np.ndarray  # (n, 3) wave-frequency part of eta (north, east, heading)
     eta_hat: np.ndarray  # (n, 3) estimate
     gps: np.ndarray  # (n, 2) newest GPS north/east (NaN before the first fix)
     gyro: np.ndarray  # (n,) newest gyro heading
@@ -192,7 +194,8 @@ class SimResult:
     angle: np.ndarray  # (n, 2)
     saturated: np.ndarray  # (n,) bool
     tau_wind: np.ndarray  # (n, 3)
-    tau_waves: np.ndarray  # (n, 3)
+    tau_waves: np.ndarray  # (n, 3) first-order wave load (drives the wave-frequency motion)
+    tau_wave_drift: np.ndarray  # (n, 3) second-order wave load (acts on the low-frequency model)
     tau_current: np.ndarray  # (n, 3) load due to the current (for plots)
     wall_seconds: float = 0.0
 
@@ -202,6 +205,27 @@ class SimResult:
         e = self.eta - self.setpoint
         e[:, 2] = wrap_angle(e[:, 2])
         return e
+
+
+def make_wave_motion(
+    environment: Environment, vessel_params: Any, dt: float, vessel_file: Any = "vessel"
+) -> WaveFrequencyMotion | None:
+    """The first-order wave-motion model of a run, or None when it has no first-order waves.
+
+    Raises
+    ------
+    ConfigError
+        If the environment has first-order waves but the vessel lacks ``wave_frequency``.
+    """
+    waves = environment.waves
+    if waves is None or not waves.params.include_first_order:
+        return None
+    if vessel_params.wave_frequency is None:
+        raise ConfigError(
+            f"{vessel_file}: vessel.wave_frequency: missing; the scenario has first-order waves, "
+            "whose motion needs the added mass and damping at a wave frequency"
+        )
+    return WaveFrequencyMotion(vessel_params.M_RB, vessel_params.wave_frequency, dt)
 
 
 def build(scenario: Scenario) -> dict[str, Any]:
@@ -217,12 +241,15 @@ def build(scenario: Scenario) -> dict[str, Any]:
         sp = sp.without_noise()
     vessel = PLANTS[scenario.plant](vp)
     seed = scenario.seed
+    environment = Environment.from_section(scenario.environment, vp, seed)
+    wave_motion = make_wave_motion(environment, vp, scenario.dt, scenario.files["vessel"])
     return {
         "vessel_params": vp,
         "vessel": vessel,
         "thrusters": AzimuthThrusters(tp),
         "allocator": Allocator(tp),
-        "environment": Environment.from_section(scenario.environment, vp, seed),
+        "environment": environment,
+        "wave_motion": wave_motion,
         "gps": Gps(sp.gps, seed * 1000 + 11),
         "gyro": Gyro(sp.gyro, seed * 1000 + 12),
         "controller": ctrl_cls(vessel.M, vessel.D, cp),
@@ -276,13 +303,18 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
             "angle": (n_rec, 2),
             "tau_wind": (n_rec, 3),
             "tau_waves": (n_rec, 3),
+            "tau_wave_drift": (n_rec, 3),
+            "eta_wave": (n_rec, 3),
             "tau_current": (n_rec, 3),
         }.items()
     }
     saturated = np.zeros(n_rec, dtype=bool)
 
-    eta = scenario.initial_eta.astype(float).copy()
-    nu = scenario.initial_nu.astype(float).copy()
+    wf = parts["wave_motion"]
+    # Low-frequency state (eq. 20); the true pose adds the wave-frequency motion.
+    eta_lf = scenario.initial_eta.astype(float).copy()
+    nu_lf = scenario.initial_nu.astype(float).copy()
+    eta, nu = eta_lf.copy(), nu_lf.copy()
     setpoint = scenario.setpoint.astype(float).copy()
     cmd_f = [0.0, 0.0]
     cmd_a = [float(a) for a in thr.angle]
@@ -305,7 +337,9 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
             if r is not None:
                 gyro_new = r
                 last_gyro = r.psi
-        env_f = env.forces(t, eta, nu)
+        # Waves at the low-frequency pose: RAOs are about the mean position, and evaluating the
+        # field at the moving one would add a spurious second-order force (k . xi ~ 0.02 rad).
+        env_f = env.forces(t, eta, nu, wave_eta=eta_lf)
         if k % every == 0:
             tau_d = ctrl.step(gps_new, gyro_new, setpoint)
             gps_new = gyro_new = None
@@ -325,21 +359,29 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
             rec["fraction"][j] = thr.fraction
             rec["angle"][j] = thr.angle
             rec["tau_wind"][j] = env_f.wind
-            rec["tau_waves"][j] = env_f.waves
+            rec["tau_waves"][j] = env_f.waves_first
+            rec["tau_wave_drift"][j] = env_f.waves_second
+            rec["eta_wave"][j] = (eta[0] - eta_lf[0], eta[1] - eta_lf[1], wrap_angle(eta[2] - eta_lf[2]))
             saturated[j] = sat
         if k == n_steps:
             break
         tau_thr = thr.step(cmd_f, cmd_a, dt)
         if k % every == 0:
             rec["tau_thrusters"][j] = tau_thr
-            rec["tau_current"][j] = vessel.current_load(eta, nu, env_f.current_ned)
+            rec["tau_current"][j] = vessel.current_load(eta_lf, nu_lf, env_f.current_ned)
             j += 1
+        w2 = env_f.waves_second
         tau = (
-            tau_thr[0] + env_f.wind[0] + env_f.waves[0],
-            tau_thr[1] + env_f.wind[1] + env_f.waves[1],
-            tau_thr[2] + env_f.wind[2] + env_f.waves[2],
+            tau_thr[0] + env_f.wind[0] + w2[0],
+            tau_thr[1] + env_f.wind[1] + w2[1],
+            tau_thr[2] + env_f.wind[2] + w2[2],
         )
-        eta, nu = vessel.step(eta, nu, tau, dt, env_f.current_ned)
+        eta_lf, nu_lf = vessel.step(eta_lf, nu_lf, tau, dt, env_f.current_ned)
+        if wf is None:
+            eta, nu = eta_lf, nu_lf
+        else:
+            wf.step(env_f.waves_first)
+            eta, nu = wf.total(eta_lf, nu_lf)
     wall = _time.perf_counter() - wall0
     m = j if j < n_rec and not np.isfinite(rec["t"][j]) else n_rec
     out = {k: v[:m] for k, v in rec.items()}

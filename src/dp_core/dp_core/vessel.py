@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import Section, load_yaml
+from dp_core.wave_motion import WaveFrequencyParams
 
 __all__ = [
     "LinearVessel",
@@ -159,6 +160,9 @@ class VesselParams:
         Above-water projected areas A_Fw, A_Lw (m^2) of eq. 23.
     x_g : float
         Longitudinal CG position relative to the body origin (m, forward +).
+    wave_frequency : WaveFrequencyParams or None
+        Added mass and damping at a wave frequency, for the first-order wave motion
+        (:mod:`dp_core.wave_motion`); needed only when a scenario has waves.
     """
 
     name: str
@@ -179,6 +183,7 @@ class VesselParams:
     area_frontal_wind: float
     area_lateral_wind: float
     x_g: float
+    wave_frequency: WaveFrequencyParams | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -194,6 +199,10 @@ class VesselParams:
                 raise ValueError(f"{key} must have shape (3, 3), got {arr.shape}")
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
+        if self.wave_frequency is not None and not isinstance(self.wave_frequency, WaveFrequencyParams):
+            raise ValueError(
+                f"wave_frequency must be WaveFrequencyParams or None, got {self.wave_frequency!r}"
+            )
 
     @property
     def M(self) -> np.ndarray:
@@ -211,7 +220,7 @@ class VesselParams:
             value out of range, or an inertia matrix that is not symmetric
             positive definite.
         """
-        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS])
+        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency"])
         length = {k: sec.quantity(k, "length", gt=0.0) for k in ("lpp", "loa", "beam", "draft")}
         if length["loa"] < length["lpp"]:
             raise sec.error("loa", f"must be >= lpp ({length['lpp']:g} m), got {length['loa']:g} m")
@@ -227,7 +236,13 @@ class VesselParams:
             sec.error,
         )
         damping = _validated_damping(sec.quantity("D", "si_matrix", shape=(3, 3)), sec.error)
+        wave_frequency = (
+            WaveFrequencyParams.from_section(sec.section("wave_frequency"), m_rb)
+            if "wave_frequency" in sec
+            else None
+        )
         return cls(
+            wave_frequency=wave_frequency,
             name=sec.string("name"),
             mass=mass,
             x_g=x_g,

@@ -120,7 +120,15 @@ TOPICS: dict[str, Topic] = {
             QOS_COMMAND,
             "disturbances",
             ("vessel_plant",),
-            "base_link (FLU), first + second order",
+            "base_link (FLU), first-order wave load (drives the wave-frequency motion)",
+        ),
+        Topic(
+            "/dp/disturbance/wave_drift",
+            "geometry_msgs/msg/WrenchStamped",
+            QOS_COMMAND,
+            "disturbances",
+            ("vessel_plant",),
+            "base_link (FLU), second-order mean and slowly varying wave drift",
         ),
         Topic(
             "/dp/disturbance/current",

@@ -1,12 +1,17 @@
 """``disturbances`` node: wind, wave and current loads on the vessel (thesis 2.2).
 
 Builds the scenario's environment with dp_core (same seed, same realisation as
-the batch simulator) and publishes three body-frame wrenches computed from the
+the batch simulator) and publishes four body-frame wrenches computed from the
 newest ground-truth odometry, each at its own rate of sim time:
 
 - ``/dp/disturbance/waves`` (``waves_rate_hz``, default 10 Hz): first-order wave
-  force plus second-order drift; the first-order force has periods down to
-  3-4 s, so it needs the plant's full odometry rate;
+  force, which the plant turns into the wave-frequency motion
+  (:mod:`dp_core.wave_motion`); it has periods down to 3-4 s, so it needs the
+  plant's full odometry rate;
+- ``/dp/disturbance/wave_drift`` (``wave_drift_rate_hz``, default 2 Hz): the
+  second-order mean and slowly varying wave drift, which acts on the
+  low-frequency model with the wind and current; its energy is at the
+  wave-group periods of tens of seconds to minutes;
 - ``/dp/disturbance/wind`` (``wind_rate_hz``, default 2 Hz): eq. 23-25 with the
   relative wind (gusts, slowly varying mean and direction); the gust spectrum's
   energy is at periods of tens of seconds;
@@ -16,11 +21,20 @@ newest ground-truth odometry, each at its own rate of sim time:
   of a minute) and a little with the wave-frequency one. The plant runs in still
   water and holds each wrench until the next (zero-order hold).
 
-The slower wind and current streams are a choice for the graph's speed: every
+The slower wind, drift and current streams are a choice for the graph's speed: every
 message costs each of its subscribers a DDS delivery, and those, not the
-physics, bound the real-time factor on a small machine. Set all three to the
+physics, bound the real-time factor on a small machine. Set all four to the
 odometry rate to come closest to the batch simulator, which evaluates the
 environment at every plant step.
+
+Where the waves are evaluated: force RAOs and drift coefficients belong to the
+vessel's mean position and heading, but the odometry carries the wave-frequency
+motion too; evaluating the wave field at the moving pose would add a spurious
+second-order force (the phase ``k . xi`` correlates with the force; about 0.3 m of
+mean surge offset in exp5).  The batch simulator uses the low-frequency state;
+this node has only the odometry and evaluates the wave loads at its first-order
+low-pass with ``wave_pose_time_s`` (default 30 s: wave periods of 5-20 s are
+attenuated 4-10 times, the slow drift of the vessel followed).
 
 Timing: a wrench is computed when a ground-truth odometry sample arrives whose
 stamp reaches the next instant of its grid (every 1/rate of sim time), and is
@@ -96,6 +110,13 @@ def _specs() -> list[ParamSpec]:
             for name, rate in DEFAULT_RATES_HZ.items()
         ),
         ParamSpec(
+            "wave_pose_time_s",
+            DEFAULT_WAVE_POSE_TIME_S,
+            "time constant of the low-pass of the odometry pose at which the wave field is "
+            "evaluated (sim s; 0 = the raw pose); see the module docstring",
+            range=(0.0, 600.0),
+        ),
+        ParamSpec(
             "odom_timeout_s",
             1.0,
             "no output when the newest odometry is older than this (sim s)",
@@ -104,8 +125,11 @@ def _specs() -> list[ParamSpec]:
     ]
 
 
+#: Low-pass time constant (s) of the pose the wave loads are evaluated at; see the module docstring.
+DEFAULT_WAVE_POSE_TIME_S = 30.0
+
 #: Default publishing rate of each wrench (sim Hz); see the module docstring.
-DEFAULT_RATES_HZ = {"waves": 10.0, "wind": 2.0, "current": 2.0}
+DEFAULT_RATES_HZ = {"waves": 10.0, "wave_drift": 2.0, "wind": 2.0, "current": 2.0}
 
 
 class DisturbanceNode(Node):
@@ -125,6 +149,8 @@ class DisturbanceNode(Node):
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.vessel = PLANTS[sc.plant](vp)
         self.odom_timeout = p["odom_timeout_s"]
+        self.wave_pose_time = p["wave_pose_time_s"]
+        self._mean_pose: tuple[float, np.ndarray] | None = None  # (t, low-passed eta)
         self._truth: tuple[float, np.ndarray, np.ndarray] | None = None
         self.published = 0
 
@@ -133,7 +159,7 @@ class DisturbanceNode(Node):
             name: self.create_publisher(
                 WrenchStamped, f"/dp/disturbance/{name}", TOPICS[f"/dp/disturbance/{name}"].qos
             )
-            for name in ("wind", "waves", "current")
+            for name in DEFAULT_RATES_HZ
         }
         validated_subscription(
             self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
@@ -148,9 +174,10 @@ class DisturbanceNode(Node):
         eta, nu = convert.parse_odometry(msg)
         t = stamp_to_sec(msg.header.stamp)
         self._truth = (t, eta, nu)
+        mean_eta = self._low_pass_pose(t, eta)
         due = [name for name, t_next in self._next_t.items() if t + 1e-6 >= t_next]
         if due:
-            self._publish(t, eta, nu, due)
+            self._publish(t, eta, mean_eta, nu, due)
             for name in due:
                 # Next instant on the grid of the period (no drift, no double publication).
                 period = self.period[name]
@@ -162,6 +189,26 @@ class DisturbanceNode(Node):
                 self.period[name] = 1.0 / changed[f"{name}_rate_hz"]
         if "odom_timeout_s" in changed:
             self.odom_timeout = changed["odom_timeout_s"]
+        if "wave_pose_time_s" in changed:
+            self.wave_pose_time = changed["wave_pose_time_s"]
+
+    def _low_pass_pose(self, t: float, eta: np.ndarray) -> np.ndarray:
+        """First-order low-pass of the pose in sim time (heading filtered on the circle)."""
+        prev = self._mean_pose
+        if prev is None or self.wave_pose_time == 0.0 or t <= prev[0]:
+            mean = eta.copy() if prev is None or self.wave_pose_time == 0.0 else prev[1]
+        else:
+            a = -math.expm1(-(t - prev[0]) / self.wave_pose_time)
+            m = prev[1]
+            mean = np.array(
+                [
+                    m[0] + a * (eta[0] - m[0]),
+                    m[1] + a * (eta[1] - m[1]),
+                    math.remainder(m[2] + a * math.remainder(eta[2] - m[2], 2.0 * math.pi), 2.0 * math.pi),
+                ]
+            )
+        self._mean_pose = (max(t, prev[0]) if prev is not None else t, mean)
+        return mean
 
     def _on_timer(self) -> None:
         t = sim_now(self)
@@ -171,9 +218,11 @@ class DisturbanceNode(Node):
         if t - t_odom > self.odom_timeout:
             self.diagnostics.warn(f"odometry is {t - t_odom:.2f} s old: not publishing")
 
-    def _publish(self, t: float, eta: np.ndarray, nu: np.ndarray, due: list[str]) -> None:
-        f = self.environment.forces(t, eta, nu)
-        loads = {"wind": f.wind, "waves": f.waves}
+    def _publish(
+        self, t: float, eta: np.ndarray, mean_eta: np.ndarray, nu: np.ndarray, due: list[str]
+    ) -> None:
+        f = self.environment.forces(t, eta, nu, wave_eta=mean_eta)
+        loads = {"wind": f.wind, "waves": f.waves_first, "wave_drift": f.waves_second}
         if "current" in due:
             loads["current"] = self.vessel.current_load(eta, nu, f.current_ned)
         for name in due:

@@ -2,14 +2,16 @@
 
 Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
 (eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
-time, paced against the wall clock by ``rtf`` (1.0 = real time), and
+time, paced against the wall clock by ``rtf`` (1.0 = real time), plus the
+first-order wave-frequency motion superposed on it (:mod:`dp_core.wave_motion`,
+driven by ``/dp/disturbance/waves``), and
 publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 5 Hz: every
 sim-time node takes every clock message, and those deliveries, not the physics,
 bound the graph's real-time factor on a small machine; no node needs finer sim
 time, since sensors, disturbances and controller stamp their outputs with the
 stamps of the messages that trigger them).  Inputs are held between messages
-(zero-order hold): the newest thruster command and the newest wind, wave and
-current wrenches.  A command older than ``command_timeout_s`` ramps the
+(zero-order hold): the newest thruster command and the newest wind, wave-drift,
+current and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
 disturbance wrench is replaced by zero.
 
@@ -40,7 +42,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
 from dp_core.config import ConfigError
-from dp_core.simulate import PLANTS, Scenario
+from dp_core.environment import Environment
+from dp_core.simulate import PLANTS, Scenario, make_wave_motion
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import load_vessel
 from dp_interfaces import convert, validate
@@ -62,11 +65,15 @@ __all__ = ["VesselPlant", "main"]
 
 PACKAGE = "dp_vessel_sim"
 DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
-DISTURBANCES = ("wind", "waves", "current")
+#: Wrenches on the low-frequency model (eq. 20).
+DISTURBANCES = ("wind", "wave_drift", "current")
+#: Wrench driving the wave-frequency motion.
+WAVES = "waves"
 DEFAULT_CLOCK_RATE_HZ = 5.0
 # Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
 # the plant re-anchors (the achieved rtf drops).
 MAX_CATCH_UP_STEPS = 50
+_ZERO3 = np.zeros(3)
 
 
 def _specs() -> list[ParamSpec]:
@@ -140,10 +147,14 @@ class VesselPlant(Node):
             sc = Scenario.load(p["scenario_file"])
             vp = load_vessel(sc.files["vessel"])
             tp = load_thrusters(sc.files["thrusters"])
+            # Built only to learn whether the scenario has first-order waves.
+            env = Environment.from_section(sc.environment, vp, sc.seed)
+            wave_motion = make_wave_motion(env, vp, sc.dt, sc.files["vessel"])
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.scenario = sc
         self.vessel = PLANTS[sc.plant](vp)
+        self.wave_motion = wave_motion  # None: the scenario has no first-order waves
         self.thrusters = AzimuthThrusters(tp)
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
         self.dt = sc.dt
@@ -158,15 +169,17 @@ class VesselPlant(Node):
         # Every node processes every /clock message: publish it no faster than needed.
         self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
 
-        self.eta = sc.initial_eta.copy()
-        self.nu = sc.initial_nu.copy()
+        # Low-frequency state (eq. 20); eta, nu (published) add the wave-frequency motion.
+        self.eta_lf = sc.initial_eta.copy()
+        self.nu_lf = sc.initial_nu.copy()
+        self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
         self.k = 0  # steps done; sim time = k * dt
         self.cmd_fraction = [0.0, 0.0]
         self.cmd_angle = [float(a) for a in self.thrusters.angle]
         self.cmd_time = -math.inf
         self.clipped = 0
-        self.wrench = {name: np.zeros(3) for name in DISTURBANCES}
-        self.wrench_time = dict.fromkeys(DISTURBANCES, -math.inf)
+        self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
+        self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
 
         self.diagnostics = Diagnostics(self, "plant")
         self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
@@ -182,7 +195,7 @@ class VesselPlant(Node):
             self._on_command,
             self.diagnostics,
         )
-        for name in DISTURBANCES:
+        for name in (*DISTURBANCES, WAVES):
             validated_subscription(
                 self,
                 WrenchStamped,
@@ -227,7 +240,14 @@ class VesselPlant(Node):
         self.cmd_time = self.t
 
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
-        self.wrench[name] = convert.parse_wrench(msg)
+        w = convert.parse_wrench(msg)
+        if name == WAVES and self.wave_motion is None:
+            if np.any(w != 0.0):  # the disturbances node sends zeros in a calm scenario
+                self.diagnostics.drop(
+                    "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"
+                )
+            return
+        self.wrench[name] = w
         self.wrench_time[name] = self.t
 
     def _on_update(self, changed: dict[str, Any]) -> None:
@@ -243,7 +263,7 @@ class VesselPlant(Node):
 
     # -- stepping ----------------------------------------------------------------
     def _graph_ready(self) -> bool:
-        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in DISTURBANCES)]
+        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in (*DISTURBANCES, WAVES))]
         return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
             self.count_publishers(topic) > 0 for topic in inputs
         )
@@ -305,7 +325,14 @@ class VesselPlant(Node):
                 tau[1] += w[1]
                 tau[2] += w[2]
         # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
-        self.eta, self.nu = self.vessel.step(self.eta, self.nu, tau, self.dt)
+        self.eta_lf, self.nu_lf = self.vessel.step(self.eta_lf, self.nu_lf, tau, self.dt)
+        wm = self.wave_motion
+        if wm is None:
+            self.eta, self.nu = self.eta_lf, self.nu_lf
+        else:
+            fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+            wm.step(self.wrench[WAVES] if fresh else _ZERO3)
+            self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
         self.k += 1
         if self.k % self.clock_every == 0:
             self._publish_clock()

@@ -213,7 +213,15 @@ STANDARD_TOPICS: tuple[TopicSpec, ...] = (
         "waves",
         _WRENCH_COLS,
         _wrench_row,
-        "no wave force curve",
+        "no first-order wave force curve",
+    ),
+    TopicSpec(
+        "/dp/disturbance/wave_drift",
+        "geometry_msgs/msg/WrenchStamped",
+        "wave_drift",
+        _WRENCH_COLS,
+        _wrench_row,
+        "no wave-drift force curve",
     ),
     TopicSpec(
         "/dp/disturbance/current",

@@ -51,9 +51,16 @@ _C_SP = "black"
 _C_LIMIT = "tab:red"
 _C_LIMIT2 = "tab:purple"
 _C_CMD = "tab:green"
-_C_SRC = {"wind": "tab:orange", "waves": "tab:blue", "current": "tab:green", "total": "0.15"}
+_C_SRC = {
+    "wind": "tab:orange",
+    "waves": "tab:blue",
+    "wave_drift": "tab:purple",
+    "current": "tab:green",
+    "total": "0.15",
+}
 _MAX_CIRCLED = 6
 _LABEL = {"azimuth_aft": "aft azimuth", "azimuth_fwd": "forward azimuth"}
+_SRC_LABEL = {"waves": "waves, first order", "wave_drift": "wave drift"}
 
 
 class _Ctx:
@@ -289,7 +296,7 @@ def _fig_thrusters(ctx: _Ctx) -> Figure | None:
 
 
 def _fig_environment(ctx: _Ctx) -> Figure | None:
-    srcs = {k: ctx.data.get(k) for k in ("wind", "waves", "current")}
+    srcs = {k: ctx.data.get(k) for k in ("wind", "waves", "wave_drift", "current")}
     srcs = {k: s for k, s in srcs.items() if s is not None}
     if not srcs:
         return None
@@ -303,7 +310,7 @@ def _fig_environment(ctx: _Ctx) -> Figure | None:
         if total is not None:  # underneath, so the components stay visible
             ax.plot(total[0], total[1][:, i] * 1e-3, color=_C_SRC["total"], lw=0.9, alpha=0.7, label="total")
         for k, s in srcs.items():
-            ax.plot(s.t, s.col(col) * 1e-3, color=_C_SRC[k], lw=1.0, label=k)
+            ax.plot(s.t, s.col(col) * 1e-3, color=_C_SRC[k], lw=1.0, label=_SRC_LABEL.get(k, k))
         ax.axhline(0.0, color="0.3", lw=0.6)
         ax.set_ylabel(lab)
         ax.set_title(title, fontsize=10)

@@ -158,12 +158,19 @@ class Environment:
             return 0.0
         return 0.5 * (1.0 - math.cos(math.pi * t / self.ramp_time))
 
-    def forces(self, t: float, eta: np.ndarray, nu: np.ndarray) -> EnvForces:
-        """Loads and current at time ``t`` (s) for ``eta = [n, e, psi]``, ``nu = [u, v, r]``."""
+    def forces(
+        self, t: float, eta: np.ndarray, nu: np.ndarray, wave_eta: np.ndarray | None = None
+    ) -> EnvForces:
+        """Loads and current at time ``t`` (s) for ``eta = [n, e, psi]``, ``nu = [u, v, r]``.
+
+        ``wave_eta`` (default ``eta``) is the pose the wave loads are evaluated at: the
+        low-frequency (mean) pose when ``eta`` includes the wave-frequency motion, since
+        the RAOs and drift coefficients belong to the mean position and heading.
+        """
         k = self.ramp(t)
         wind = k * self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
         if self.waves is not None:
-            tau1, tau2 = self.waves.force(t, eta)
+            tau1, tau2 = self.waves.force(t, eta if wave_eta is None else wave_eta)
             tau1, tau2 = k * tau1, k * tau2
         else:
             tau1, tau2 = np.zeros(3), np.zeros(3)
