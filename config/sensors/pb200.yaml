@@ -1,4 +1,4 @@
-# GPS and gyrocompass noise models (thesis section 2.2.4), sized from the Airmar
+# GPS, gyrocompass and anemometer noise models (thesis section 2.2.4), sized from the Airmar
 # PB200 WeatherStation figures the thesis quotes: GPS within 3 m, heading within
 # 2 deg.  Loaded by dp_core.sensors.load_sensors.  The spec figures are used as
 # the standard deviation of white Gaussian noise (per axis for the GPS), as the
@@ -35,4 +35,24 @@ sensors:
       source: "estimate: 10 Hz heading output, typical of a marine heading sensor and the controller rate"
     bias: {value: 0.0, unit: deg, source: "no bias by default (fault tests set one)"}
     dropout_probability: 0.0   # probability a heading sample is lost (fault tests)
+    noise: true
+  # Apparent (relative) wind for the controller's wind feed-forward: the PB200 is a
+  # weather station with an ultrasonic anemometer (dp_core.sensors.Anemometer).
+  anemometer:
+    sigma_speed_fraction:
+      value: 0.05
+      unit: "1"
+      source: >-
+        estimate: 5 % of the reading, the accuracy usually quoted for ultrasonic marine
+        anemometers above a few m/s, used as 1-sigma white noise; mast flow distortion
+        is not modelled
+    sigma_direction:
+      value: 3.0
+      unit: deg
+      source: "estimate: 3 deg, the direction accuracy usually quoted for ultrasonic marine anemometers, as 1-sigma"
+    rate:
+      value: 2.0
+      unit: Hz
+      source: "estimate: 2 Hz apparent-wind output (NMEA MWV), of the order of marine weather stations"
+    dropout_probability: 0.0   # probability a sample is lost (fault tests)
     noise: true

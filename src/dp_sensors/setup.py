@@ -19,6 +19,7 @@ package_name = "dp_sensors"
 executables = {
     "gps": "dp_sensors.gps:main",
     "gyro": "dp_sensors.gyro:main",
+    "anemometer": "dp_sensors.anemometer:main",
 }
 # Top-level config/ folders installed whole (a scenario refers to ../vessel/... etc.).
 config_folders = ("sensors",)
@@ -65,7 +66,7 @@ setup(
     zip_safe=True,
     maintainer="DP simulator maintainers",
     maintainer_email="maintainers@example.com",
-    description="DP simulator sensor nodes: GPS and gyrocompass noise models on ground-truth odometry.",
+    description="DP simulator sensor nodes: GPS, gyrocompass and anemometer noise models on ground truth.",
     license="MIT",
     entry_points={"console_scripts": [f"{exe} = {target}" for exe, target in executables.items()]},
 )

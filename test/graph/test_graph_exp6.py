@@ -30,7 +30,8 @@ SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_
 DURATION = 600.0
 RTF = 10.0
 # Configured rates (sim Hz): the nodes' defaults (the graph runner passes no rate
-# parameters), GPS 1 Hz and gyro 10 Hz from config/sensors/pb200.yaml, controller 10 Hz.
+# parameters), GPS 1 Hz, gyro 10 Hz and anemometer 2 Hz from config/sensors/pb200.yaml,
+# the wind field with the wind wrench, controller 10 Hz.
 RATES = {
     "/clock": DEFAULT_CLOCK_RATE_HZ,
     "/dp/vessel/odom": 10.0,
@@ -38,6 +39,8 @@ RATES = {
     **{f"/dp/disturbance/{name}": rate for name, rate in DEFAULT_RATES_HZ.items()},
     "/dp/sensors/gps/fix": 1.0,
     "/dp/sensors/gyro/imu": 10.0,
+    "/dp/environment/wind": DEFAULT_RATES_HZ["wind"],
+    "/dp/sensors/anemometer/wind": 2.0,
     "/dp/thrusters/command": 10.0,
     "/dp/controller/estimate": 10.0,
     "/dp/controller/tau": 10.0,
@@ -70,6 +73,7 @@ def test_no_process_left_running(graph_run) -> None:
         "disturbances",
         "gps",
         "gyro",
+        "anemometer",
         "lqg_controller",
         "bag_recorder",
     }

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import Imu, JointState, NavSatFix
@@ -66,6 +66,13 @@ def _garbage(t: float) -> list[tuple[str, type, object]]:
     imu = convert.imu_msg(0.3, 0.03, t)
     imu.orientation.w = NAN
     out.append(("/dp/sensors/gyro/imu", Imu, imu))
+    air = convert.air_velocity_msg([NAN, 1.0], t)
+    out.append(("/dp/environment/wind", Vector3Stamped, air))
+    air_frame = convert.air_velocity_msg([5.0, 1.0], t, frame_id="base_link")
+    out.append(("/dp/environment/wind", Vector3Stamped, air_frame))
+    apparent = convert.apparent_wind_msg(30.0, 0.5, t)
+    apparent.vector.y = math.inf
+    out.append(("/dp/sensors/anemometer/wind", Vector3Stamped, apparent))
     imu2 = convert.imu_msg(0.3, 0.03, t)
     imu2.orientation.x, imu2.orientation.w = 3.0, 3.0  # not a unit quaternion
     out.append(("/dp/sensors/gyro/imu", Imu, imu2))
@@ -117,6 +124,8 @@ def test_no_nan_downstream(garbage_run) -> None:
         "/dp/disturbance/waves",
         "/dp/disturbance/wave_drift",
         "/dp/disturbance/current",
+        "/dp/environment/wind",
+        "/dp/sensors/anemometer/wind",
     }
     counts = dict.fromkeys(topics, 0)
     with AnyReader([garbage_run.bag]) as reader:
@@ -138,6 +147,8 @@ def test_no_nan_downstream(garbage_run) -> None:
                 vals = list(msg.position) + list(msg.effort)
                 assert list(msg.name) == ["azimuth_aft", "azimuth_fwd"]
                 assert min(msg.effort) >= 0.0
+            elif conn.msgtype.endswith("Vector3Stamped"):
+                vals = [msg.vector.x, msg.vector.y, msg.vector.z]
             else:
                 vals = [msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z]
             assert np.all(np.isfinite(vals)), f"{conn.topic}: {vals}"
@@ -147,7 +158,7 @@ def test_no_nan_downstream(garbage_run) -> None:
 
 def test_every_node_reported_drops(garbage_run) -> None:
     diag = garbage_run.diagnostics
-    for node in ("vessel_plant", "disturbances", "gps", "gyro", "lqg_controller"):
+    for node in ("vessel_plant", "disturbances", "gps", "gyro", "anemometer", "lqg_controller"):
         status = [v for k, v in diag.items() if k.startswith(node)]
         assert status, f"no /diagnostics from {node}"
         total = sum(int(v.get("dropped total", "0")) for v in status)

@@ -24,6 +24,7 @@ from dp_controller.pid_controller import PidControllerNode
 from dp_interfaces.node_util import StartupError
 from dp_interfaces.process import ExecutableNotFound, ros_env, start_node
 from dp_interfaces.topics import TOPICS
+from dp_sensors.anemometer import AnemometerNode
 from dp_vessel_sim.disturbances import DisturbanceNode
 from dp_vessel_sim.vessel_plant import VesselPlant
 
@@ -96,6 +97,26 @@ def test_changing_lqg_weights_redesigns(context) -> None:
         node.destroy_node()
 
 
+def test_lqg_wind_feedforward_parameters(context) -> None:
+    node = _lqg(context)
+    try:
+        ff = node.controller.wind_feedforward
+        assert ff is not None and ff.params.gain == 1.0 and ff.params.filter_time == 2.0
+        res = node.set_parameters([Parameter("wind_feedforward_gain", value=0.0)])[0]
+        assert res.successful, res.reason
+        assert node.controller.wind_feedforward is None  # off
+        res = node.set_parameters([Parameter("wind_feedforward_gain", value=1.5)])[0]
+        assert not res.successful and "wind_feedforward_gain" in res.reason
+        res = node.set_parameters(
+            [Parameter("wind_feedforward_gain", value=0.8), Parameter("wind_feedforward_filter_s", value=5.0)]
+        )[0]
+        assert res.successful, res.reason
+        ff = node.controller.wind_feedforward
+        assert ff.params.gain == 0.8 and ff.params.filter_time == 5.0
+    finally:
+        node.destroy_node()
+
+
 def test_pid_node_is_a_drop_in(context) -> None:
     params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "pid.yaml"))]
     node = PidControllerNode(context=context, parameter_overrides=params)
@@ -114,6 +135,10 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
             context=context, parameter_overrides=[Parameter("scenario_file", value=str(SCENARIO))]
         ),
         _lqg(context),
+        AnemometerNode(
+            context=context,
+            parameter_overrides=[Parameter("sensors_file", value=str(CONFIG / "sensors" / "pb200.yaml"))],
+        ),
     ]
     probe = rclpy.create_node("qos_probe", context=context)
     # The two ends the graph leaves to users: a set-point publisher and a /diagnostics listener.
@@ -122,8 +147,10 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
     try:
         deadline = time.monotonic() + 5.0
         checked = 0
+        wanted = {"/dp/environment/wind", "/dp/sensors/anemometer/wind", "/dp/disturbance/wave_drift"}
         while time.monotonic() < deadline:
             checked = 0
+            seen = set()
             for name in TOPICS:
                 pubs = probe.get_publishers_info_by_topic(name)
                 subs = probe.get_subscriptions_info_by_topic(name)
@@ -134,11 +161,13 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
                             f"{name}: {p.node_name} -> {s.node_name}: {reason}"
                         )
                         checked += 1
-            if checked >= 11:
+                        seen.add(name)
+            if checked >= 11 and wanted <= seen:
                 break
             time.sleep(0.2)
         # clock x2, odometry, command, three wrenches, set point, diagnostics x3
         assert checked >= 11
+        assert wanted <= seen, wanted - seen
     finally:
         probe.destroy_node()
         for n in nodes:

@@ -44,10 +44,11 @@ EXECUTABLES = [
     ("dp_vessel_sim", "bag_recorder"),
     ("dp_sensors", "gps"),
     ("dp_sensors", "gyro"),
+    ("dp_sensors", "anemometer"),
     ("dp_controller", "lqg_controller"),
     ("dp_controller", "pid_controller"),
 ]
-START_TIMEOUT_S = 30.0  # 7 Python processes importing rclpy/numpy/scipy on a 2-core machine
+START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-core machine
 # A clean exit announces the participant's end, but that announcement is best effort;
 # if it is lost, the others drop the participant when its lease expires (Fast DDS
 # default lease duration: 20 s).

@@ -57,15 +57,14 @@ def test_exp4_current_with_integral_returns_to_set_point() -> None:
 # Known misses of the shipped tuning, measured (batch, deterministic) and kept visible:
 # strict xfail, so a change that meets the issue's number makes these tests fail until
 # the marker is removed.  See the issue notes and results/experiments.md.
-MISS_EXP5_HEADING = (
-    "known miss: exp5 max heading error 7.6 deg (target < 5 deg) at t = 1680 s, a wave-drift"
-    " yaw-moment group on a wind gust (-7 to -12 MN m in 5 s); wave-frequency yaw 1.3 deg of it"
-)
 MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 20.7 m (target < 10 m) in a wave-drift group near t = 1630 s"
+    "known miss: exp6 max horizontal error 16.0 m (target < 10 m) in a wave-drift group near t = 1630 s"
     " where the forward azimuth saturates"
 )
-MISS_EXP6_HEADING = "known miss: exp6 max heading error 9.9 deg (target < 5 deg)"
+MISS_EXP6_HEADING = (
+    "known miss: exp6 max heading error 6.5 deg (target < 5 deg) at t = 1100 s, a wave-drift yaw-moment"
+    " group (-7 to -13.5 MN m in 5 s) before a saturation of the forward azimuth"
+)
 
 
 @pytest.mark.parametrize(
@@ -87,7 +86,7 @@ def test_full_environment_holds_position(name: str) -> None:
 @pytest.mark.parametrize(
     "name",
     [
-        pytest.param("exp5_full_environment", marks=pytest.mark.xfail(strict=True, reason=MISS_EXP5_HEADING)),
+        "exp5_full_environment",
         pytest.param(
             "exp6_full_environment_noise", marks=pytest.mark.xfail(strict=True, reason=MISS_EXP6_HEADING)
         ),

@@ -425,3 +425,39 @@ def test_frames_and_validate_import_no_rclpy() -> None:
     code = "import sys, dp_interfaces.frames, dp_interfaces.validate; sys.exit('rclpy' in sys.modules)"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     assert subprocess.run([sys.executable, "-c", code], env=env, check=False).returncode == 0
+
+
+@pytest.mark.parametrize(
+    ("speed", "angle_deg", "flu"),
+    [
+        (10.0, 0.0, (-10.0, 0.0)),  # head wind: the air moves aft
+        (10.0, 90.0, (0.0, -10.0)),  # from port: the air moves to starboard (FLU y < 0)
+        (10.0, -90.0, (0.0, 10.0)),  # from starboard: to port
+        (10.0, 180.0, (10.0, 0.0)),  # from astern: forward
+    ],
+)
+def test_apparent_wind_signs_and_round_trip(speed, angle_deg, flu):
+    x, y = frames.apparent_wind_to_flu(speed, math.radians(angle_deg))
+    assert (x, y) == pytest.approx(flu, abs=1e-12)
+    s, a = frames.apparent_wind_from_flu(x, y)
+    assert s == pytest.approx(speed)
+    assert frames.wrap_angle(a - math.radians(angle_deg)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_air_velocity_ned_enu_round_trip():
+    x, y = frames.air_velocity_to_enu([3.0, -4.0])  # 3 m/s north, 4 m/s west
+    assert (x, y) == (-4.0, 3.0)
+    np.testing.assert_array_equal(frames.air_velocity_from_enu(x, y), [3.0, -4.0])
+
+
+def test_validate_vector3():
+    def msg(x, frame="map", sec=5):
+        return SimpleNamespace(
+            header=SimpleNamespace(frame_id=frame, stamp=SimpleNamespace(sec=sec, nanosec=0)),
+            vector=SimpleNamespace(x=x, y=0.0, z=0.0),
+        )
+
+    assert validate.validate_vector3(msg(1.0), "map") is None
+    assert "frame" in validate.validate_vector3(msg(1.0, "odom"), "map")
+    assert "finite" in validate.validate_vector3(msg(math.nan), "map")
+    assert validate.validate_vector3(msg(1.0, "anything"), None) is None

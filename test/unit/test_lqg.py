@@ -48,9 +48,14 @@ def rotation(psi: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def load_feedback() -> LQGParams:
+    """The shipped settings without the wind feed-forward (tested in test_feedforward.py)."""
+    return dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+
+
 @pytest.fixture(scope="module")
 def shipped() -> LQGParams:
-    return load_lqg(LQG_YAML)
+    return load_feedback()
 
 
 class LinearPlant:
@@ -248,7 +253,7 @@ def test_returns_from_offset_to_setpoint(shipped):
 
 def test_vessel_parallel_force_direction_at_heading_90():
     """Heading east, set point 10 m north: the demand, rotated to NED, points north."""
-    params = load_lqg(LQG_YAML)
+    params = load_feedback()
     ctl = LQGController(M, D, params)
     tau = ctl.step(gps(0.0, 0.0), gyro(math.pi / 2), [10.0, 0.0, math.pi / 2])
     f_ned = rotation(math.pi / 2) @ tau
@@ -313,7 +318,7 @@ def test_conditional_integration_rule():
 
 
 def _saturating_run(saturated: bool, steps: int = 200) -> LQGController:
-    ctl = LQGController(M, D, load_lqg(LQG_YAML))
+    ctl = LQGController(M, D, load_feedback())
     for k in range(steps):
         tau = ctl.step(gps(-20.0, 15.0) if k % 10 == 0 else None, gyro(0.0), np.zeros(3))
         ctl.report_applied(0.1 * tau, saturated)  # the thrusters deliver a tenth
@@ -326,7 +331,7 @@ def test_anti_windup_stops_integral_while_saturated():
     assert np.linalg.norm(free.integral_state[:2]) > 50.0  # m*s: it winds up without anti-windup
     np.testing.assert_allclose(held.integral_state[:2], 0.0, atol=1e-9)
     # switched off: the saturated run winds up like the free one
-    off = LQGController(M, D, dataclasses.replace(load_lqg(LQG_YAML), anti_windup=False))
+    off = LQGController(M, D, dataclasses.replace(load_feedback(), anti_windup=False))
     for k in range(200):
         tau = off.step(gps(-20.0, 15.0) if k % 10 == 0 else None, gyro(0.0), np.zeros(3))
         off.report_applied(0.1 * tau, True)
@@ -334,8 +339,8 @@ def test_anti_windup_stops_integral_while_saturated():
 
 
 def test_estimator_uses_achieved_force():
-    a = LQGController(M, D, load_lqg(LQG_YAML))
-    b = LQGController(M, D, load_lqg(LQG_YAML))
+    a = LQGController(M, D, load_feedback())
+    b = LQGController(M, D, load_feedback())
     for ctl in (a, b):
         tau = ctl.step(gps(30.0, 0.0), gyro(0.0), np.zeros(3))
         assert abs(tau[0]) > 1e5

@@ -28,9 +28,14 @@ def _gyro(psi: float) -> SimpleNamespace:
     return SimpleNamespace(psi=psi)
 
 
+def load_feedback() -> LQGParams:
+    """The shipped settings without the wind feed-forward (tested in test_feedforward.py)."""
+    return dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+
+
 @pytest.fixture(scope="module")
 def shipped() -> LQGParams:
-    return load_lqg(LQG_YAML)
+    return load_feedback()
 
 
 def _pair(params: LQGParams, T: tuple[float, float, float]) -> tuple[LQGController, LQGController]:

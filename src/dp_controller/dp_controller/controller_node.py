@@ -1,7 +1,9 @@
 """Common body of the DP controller nodes (``lqg_controller``, ``pid_controller``).
 
 Subscribes GPS (``/dp/sensors/gps/fix``, converted to local NED around the
-sensors file's datum), gyrocompass (``/dp/sensors/gyro/imu``) and the set point
+sensors file's datum), gyrocompass (``/dp/sensors/gyro/imu``), anemometer
+(``/dp/sensors/anemometer/wind``, apparent wind for a controller with a wind
+feed-forward; its newest reading goes into the next cycle) and the set point
 (``/dp/setpoint``, transient-local; until one arrives the vessel holds the
 position and heading of its first fix).  Publishes the azimuth commands
 (``/dp/thrusters/command``: angle and thrust in N), the Kalman estimate
@@ -32,7 +34,7 @@ from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -41,7 +43,7 @@ from sensor_msgs.msg import Imu, JointState, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
-from dp_core.sensors import load_sensors
+from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel, load_vessel
 from dp_interfaces import convert, validate
@@ -129,6 +131,7 @@ class ControllerNode(Node, ABC):
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
         vessel = Vessel(vp)
+        self.vessel_params = vp  # windage for a wind feed-forward
         self._M, self._D = vessel.M, vessel.D
         self.frame = sp.gps.frame()
         self._gps_period = 1.0 / sp.gps.rate_hz
@@ -178,6 +181,8 @@ class ControllerNode(Node, ABC):
         self.diagnostics = Diagnostics(self, "controller")
         self._gps_new: _Gps | None = None
         self._gyro_new: _Gyro | None = None
+        self._wind_new: WindReading | None = None
+        self.wind_readings = 0
         self._gps_time = -math.inf
         self._gyro_time = -math.inf
         self.setpoint: np.ndarray | None = None
@@ -207,6 +212,14 @@ class ControllerNode(Node, ABC):
         )
         validated_subscription(
             self, Imu, "/dp/sensors/gyro/imu", validate.validate_imu, self._on_gyro, self.diagnostics
+        )
+        validated_subscription(
+            self,
+            Vector3Stamped,
+            "/dp/sensors/anemometer/wind",
+            validate.validate_vector3,
+            self._on_wind,
+            self.diagnostics,
         )
         validated_subscription(
             self, PoseStamped, "/dp/setpoint", validate.validate_pose, self._on_setpoint, self.diagnostics
@@ -295,6 +308,10 @@ class ControllerNode(Node, ABC):
             self.next_tick = t
         self._run_due(t)
 
+    def _on_wind(self, msg: Vector3Stamped) -> None:
+        self._wind_new = WindReading(*convert.parse_apparent_wind(msg))
+        self.wind_readings += 1
+
     def _awaits_gps(self, tk: float) -> bool:
         """True if instant ``tk`` is on the GPS grid and its fix has not arrived yet."""
         if not self.values["wait_for_gps_fix"] or self._gps_time >= tk - 1e-6:
@@ -357,15 +374,15 @@ class ControllerNode(Node, ABC):
         self.next_tick = t + self.dt
         self._overdue_since = None
         w0 = time.perf_counter()
-        gps, gyro = self._gps_new, self._gyro_new
-        self._gps_new = self._gyro_new = None
+        gps, gyro, wind = self._gps_new, self._gyro_new, self._wind_new
+        self._gps_new = self._gyro_new = self._wind_new = None
         ctrl = self.controller
         if self.setpoint is None and ctrl.initialised:
             eta0, _ = ctrl.estimate
             self.setpoint = np.array(eta0)
         sp = self.setpoint if self.setpoint is not None else np.zeros(3)
         try:
-            tau_d = ctrl.step(gps, gyro, sp)
+            tau_d = ctrl.step(gps, gyro, sp, wind)
         except (ValueError, FloatingPointError) as exc:
             self.diagnostics.error(f"controller step failed: {exc}")
             return
@@ -402,5 +419,6 @@ class ControllerNode(Node, ABC):
         d.set_value("max_measurement_age_s", f"{self.max_age:.3f}")
         d.set_value("max_gps_fix_age_s", f"{self.max_gps_age:.3f}")
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")
+        d.set_value("wind_readings", self.wind_readings)
         if not late:
             d.ok("holding" if not alloc.saturated else "holding, thrusters saturated")

@@ -72,6 +72,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
+from dp_core.feedforward import WindFeedForward, WindFeedForwardParams
 from dp_core.vessel import wrap_angle as _wrap
 
 __all__ = [
@@ -100,6 +101,13 @@ class GpsFix(Protocol):
 
     north: float
     east: float
+
+
+class WindFix(Protocol):
+    """Anything with ``speed`` (m/s) and ``angle`` (rad), e.g. dp_core.sensors.WindReading."""
+
+    speed: float
+    angle: float
 
 
 class GyroFix(Protocol):
@@ -420,6 +428,9 @@ class LQGParams:
         demanded force [X, Y, N] (0 = off for that DOF).  Keeps GPS/gyro noise and first-order wave
         motion that the estimator passes out of the thruster commands (Fossen
         2011 ch. 11-12: a DP controller must not react to wave-frequency motion).
+    wind_feedforward : WindFeedForwardParams or None
+        Wind feed-forward from the measured apparent wind (:mod:`dp_core.feedforward`);
+        None = off.
     """
 
     Q: np.ndarray
@@ -430,8 +441,13 @@ class LQGParams:
     dt: float = 0.1
     anti_windup: bool = True
     command_filter_time: Any = (0.0, 0.0, 0.0)
+    wind_feedforward: WindFeedForwardParams | None = None
 
     def __post_init__(self) -> None:
+        if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
+            raise ValueError(
+                f"wind_feedforward must be WindFeedForwardParams or None, got {self.wind_feedforward!r}"
+            )
         object.__setattr__(self, "Q", _positive("Q", self.Q, (6,)))
         object.__setattr__(self, "R", _positive("R", self.R, (3,)))
         object.__setattr__(self, "Qi", _positive("Qi", self.Qi, (3,)))
@@ -461,7 +477,9 @@ class LQGParams:
         ``Q = 1/max^2``, ``R = 1/max_force^2`` and
         ``Qi = 1/(max_error * integral_time)^2``.
         """
-        sec.reject_unknown({"dt", "integral", "anti_windup", "command_filter", "regulator", "estimator"})
+        sec.reject_unknown(
+            {"dt", "integral", "anti_windup", "command_filter", "regulator", "estimator", "wind_feedforward"}
+        )
         reg = sec.section("regulator")
         reg.reject_unknown({"max_error", "max_velocity", "max_force", "integral_time"})
         max_error = _dof_quantities(reg, "max_error", ("length", "length", "angle"))
@@ -474,6 +492,11 @@ class LQGParams:
         tc = cf.section("time_constant", optional=True)
         tc.reject_unknown(DOF)
         filter_time = np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
+        wind_ff = None
+        if "wind_feedforward" in sec:
+            wsec = sec.section("wind_feedforward")
+            if wsec.boolean("enabled", True):
+                wind_ff = WindFeedForwardParams.from_section(wsec)
         try:
             return cls(
                 Q=bryson(np.concatenate([max_error, max_velocity])),
@@ -484,6 +507,7 @@ class LQGParams:
                 dt=dt,
                 anti_windup=sec.boolean("anti_windup", True),
                 command_filter_time=filter_time,
+                wind_feedforward=wind_ff,
             )
         except ConfigError:
             raise
@@ -844,13 +868,29 @@ class ObserverController:
         Noise model of the Kalman estimator.
     dt : float
         Control period (s).
+    wind_feedforward : WindFeedForward, optional
+        Wind feed-forward (:mod:`dp_core.feedforward`): the demand becomes
+        ``tau_fb - tau_ff`` and the estimator takes ``tau_ff`` as a known force.
     """
 
-    def __init__(self, M: Any, D: Any, estimator: EstimatorParams, dt: float) -> None:
+    def __init__(
+        self,
+        M: Any,
+        D: Any,
+        estimator: EstimatorParams,
+        dt: float,
+        wind_feedforward: WindFeedForward | None = None,
+    ) -> None:
         self._M, self._D = _check_plant(M, D)
         self._Minv = np.linalg.inv(self._M)
         self.estimator = KalmanEstimator(self._M, self._D, estimator, dt)
-        self._tau_d = np.zeros(3)  # last demand
+        if wind_feedforward is not None and not isinstance(wind_feedforward, WindFeedForward):
+            raise ValueError(
+                f"wind_feedforward must be WindFeedForward, got {type(wind_feedforward).__name__}"
+            )
+        self.wind_feedforward = wind_feedforward
+        self._ff = np.zeros(3)  # feed-forward estimate of the wind load of this period
+        self._tau_d = np.zeros(3)  # last feedback demand
         self._tau_applied = np.zeros(3)  # what the thrusters achieved (estimator input)
         self._saturated = False
         self._have_prev = False  # a demand was computed in the previous period
@@ -867,7 +907,9 @@ class ObserverController:
         return self.estimator.initialised
 
     # -- loop ---------------------------------------------------------------------------
-    def step(self, gps: GpsFix | None, gyro: GyroFix | None, setpoint: Any) -> np.ndarray:
+    def step(
+        self, gps: GpsFix | None, gyro: GyroFix | None, setpoint: Any, wind: WindFix | None = None
+    ) -> np.ndarray:
         """One control period: predict, correct with the new fixes, compute tau_d.
 
         Parameters
@@ -878,6 +920,9 @@ class ObserverController:
             Newest gyrocompass heading since the previous call.
         setpoint : array_like, shape (3,)
             eta_d = [north (m), east (m), heading (rad)].
+        wind : object with ``.speed`` (m/s), ``.angle`` (rad), or None
+            Newest apparent wind (``dp_core.sensors.WindReading``) since the previous
+            call; used by the wind feed-forward (ignored without one).
 
         Returns
         -------
@@ -893,6 +938,13 @@ class ObserverController:
         nd, ed, psid = _vector3("setpoint", setpoint)
         xy = None if gps is None else (_finite("gps.north", gps.north), _finite("gps.east", gps.east))
         psi_m = None if gyro is None else _finite("gyro.psi", gyro.psi)
+        wff = self.wind_feedforward
+        if wind is not None:
+            speed, angle = _finite("wind.speed", wind.speed), _finite("wind.angle", wind.angle)
+            if speed < 0.0:
+                raise ValueError(f"wind.speed must be >= 0 m/s, got {speed}")
+            if wff is not None:
+                wff.measure(speed, angle)
         est = self.estimator
         if est.initialised:
             if self._have_prev:
@@ -902,16 +954,19 @@ class ObserverController:
         if not est.initialised:
             self._tau_d[:] = 0.0
             self._tau_applied[:] = 0.0
+            self._ff[:] = 0.0
             return np.zeros(3)
         tau = self._law(nd, ed, psid)
         X, Y, N = tau.tolist()
         if not (math.isfinite(X) and math.isfinite(Y) and math.isfinite(N)):
             raise FloatingPointError(f"{type(self).__name__} produced a non-finite force {tau}")
+        self._ff[:] = wff.step() if wff is not None else 0.0
         self._tau_d[:] = tau
+        # estimator input: thrust (tau - ff, until report_applied says otherwise) + ff
         self._tau_applied[:] = tau
         self._saturated = False
         self._have_prev = True
-        return tau
+        return tau - self._ff
 
     def report_applied(self, tau_achieved: Any, saturated: bool) -> None:
         """Tell the controller what the thrust allocation achieved this period.
@@ -929,7 +984,9 @@ class ObserverController:
         tau = _vector3("tau_achieved", tau_achieved)
         if not isinstance(saturated, bool | np.bool_):
             raise ValueError(f"saturated must be a bool, got {saturated!r}")
+        # the estimated wind load is a known force on the model (feed-forward)
         self._tau_applied[:] = tau
+        self._tau_applied += self._ff
         self._saturated = bool(saturated)
 
     # -- subclass hooks ----------------------------------------------------------------
@@ -962,12 +1019,17 @@ class LQGController(ObserverController):
         Linear damping.
     params : LQGParams
         Weights and settings.
+    windage : object, optional
+        The vessel's ``area_frontal_wind``, ``area_lateral_wind`` (m^2) and ``loa`` (m)
+        (e.g. :class:`dp_core.vessel.VesselParams`); required when
+        ``params.wind_feedforward`` is set.
     """
 
-    def __init__(self, M: Any, D: Any, params: LQGParams) -> None:
+    def __init__(self, M: Any, D: Any, params: LQGParams, windage: Any = None) -> None:
         if not isinstance(params, LQGParams):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
-        super().__init__(M, D, params.estimator, params.dt)
+        self._windage = windage
+        super().__init__(M, D, params.estimator, params.dt, self._make_feedforward(params))
         self._z = np.zeros(3)  # integral of e_b (m*s, m*s, rad*s)
         self._xu = np.zeros(9)  # [e_b, nu_hat, tau] of the last period
         self._xz = np.zeros(9)  # [e_b, nu_hat, z] regulator input
@@ -996,11 +1058,23 @@ class LQGController(ObserverController):
             [1.0 if T == 0.0 else -math.expm1(-params.dt / T) for T in params.command_filter_time.tolist()]
         )
 
+    def _make_feedforward(self, params: LQGParams) -> WindFeedForward | None:
+        if params.wind_feedforward is None:
+            return None
+        if self._windage is None:
+            raise ValueError("wind feed-forward needs the vessel's windage (windage=VesselParams)")
+        return WindFeedForward(params.wind_feedforward, self._windage, params.dt)
+
     def redesign(self, params: LQGParams) -> None:
-        """Recompute all gains for new ``params``; estimate and integral state are kept."""
+        """Recompute all gains for new ``params``; estimate and integral state are kept.
+
+        A changed wind feed-forward setting starts the feed-forward afresh.
+        """
         if not isinstance(params, LQGParams):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
         self.estimator.redesign(params.estimator, params.dt)
+        if params.wind_feedforward != self.params.wind_feedforward or params.dt != self.params.dt:
+            self.wind_feedforward = self._make_feedforward(params)
         self._design(params)
 
     @property

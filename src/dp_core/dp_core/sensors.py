@@ -1,10 +1,16 @@
-"""GPS and gyrocompass models and the local NED frame (thesis section 2.2.4).
+"""GPS, gyrocompass and anemometer models and the local NED frame (thesis section 2.2.4).
 
 The thesis disturbs position and heading with white noise sized from the Airmar
 PB200 WeatherStation specification: 3 m GPS accuracy and 2 deg heading
 accuracy.  Here those figures are the standard deviations of independent white
 Gaussian noise, per horizontal axis for the GPS.  Each sensor samples at its own
 rate, may carry a constant bias, and may drop samples at random (fault tests).
+
+The PB200 is a weather station: it also measures the apparent (relative) wind,
+which the controller's wind feed-forward uses (:mod:`dp_core.feedforward`; the
+thesis names a wind feed-forward as its first item of further work).
+:class:`Anemometer` adds white noise to the relative wind speed (a fraction of
+the reading) and to its angle.
 
 The vessel's ``eta = [north, east, psi]`` lives in a local tangent NED frame
 whose origin (datum) is a geodetic point; :class:`LocalFrame` converts between
@@ -32,6 +38,8 @@ from dp_core.config import Section, load_yaml
 from dp_core.vessel import wrap_angle
 
 __all__ = [
+    "Anemometer",
+    "AnemometerParams",
     "Gps",
     "GpsParams",
     "GpsReading",
@@ -40,12 +48,14 @@ __all__ = [
     "GyroReading",
     "LocalFrame",
     "SensorParams",
+    "WindReading",
     "load_sensors",
 ]
 
 # SeedSequence spawn keys per sensor kind: (kind, stream), stream 0 = noise, 1 = dropouts.
 _GPS_KEY = 1
 _GYRO_KEY = 2
+_ANEMOMETER_KEY = 3
 
 
 def _finite(value: Any, what: str) -> float:
@@ -228,29 +238,77 @@ class GyroParams:
 
 
 @dataclass(frozen=True)
+class AnemometerParams:
+    """Anemometer (apparent-wind) noise model.
+
+    Parameters
+    ----------
+    sigma_speed_fraction : float
+        Standard deviation of the white speed noise as a fraction of the reading (-), in [0, 1).
+    sigma_direction : float
+        Standard deviation (rad) of the white noise on the relative wind angle.
+    rate_hz : float
+        Sample rate (Hz).
+    dropout_probability : float
+        Probability in [0, 1) that a sample is lost.
+    enabled_noise : bool
+        False turns the random noise off (dropouts still apply).
+    """
+
+    sigma_speed_fraction: float = 0.05
+    sigma_direction: float = math.radians(3.0)
+    rate_hz: float = 2.0
+    dropout_probability: float = 0.0
+    enabled_noise: bool = True
+
+    def __post_init__(self) -> None:
+        _check_common(self.rate_hz, self.dropout_probability, self.sigma_direction, "sigma_direction")
+        f = self.sigma_speed_fraction
+        _check(math.isfinite(f) and 0.0 <= f < 1.0, f"sigma_speed_fraction must be in [0, 1), got {f}")
+
+    @classmethod
+    def from_section(cls, sec: Section) -> AnemometerParams:
+        """Build from an ``anemometer:`` mapping (fraction, deg, Hz; every key optional)."""
+        sec.reject_unknown(
+            {"sigma_speed_fraction", "sigma_direction", "rate", "dropout_probability", "noise"}
+        )
+        d = cls()
+        return cls(
+            sigma_speed_fraction=sec.number("sigma_speed_fraction", d.sigma_speed_fraction, ge=0.0, lt=1.0),
+            sigma_direction=sec.quantity("sigma_direction", "angle", d.sigma_direction, ge=0.0),
+            rate_hz=sec.quantity("rate", "frequency", d.rate_hz, gt=0.0),
+            dropout_probability=sec.number("dropout_probability", d.dropout_probability, ge=0.0, lt=1.0),
+            enabled_noise=sec.boolean("noise", d.enabled_noise),
+        )
+
+
+@dataclass(frozen=True)
 class SensorParams:
-    """The GPS and gyrocompass parameters together."""
+    """The GPS, gyrocompass and anemometer parameters together."""
 
     gps: GpsParams = field(default_factory=GpsParams)
     gyro: GyroParams = field(default_factory=GyroParams)
+    anemometer: AnemometerParams = field(default_factory=AnemometerParams)
 
     @classmethod
     def from_section(cls, sec: Section) -> SensorParams:
-        """Build from a ``sensors:`` mapping with optional ``gps`` and ``gyro`` sub-mappings."""
-        sec.reject_unknown({"gps", "gyro"})
+        """Build from a ``sensors:`` mapping with optional ``gps``, ``gyro``, ``anemometer``."""
+        sec.reject_unknown({"gps", "gyro", "anemometer"})
         return cls(
             gps=GpsParams.from_section(sec.section("gps", optional=True)),
             gyro=GyroParams.from_section(sec.section("gyro", optional=True)),
+            anemometer=AnemometerParams.from_section(sec.section("anemometer", optional=True)),
         )
 
     def without_noise(self) -> SensorParams:
-        """A copy with the random noise of both sensors off (biases and dropouts kept).
+        """A copy with the random noise of every sensor off (biases and dropouts kept).
 
         For the noise-free thesis experiments (1-5); faults stay as configured.
         """
         return SensorParams(
             gps=replace(self.gps, enabled_noise=False),
             gyro=replace(self.gyro, enabled_noise=False),
+            anemometer=replace(self.anemometer, enabled_noise=False),
         )
 
 
@@ -283,6 +341,17 @@ class GyroReading(NamedTuple):
 
     psi: float
     sigma: float
+
+
+class WindReading(NamedTuple):
+    """One apparent-wind measurement, Fossen's relative-wind convention (thesis eq. 25).
+
+    ``speed`` is V_rw (m/s, >= 0); ``angle`` is gamma_rw (rad, wrapped): 0 for a
+    head wind, +pi/2 for a wind from port, -pi/2 from starboard.
+    """
+
+    speed: float
+    angle: float
 
 
 def _eta_position(eta: Any) -> tuple[float, float]:
@@ -379,3 +448,44 @@ class Gyro:
         if self._drop.random() < self.params.dropout_probability:
             return None
         return GyroReading(wrap_angle(psi + self.params.bias + self._sigma * noise), self._sigma)
+
+
+class Anemometer:
+    """Anemometer on the mast: noisy, possibly dropped apparent wind.
+
+    Parameters
+    ----------
+    params : AnemometerParams
+    seed : int
+        Seed of the noise and dropout streams (>= 0).
+
+    Attributes
+    ----------
+    period : float
+        Sample period (s), ``1 / rate_hz``.
+    """
+
+    def __init__(self, params: AnemometerParams, seed: int) -> None:
+        self.params = params
+        self.period = 1.0 / params.rate_hz
+        self._noise, self._drop = _streams(seed, _ANEMOMETER_KEY)
+        on = params.enabled_noise
+        self._sigma_fraction = params.sigma_speed_fraction if on else 0.0
+        self._sigma_angle = params.sigma_direction if on else 0.0
+
+    def measure(self, t: float, speed: float, angle: float) -> WindReading | None:
+        """Sample the true relative wind ``speed`` (m/s) and ``angle`` (rad) at ``t`` (s).
+
+        None if the sample drops out.  Call once per sample period.
+        """
+        _finite(t, "t")
+        speed = _finite(speed, "speed")
+        angle = _finite(angle, "angle")
+        _check(speed >= 0.0, f"speed must be >= 0 m/s, got {speed}")
+        n_speed, n_angle = self._noise.standard_normal(2).tolist()
+        if self._drop.random() < self.params.dropout_probability:
+            return None
+        return WindReading(
+            max(0.0, speed * (1.0 + self._sigma_fraction * n_speed)),
+            wrap_angle(angle + self._sigma_angle * n_angle),
+        )

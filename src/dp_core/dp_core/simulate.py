@@ -40,7 +40,7 @@ import numpy as np
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.environment import Environment
-from dp_core.sensors import Gps, Gyro, load_sensors
+from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
 from dp_core.wave_motion import WaveFrequencyMotion
@@ -54,9 +54,10 @@ def _controller_table() -> dict[str, tuple[Any, Any]]:
     # Imported lazily: a scenario names one controller, the other may be absent.
     from dp_core import lqg, pid
 
+    # (loader, factory(M, D, params, vessel_params)); only the LQG has a wind feed-forward
     return {
-        "lqg": (lqg.load_lqg, lqg.LQGController),
-        "pid": (pid.load_pid, pid.PIDController),
+        "lqg": (lqg.load_lqg, lambda M, D, p, vp: lqg.LQGController(M, D, p, windage=vp)),
+        "pid": (pid.load_pid, lambda M, D, p, vp: pid.PIDController(M, D, p)),
     }
 
 
@@ -252,7 +253,8 @@ def build(scenario: Scenario) -> dict[str, Any]:
         "wave_motion": wave_motion,
         "gps": Gps(sp.gps, seed * 1000 + 11),
         "gyro": Gyro(sp.gyro, seed * 1000 + 12),
-        "controller": ctrl_cls(vessel.M, vessel.D, cp),
+        "anemometer": Anemometer(sp.anemometer, seed * 1000 + 13),
+        "controller": ctrl_cls(vessel.M, vessel.D, cp, vp),
         "controller_params": cp,
     }
 
@@ -284,6 +286,10 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         )
     gps_every = max(1, round(gps.period / dt))
     gyro_every = max(1, round(gyro.period / dt))
+    anemometer = parts["anemometer"]
+    # the anemometer is read only by a controller with a wind feed-forward, and needs wind
+    use_wind = getattr(ctrl, "wind_feedforward", None) is not None and env.wind is not None
+    wind_every = max(1, round(anemometer.period / dt))
     n_rec = n_steps // every + 1
 
     rec = {
@@ -319,6 +325,7 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
     cmd_f = [0.0, 0.0]
     cmd_a = [float(a) for a in thr.angle]
     gps_new = gyro_new = None
+    wind_new: WindReading | None = None
     last_gps = (math.nan, math.nan)
     last_gyro = math.nan
     tau_d = np.zeros(3)
@@ -340,9 +347,14 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         # Waves at the low-frequency pose: RAOs are about the mean position, and evaluating the
         # field at the moving one would add a spurious second-order force (k . xi ~ 0.02 rad).
         env_f = env.forces(t, eta, nu, wave_eta=eta_lf)
+        if use_wind and k % wind_every == 0:
+            speed, angle = env.apparent_wind(t, eta, nu)
+            r = anemometer.measure(t, speed, angle)
+            if r is not None:
+                wind_new = r
         if k % every == 0:
-            tau_d = ctrl.step(gps_new, gyro_new, setpoint)
-            gps_new = gyro_new = None
+            tau_d = ctrl.step(gps_new, gyro_new, setpoint, wind_new)
+            gps_new = gyro_new = wind_new = None
             a = alloc.allocate(tau_d, thr.angle)
             ctrl.report_applied(a.tau, a.saturated)
             cmd_f, cmd_a, sat = a.fraction, a.angle, a.saturated

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
@@ -25,15 +25,27 @@ from sensor_msgs.msg import Imu, JointState, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
 from dp_interfaces import frames
-from dp_interfaces.frames import FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP, THRUSTER_NAMES, UNUSED_VARIANCE
+from dp_interfaces.frames import (
+    FRAME_ANEMOMETER,
+    FRAME_BASE,
+    FRAME_GPS,
+    FRAME_IMU,
+    FRAME_MAP,
+    THRUSTER_NAMES,
+    UNUSED_VARIANCE,
+)
 
 __all__ = [
+    "air_velocity_msg",
+    "apparent_wind_msg",
     "clock_msg",
     "header",
     "imu_msg",
     "joint_state_msg",
     "navsatfix_msg",
     "odometry_msg",
+    "parse_air_velocity",
+    "parse_apparent_wind",
     "parse_imu",
     "parse_joint_state",
     "parse_navsatfix",
@@ -135,6 +147,35 @@ def wrench_msg(tau: Sequence[float] | np.ndarray, stamp: Stamp, frame_id: str = 
 def parse_wrench(msg: Any) -> np.ndarray:
     """``tau = [X, Y, N]`` (FRD) from a Wrench(Stamped)-like message."""
     return frames.tau_from_wrench(msg)
+
+
+def air_velocity_msg(v_ned: Sequence[float], stamp: Stamp, frame_id: str = FRAME_MAP) -> Vector3Stamped:
+    """``geometry_msgs/Vector3Stamped`` (ENU, m/s) for the air velocity over ground ``[V_n, V_e]``."""
+    msg = Vector3Stamped(header=header(stamp, frame_id))
+    msg.vector.x, msg.vector.y = frames.air_velocity_to_enu(v_ned)
+    return msg
+
+
+def parse_air_velocity(msg: Any) -> np.ndarray:
+    """``[V_n, V_e]`` (m/s) from an air-velocity Vector3Stamped in ENU."""
+    return frames.air_velocity_from_enu(msg.vector.x, msg.vector.y)
+
+
+def apparent_wind_msg(
+    speed: float, angle: float, stamp: Stamp, frame_id: str = FRAME_ANEMOMETER
+) -> Vector3Stamped:
+    """``geometry_msgs/Vector3Stamped`` (FLU, m/s): the air's velocity relative to the vessel.
+
+    ``speed, angle`` = ``V_rw, gamma_rw`` (eq. 25); see :func:`frames.apparent_wind_to_flu`.
+    """
+    msg = Vector3Stamped(header=header(stamp, frame_id))
+    msg.vector.x, msg.vector.y = frames.apparent_wind_to_flu(speed, angle)
+    return msg
+
+
+def parse_apparent_wind(msg: Any) -> tuple[float, float]:
+    """``(V_rw (m/s), gamma_rw (rad))`` from an apparent-wind Vector3Stamped (FLU)."""
+    return frames.apparent_wind_from_flu(msg.vector.x, msg.vector.y)
 
 
 def pose_msg(eta: Sequence[float] | np.ndarray, stamp: Stamp, frame_id: str = FRAME_MAP) -> PoseStamped:

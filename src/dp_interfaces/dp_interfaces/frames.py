@@ -32,14 +32,19 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "FRAME_ANEMOMETER",
     "FRAME_BASE",
     "FRAME_GPS",
     "FRAME_IMU",
     "FRAME_MAP",
     "THRUSTER_NAMES",
     "UNUSED_VARIANCE",
+    "air_velocity_from_enu",
+    "air_velocity_to_enu",
     "angle_from_flu",
     "angle_to_flu",
+    "apparent_wind_from_flu",
+    "apparent_wind_to_flu",
     "cov_eta_from_enu",
     "cov_eta_to_enu",
     "cov_nu_from_flu",
@@ -72,6 +77,7 @@ FRAME_MAP = "map"
 FRAME_BASE = "base_link"
 FRAME_GPS = "gps_link"
 FRAME_IMU = "imu_link"
+FRAME_ANEMOMETER = "anemometer_link"
 
 # Joint names of the two azimuths, in dp_core's order (aft, forward).
 THRUSTER_NAMES = ("azimuth_aft", "azimuth_fwd")
@@ -107,6 +113,30 @@ def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
     w = np.asarray(a, dtype=float)
     w = w - 2.0 * np.pi * np.ceil((w - np.pi) / (2.0 * np.pi))
     return float(w) if w.ndim == 0 else w
+
+
+def air_velocity_to_enu(v_ned: Sequence[float]) -> tuple[float, float]:
+    """Air velocity over ground ``[V_n, V_e]`` (NED, m/s) as ENU ``(x, y)`` = (east, north)."""
+    return float(v_ned[1]), float(v_ned[0])
+
+
+def air_velocity_from_enu(x: float, y: float) -> np.ndarray:
+    """``[V_n, V_e]`` (NED, m/s) from an ENU vector ``(x, y)``."""
+    return np.array([float(y), float(x)])
+
+
+def apparent_wind_to_flu(speed: float, angle: float) -> tuple[float, float]:
+    """Apparent wind as the FLU velocity ``(x, y)`` (m/s) of the air relative to the vessel.
+
+    ``speed, angle`` are Fossen's ``V_rw, gamma_rw`` (eq. 25: 0 = head wind, +pi/2 from
+    port).  A head wind blows aft (``x = -V``), a wind from port to starboard (``y = -V``).
+    """
+    return -speed * math.cos(angle), -speed * math.sin(angle)
+
+
+def apparent_wind_from_flu(x: float, y: float) -> tuple[float, float]:
+    """``(V_rw (m/s), gamma_rw (rad))`` from the FLU air velocity relative to the vessel."""
+    return math.hypot(x, y), -math.atan2(y, -x)
 
 
 def yaw_ned_to_enu(psi_ned: float | np.ndarray) -> float | np.ndarray:

@@ -17,9 +17,10 @@ from rclpy.qos import (
     qos_profile_sensor_data,
 )
 
-from dp_interfaces.frames import FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP, THRUSTER_NAMES
+from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP, THRUSTER_NAMES
 
 __all__ = [
+    "FRAME_ANEMOMETER",
     "FRAME_BASE",
     "FRAME_GPS",
     "FRAME_IMU",
@@ -95,7 +96,7 @@ TOPICS: dict[str, Topic] = {
             "nav_msgs/msg/Odometry",
             QOS_STATE,
             "vessel_plant",
-            ("gps", "gyro", "disturbances", "bag_recorder"),
+            ("gps", "gyro", "anemometer", "disturbances", "bag_recorder"),
             "ground truth, map (ENU) / base_link (FLU)",
         ),
         Topic(
@@ -137,6 +138,22 @@ TOPICS: dict[str, Topic] = {
             "disturbances",
             ("vessel_plant",),
             "base_link (FLU), load due to the relative velocity",
+        ),
+        Topic(
+            "/dp/environment/wind",
+            "geometry_msgs/msg/Vector3Stamped",
+            QOS_STATE,
+            "disturbances",
+            ("anemometer",),
+            "ground truth: air velocity over ground (m/s), map (ENU)",
+        ),
+        Topic(
+            "/dp/sensors/anemometer/wind",
+            "geometry_msgs/msg/Vector3Stamped",
+            QOS_SENSOR,
+            "anemometer",
+            ("lqg_controller",),
+            "apparent wind: air velocity relative to the vessel (m/s), anemometer_link (FLU)",
         ),
         Topic(
             "/dp/sensors/gps/fix",

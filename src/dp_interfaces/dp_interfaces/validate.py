@@ -32,6 +32,7 @@ __all__ = [
     "validate_navsatfix",
     "validate_odometry",
     "validate_pose",
+    "validate_vector3",
     "validate_wrench",
 ]
 
@@ -161,6 +162,17 @@ def validate_wrench(msg: Any, frame_id: str | None = FRAME_BASE) -> Reason:
         lambda: check_frame(msg.header, frame_id),
         lambda: _check_stamp(msg.header),
         lambda: check_finite("wrench", [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z]),
+    )
+
+
+@_never_raises
+def validate_vector3(msg: Any, frame_id: str | None = None) -> Reason:
+    """Check a ``geometry_msgs/Vector3Stamped``: frame and finite components."""
+    v = msg.vector
+    return _first(
+        lambda: check_frame(msg.header, frame_id),
+        lambda: _check_stamp(msg.header),
+        lambda: check_finite("vector", [v.x, v.y, v.z]),
     )
 
 

@@ -72,7 +72,7 @@ class GpsNode(SensorNode):
         )
         return Gps(params, values["seed"])
 
-    def sample(self, t: float, eta: np.ndarray) -> NavSatFix | None:
+    def sample(self, t: float, eta: np.ndarray, nu: np.ndarray) -> NavSatFix | None:
         reading = self.model.measure(t, eta)
         if reading is None:
             return None

@@ -75,7 +75,7 @@ class GyroNode(SensorNode):
         )
         return Gyro(params, values["seed"])
 
-    def sample(self, t: float, eta: np.ndarray) -> Imu | None:
+    def sample(self, t: float, eta: np.ndarray, nu: np.ndarray) -> Imu | None:
         reading = self.model.measure(t, float(eta[2]))
         if reading is None:
             return None

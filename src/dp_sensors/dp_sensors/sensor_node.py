@@ -58,7 +58,7 @@ _SEED_MAX = 2**31 - 1
 
 
 class SensorNode(Node, ABC):
-    """Base class of ``gps`` and ``gyro``; see the module docstring.
+    """Base class of ``gps``, ``gyro`` and ``anemometer``; see the module docstring.
 
     Subclasses set :attr:`NODE_NAME`, :attr:`TOPIC`, :attr:`MSG_TYPE`,
     :attr:`DEFAULT_SEED`, :attr:`DEFAULT_FRAME`, and implement
@@ -130,8 +130,8 @@ class SensorNode(Node, ABC):
         """The dp_core sensor model for the parameter ``values``."""
 
     @abstractmethod
-    def sample(self, t: float, eta: np.ndarray) -> Any | None:
-        """Measure ``eta`` at sim time ``t``: the message to publish, or None (dropout)."""
+    def sample(self, t: float, eta: np.ndarray, nu: np.ndarray) -> Any | None:
+        """Measure the state ``eta, nu`` at sim time ``t``: the message to publish, or None (dropout)."""
 
     # -- machinery ---------------------------------------------------------------
     def _common_specs(self) -> list[ParamSpec]:
@@ -167,7 +167,7 @@ class SensorNode(Node, ABC):
         self.get_logger().info(f"parameters updated: {changed}")
 
     def _on_odometry(self, msg: Odometry) -> None:
-        eta, _nu = convert.parse_odometry(msg)
+        eta, nu = convert.parse_odometry(msg)
         t = frames.stamp_to_sec(msg.header.stamp)
         self._truth = (t, eta)
         # Sample when the ground truth reaches the next instant of the sensor's grid
@@ -176,10 +176,18 @@ class SensorNode(Node, ABC):
         if t + 1e-6 >= self._next_t:
             period = 1.0 / self.values["rate_hz"]
             self._next_t = (math.floor(t / period + 1e-6) + 1) * period
-            self._publish_sample(t, eta)
+            self._publish_sample(t, eta, nu)
 
-    def _publish_sample(self, t: float, eta: np.ndarray) -> None:
-        msg = self.sample(t, eta)
+    def not_ready(self, t: float) -> str | None:
+        """Why no sample can be taken at ``t`` (reported as WARN), or None; default: ready."""
+        return None
+
+    def _publish_sample(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
+        reason = self.not_ready(t)
+        if reason is not None:
+            self.diagnostics.warn(reason)
+            return
+        msg = self.sample(t, eta, nu)
         if msg is None:
             self.dropouts += 1
             self.diagnostics.set_value("dropouts", self.dropouts)

@@ -15,6 +15,10 @@ newest ground-truth odometry, each at its own rate of sim time:
 - ``/dp/disturbance/wind`` (``wind_rate_hz``, default 2 Hz): eq. 23-25 with the
   relative wind (gusts, slowly varying mean and direction); the gust spectrum's
   energy is at periods of tens of seconds;
+  the wind field itself goes out with it on ``/dp/environment/wind`` (air velocity
+  over ground, map ENU, ground truth for the ``anemometer`` sensor node; scaled by
+  the square root of the start-up ramp, so that a load computed from it ramps
+  like the wind load);
 - ``/dp/disturbance/current`` (``current_rate_hz``, default 2 Hz): the extra
   damping and cross-flow drag due to the relative current (eq. 21),
   ``Vessel.current_load``; it changes with the low-frequency velocity (periods
@@ -53,7 +57,7 @@ import math
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
@@ -161,6 +165,9 @@ class DisturbanceNode(Node):
             )
             for name in DEFAULT_RATES_HZ
         }
+        self.pub_air = self.create_publisher(
+            Vector3Stamped, "/dp/environment/wind", TOPICS["/dp/environment/wind"].qos
+        )
         validated_subscription(
             self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
         )
@@ -231,6 +238,8 @@ class DisturbanceNode(Node):
                 return
         for name in due:
             self.pubs[name].publish(convert.wrench_msg(loads[name], t))
+        if "wind" in due:
+            self.pub_air.publish(convert.air_velocity_msg(self.environment.air_velocity_ned(t), t))
         self.published += 1
         self.diagnostics.ok("publishing")
         self.diagnostics.set_value("published", self.published)

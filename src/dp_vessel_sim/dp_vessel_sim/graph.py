@@ -42,7 +42,7 @@ REPO = Path(__file__).resolve().parents[3]
 # Only the recorder is niced: a niced GPS delivered its fixes 0.2 s of sim time late at
 # rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine.
 RECORDER_NICENESS = 5
-NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "disturbances")
+NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "anemometer", "disturbances")
 
 
 @dataclass
@@ -116,6 +116,15 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
             [
                 *_p("sensors_file", f["sensors"]),
                 *_p("seed", sc.seed * 1000 + 12),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "anemometer": (
+            "dp_sensors",
+            "anemometer",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 13),
                 *_p("noise_enabled", sc.sensor_noise),
             ],
         ),

@@ -177,6 +177,22 @@ class Environment:
         current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
 
+    def air_velocity_ned(self, t: float) -> np.ndarray:
+        """Air velocity over ground ``[V_n, V_e]`` (m/s), zero without wind.
+
+        Scaled by ``sqrt(ramp(t))`` so that the wind load computed from it ramps up as the
+        wind load of :meth:`forces` does (what an anemometer measures during the start-up).
+        """
+        if self.wind is None:
+            return np.zeros(2)
+        return math.sqrt(self.ramp(t)) * self.wind.velocity_ned(t)
+
+    def apparent_wind(self, t: float, eta: np.ndarray, nu: np.ndarray) -> tuple[float, float] | None:
+        """Relative wind ``(V_rw (m/s), gamma_rw (rad))`` at the vessel (eq. 25); None without wind."""
+        if self.wind is None:
+            return None
+        return self.wind.relative_wind_from_air(self.air_velocity_ned(t), float(eta[2]), nu)
+
     @classmethod
     def from_section(
         cls,

@@ -332,6 +332,20 @@ class Wind:
         v_rw = float(nu[1]) - v_air
         return math.hypot(u_rw, v_rw), -math.atan2(v_rw, u_rw)
 
+    @staticmethod
+    def relative_wind_from_air(air_ned: Any, psi: float, nu: Any) -> tuple[float, float]:
+        """``(V_rw, gamma_rw)`` of eq. 25 from the air velocity over ground ``[V_n, V_e]`` (m/s).
+
+        The same relation as :meth:`relative_wind`, for a given air velocity (what an
+        anemometer sees, e.g. in the anemometer node from the published wind field).
+        """
+        vn, ve = float(air_ned[0]), float(air_ned[1])
+        c, s = math.cos(psi), math.sin(psi)
+        u_air, v_air = c * vn + s * ve, -s * vn + c * ve
+        u_rw = float(nu[0]) - u_air
+        v_rw = float(nu[1]) - v_air
+        return math.hypot(u_rw, v_rw), -math.atan2(v_rw, u_rw)
+
     def force(self, t: float, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """Wind load ``[X, Y, N]`` (N, N, N*m) in the body frame (eq. 23-24)."""
         v_rw, gamma = self.relative_wind(t, eta, nu)
