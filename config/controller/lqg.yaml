@@ -100,8 +100,9 @@ regulator:
       unit: kN
       source: >-
         choice: the share of thrust the regulator may spend on a max_error
-        deviation: ~22 % of the 2 x 450 kN of config/thrusters/azimuths.yaml, the
-        rest is left for the mean environment, which the integral supplies
+        deviation: ~12 % of the 2 x 850 kN of config/thrusters/azimuths.yaml, the
+        rest is left for the mean environment, which the feed-forward and the
+        integral supply
     sway: {value: 200.0, unit: kN, source: "choice: same share as surge (azimuths give full side force)"}
     yaw:
       value: 7000.0

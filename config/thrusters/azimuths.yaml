@@ -17,12 +17,15 @@ thrusters:
         (0.077 Lpp) forward of the AP, i.e. 41.4 - 6.4 m aft of midships
     l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
     max_thrust:
-      value: 7.0e5
+      value: 8.5e5
       unit: N
       source: >-
-        estimate: bollard thrust of a ~3 MW ducted azimuth (~150 N/kW); starting
-        value, the lead tunes it so that the thesis full-environment experiment
-        (fig. 21-22: 2 kn current, 13 ft waves, 60 kn wind) runs near maximum thrust
+        tuned (issue: the thesis full-environment experiment, fig. 21-22, 2 kn current,
+        13 ft waves, 60 kn wind, runs near maximum thrust): with the wind feed-forward,
+        batch exp5 peaks at 0.90 of this (1.00, with 0.9 % of the time saturated, at
+        700 kN; 0.77 at 1000 kN). About the bollard thrust of a ~5.5 MW ducted azimuth
+        (~150 N/kW), large for an 83 m vessel: the 60 kn storm of the thesis is at the
+        edge of what such a vessel holds
   azimuth_fwd:
     l_x:
       value: 30.0
@@ -33,7 +36,7 @@ thrusters:
         forward of midships
     l_y: {value: 0.0, unit: m, source: "thesis section 1.2 and 2.3: both azimuths on the centreline"}
     max_thrust:
-      value: 7.0e5
+      value: 8.5e5
       unit: N
       source: >-
         thesis section 2.3: the two thrusters are the same size; same estimate and
@@ -57,7 +60,8 @@ thrusters:
       tuned in batch sweeps of exp2/exp5/exp6 (bias 0-0.4, with the command filter of
       config/controller/lqg.yaml): the lightly loaded aft azimuth (mean 0.29 of full
       thrust in exp6) turned with the sensor noise in the demanded sway force; with
-      0.2 (140 kN a unit at zero demand) the exp6 > 0.2 Hz angle-command RMS is
-      0.72-0.88 deg on seeds 1-6 (1.5 deg without bias); 0.1 gave 1.4 deg, 0.4 1.1 deg
-      with the earlier filter. It costs thrust, not capacity: the feasible forces
-      are the same, exp5 peaks at 0.96
+      0.2 (140 kN a unit at zero demand, then with 700 kN units) the exp6 > 0.2 Hz
+      angle-command RMS was 0.72-0.88 deg on seeds 1-6 (1.5 deg without bias); 0.1
+      gave 1.4 deg, 0.4 1.1 deg with the earlier filter; with 850 kN units, the
+      wave-frequency motion model and the wind feed-forward it is 0.60-0.85 deg on
+      seeds 1-12. It costs thrust, not capacity: the feasible forces are the same

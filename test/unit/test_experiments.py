@@ -58,12 +58,12 @@ def test_exp4_current_with_integral_returns_to_set_point() -> None:
 # strict xfail, so a change that meets the issue's number makes these tests fail until
 # the marker is removed.  See the issue notes and results/experiments.md.
 MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 16.0 m (target < 10 m) in a wave-drift group near t = 1630 s"
-    " where the forward azimuth saturates"
+    "known miss: exp6 max horizontal error 13.6 m (target < 10 m) in wave-drift groups near t = 1600 s"
+    " (sway drift up to -0.86 MN over 5 s) where the forward azimuth saturates; seeds 1-12: 8 of 12 < 10 m"
 )
 MISS_EXP6_HEADING = (
     "known miss: exp6 max heading error 6.5 deg (target < 5 deg) at t = 1100 s, a wave-drift yaw-moment"
-    " group (-7 to -13.5 MN m in 5 s) before a saturation of the forward azimuth"
+    " group (-7 to -13.5 MN m in 5 s) before a saturation of the forward azimuth; p95 3.1 deg"
 )
 
 
