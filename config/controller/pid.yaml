@@ -19,6 +19,29 @@ dt:
 integral: true
 anti_windup: true    # conditional integration while the allocation saturates
 
+# Wind feed-forward (dp_core.feedforward), the same as the LQG's (config/controller/lqg.yaml),
+# so that the comparison of the two is one of the feedback laws: the wind load computed from the anemometer's
+# apparent wind (config/sensors/pb200.yaml) with the controller's wind model, low-passed,
+# is opposed by the thrusters and taken by the observer as a known force.  The thesis
+# names a feed-forward wind component as its first item of further work.
+wind_feedforward:
+  enabled: true
+  gain:
+    value: 1.0
+    unit: "1"
+    source: "choice: oppose the whole estimated wind load (the integral takes the model error)"
+  filter_time:
+    value: 2.0
+    unit: s
+    source: >-
+      choice: low-pass on the estimated load; passes the gusts (energy at periods of tens of
+      seconds) and averages the 2 Hz anemometer noise
+  vessel_type: offshore_supply   # Blendermann row of the controller's wind model (as the environment's)
+  centroid_ratio:
+    value: 0.1
+    unit: "1"
+    source: "estimate: same windage centroid as the environment model (dp_core.environment.wind)"
+
 pid:
   bandwidth:
     surge:

@@ -37,7 +37,15 @@ def rotation(psi: float) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def shipped() -> PIDParams:
-    return load_pid(PID_YAML)
+    """The shipped tuning without the wind feed-forward (tested in test_feedforward.py)."""
+    return dataclasses.replace(load_pid(PID_YAML), wind_feedforward=None)
+
+
+def test_shipped_pid_has_the_lqg_wind_feedforward():
+    from dp_core.lqg import load_lqg
+
+    ff = load_pid(PID_YAML).wind_feedforward
+    assert ff is not None and ff == load_lqg(PID_YAML.with_name("lqg.yaml")).wind_feedforward
 
 
 def run_closed_loop(params, eta0, setpoint, seconds, d_body=(0.0, 0.0, 0.0)):

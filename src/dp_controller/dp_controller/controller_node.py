@@ -28,6 +28,7 @@ and reported; the controller never publishes a non-finite command.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from abc import ABC, abstractmethod
@@ -43,6 +44,7 @@ from sensor_msgs.msg import Imu, JointState, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
+from dp_core.feedforward import WindFeedForwardParams
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel, load_vessel
@@ -76,6 +78,37 @@ class _Gps(NamedTuple):
 
 class _Gyro(NamedTuple):
     psi: float
+
+
+def wind_feedforward_specs(ff: WindFeedForwardParams | None) -> list[ParamSpec]:
+    """Run-time parameters of the wind feed-forward, defaults from the controller file."""
+    default = WindFeedForwardParams()
+    return [
+        ParamSpec(
+            "wind_feedforward_gain",
+            float(ff.gain) if ff is not None else 0.0,
+            "fraction of the wind load estimated from the apparent wind that the thrusters oppose "
+            "(0 = no wind feed-forward)",
+            range=(0.0, 1.0),
+        ),
+        ParamSpec(
+            "wind_feedforward_filter_s",
+            float(ff.filter_time if ff is not None else default.filter_time),
+            "time constant of the low-pass on the estimated wind load (s)",
+            range=(0.0, 60.0),
+        ),
+    ]
+
+
+def wind_feedforward_from_values(
+    file_ff: WindFeedForwardParams | None, values: dict[str, Any]
+) -> WindFeedForwardParams | None:
+    """The feed-forward for the parameter values (None when the gain is 0); model from the file."""
+    gain = values["wind_feedforward_gain"]
+    if gain <= 0.0:
+        return None
+    model = file_ff if file_ff is not None else WindFeedForwardParams()
+    return dataclasses.replace(model, gain=gain, filter_time=values["wind_feedforward_filter_s"])
 
 
 class ControllerNode(Node, ABC):

@@ -26,8 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from dp_controller.controller_node import ControllerNode
-from dp_core.feedforward import WindFeedForwardParams
+from dp_controller.controller_node import ControllerNode, wind_feedforward_from_values, wind_feedforward_specs
 from dp_core.lqg import LQGController, LQGParams, WaveModelParams, bryson, load_lqg
 from dp_interfaces.node_util import ParamSpec, run_node
 
@@ -84,24 +83,7 @@ class LqgControllerNode(ControllerNode):
             )
         specs.append(ParamSpec("integral", bool(p.integral), "integral action (eq. 35-38)"))
         specs.append(ParamSpec("anti_windup", bool(p.anti_windup), "conditional integration when saturated"))
-        ff = p.wind_feedforward
-        specs.append(
-            ParamSpec(
-                "wind_feedforward_gain",
-                float(ff.gain) if ff is not None else 0.0,
-                "fraction of the wind load estimated from the apparent wind that the thrusters oppose "
-                "(0 = no wind feed-forward)",
-                range=(0.0, 1.0),
-            )
-        )
-        specs.append(
-            ParamSpec(
-                "wind_feedforward_filter_s",
-                float(ff.filter_time if ff is not None else WindFeedForwardParams().filter_time),
-                "time constant of the low-pass on the estimated wind load (s)",
-                range=(0.0, 60.0),
-            )
-        )
+        specs += wind_feedforward_specs(p.wind_feedforward)
         wm = p.estimator.wave_model
         if wm is not None:
             specs.append(
@@ -141,14 +123,9 @@ class LqgControllerNode(ControllerNode):
             std = np.array([v[f"wave_motion_std_{dof}_{u}"] / f for dof, (u, f) in zip(DOF, _WAVE_STD)])
             wm = WaveModelParams(v["wave_peak_frequency_rad_s"], v["wave_damping"], std)
             estimator = dataclasses.replace(estimator, wave_model=wm)
-        gain = v["wind_feedforward_gain"]
-        wind_ff = None
-        if gain > 0.0:
-            model = self.file_params.wind_feedforward or WindFeedForwardParams()
-            wind_ff = dataclasses.replace(model, gain=gain, filter_time=v["wind_feedforward_filter_s"])
         return dataclasses.replace(
             self.file_params,
-            wind_feedforward=wind_ff,
+            wind_feedforward=wind_feedforward_from_values(self.file_params.wind_feedforward, v),
             estimator=estimator,
             Q=bryson(np.concatenate([lim["max_error"], lim["max_velocity"]])),
             R=bryson(lim["max_force"]),

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from dp_controller.controller_node import ControllerNode
+from dp_controller.controller_node import ControllerNode, wind_feedforward_from_values, wind_feedforward_specs
 from dp_core.pid import PIDController, PIDParams, load_pid
 from dp_interfaces.node_util import ParamSpec, run_node
 
@@ -56,6 +56,7 @@ class PidControllerNode(ControllerNode):
                 )
         specs.append(ParamSpec("integral", bool(p.integral), "integral action"))
         specs.append(ParamSpec("anti_windup", bool(p.anti_windup), "conditional integration when saturated"))
+        specs += wind_feedforward_specs(p.wind_feedforward)
         return specs
 
     def params_from_values(self, v: dict[str, Any]) -> PIDParams:
@@ -65,13 +66,14 @@ class PidControllerNode(ControllerNode):
         return dataclasses.replace(
             self.file_params,
             **arrays,
+            wind_feedforward=wind_feedforward_from_values(self.file_params.wind_feedforward, v),
             integral=v["integral"],
             anti_windup=v["anti_windup"],
             dt=v["control_period_s"],
         )
 
     def make_controller(self, M: np.ndarray, D: np.ndarray, params: PIDParams) -> PIDController:
-        return PIDController(M, D, params)
+        return PIDController(M, D, params, windage=self.vessel_params)
 
 
 def main(args: list[str] | None = None) -> int:

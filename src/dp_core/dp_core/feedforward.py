@@ -37,7 +37,7 @@ import numpy as np
 from dp_core.config import Section
 from dp_core.environment.wind import BLENDERMANN, DEFAULT_CENTROID_RATIO
 
-__all__ = ["WindFeedForward", "WindFeedForwardParams"]
+__all__ = ["WindFeedForward", "WindFeedForwardParams", "make_wind_feedforward", "wind_feedforward_section"]
 
 
 @dataclass(frozen=True)
@@ -160,3 +160,27 @@ class WindFeedForward:
         self._measured = None
         self._lp[:] = 0.0
         self._started = False
+
+
+def wind_feedforward_section(sec: Section) -> WindFeedForwardParams | None:
+    """The optional ``wind_feedforward:`` mapping of a controller file.
+
+    None when it is absent or has ``enabled: false``.
+    """
+    if "wind_feedforward" not in sec:
+        return None
+    wsec = sec.section("wind_feedforward")
+    if not wsec.boolean("enabled", True):
+        return None
+    return WindFeedForwardParams.from_section(wsec)
+
+
+def make_wind_feedforward(
+    params: WindFeedForwardParams | None, windage: Any, dt: float
+) -> WindFeedForward | None:
+    """A :class:`WindFeedForward` for ``params`` (None when off); ``windage`` is required when on."""
+    if params is None:
+        return None
+    if windage is None:
+        raise ValueError("wind feed-forward needs the vessel's windage (windage=VesselParams)")
+    return WindFeedForward(params, windage, dt)

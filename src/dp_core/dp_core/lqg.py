@@ -72,7 +72,12 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.feedforward import WindFeedForward, WindFeedForwardParams
+from dp_core.feedforward import (
+    WindFeedForward,
+    WindFeedForwardParams,
+    make_wind_feedforward,
+    wind_feedforward_section,
+)
 from dp_core.vessel import wrap_angle as _wrap
 
 __all__ = [
@@ -492,11 +497,7 @@ class LQGParams:
         tc = cf.section("time_constant", optional=True)
         tc.reject_unknown(DOF)
         filter_time = np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
-        wind_ff = None
-        if "wind_feedforward" in sec:
-            wsec = sec.section("wind_feedforward")
-            if wsec.boolean("enabled", True):
-                wind_ff = WindFeedForwardParams.from_section(wsec)
+        wind_ff = wind_feedforward_section(sec)
         try:
             return cls(
                 Q=bryson(np.concatenate([max_error, max_velocity])),
@@ -1029,7 +1030,13 @@ class LQGController(ObserverController):
         if not isinstance(params, LQGParams):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
         self._windage = windage
-        super().__init__(M, D, params.estimator, params.dt, self._make_feedforward(params))
+        super().__init__(
+            M,
+            D,
+            params.estimator,
+            params.dt,
+            make_wind_feedforward(params.wind_feedforward, windage, params.dt),
+        )
         self._z = np.zeros(3)  # integral of e_b (m*s, m*s, rad*s)
         self._xu = np.zeros(9)  # [e_b, nu_hat, tau] of the last period
         self._xz = np.zeros(9)  # [e_b, nu_hat, z] regulator input
@@ -1058,13 +1065,6 @@ class LQGController(ObserverController):
             [1.0 if T == 0.0 else -math.expm1(-params.dt / T) for T in params.command_filter_time.tolist()]
         )
 
-    def _make_feedforward(self, params: LQGParams) -> WindFeedForward | None:
-        if params.wind_feedforward is None:
-            return None
-        if self._windage is None:
-            raise ValueError("wind feed-forward needs the vessel's windage (windage=VesselParams)")
-        return WindFeedForward(params.wind_feedforward, self._windage, params.dt)
-
     def redesign(self, params: LQGParams) -> None:
         """Recompute all gains for new ``params``; estimate and integral state are kept.
 
@@ -1074,7 +1074,7 @@ class LQGController(ObserverController):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
         self.estimator.redesign(params.estimator, params.dt)
         if params.wind_feedforward != self.params.wind_feedforward or params.dt != self.params.dt:
-            self.wind_feedforward = self._make_feedforward(params)
+            self.wind_feedforward = make_wind_feedforward(params.wind_feedforward, self._windage, params.dt)
         self._design(params)
 
     @property

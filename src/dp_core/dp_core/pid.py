@@ -43,6 +43,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
+from dp_core.feedforward import WindFeedForwardParams, make_wind_feedforward, wind_feedforward_section
 from dp_core.lqg import (
     EstimatorParams,
     ObserverController,
@@ -158,6 +159,8 @@ class PIDParams:
         Control period (s).
     anti_windup : bool
         Conditional integration while the thrusters saturate.
+    wind_feedforward : WindFeedForwardParams or None
+        The same wind feed-forward as the LQG's (:mod:`dp_core.feedforward`); None = off.
     """
 
     bandwidth: np.ndarray
@@ -169,8 +172,13 @@ class PIDParams:
     integral: bool = True
     dt: float = 0.1
     anti_windup: bool = True
+    wind_feedforward: WindFeedForwardParams | None = None
 
     def __post_init__(self) -> None:
+        if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
+            raise ValueError(
+                f"wind_feedforward must be WindFeedForwardParams or None, got {self.wind_feedforward!r}"
+            )
         for name in ("bandwidth", "zeta", "integral_time", "ref_omega", "ref_zeta"):
             object.__setattr__(self, name, _positive(name, getattr(self, name), (3,)))
         if not isinstance(self.estimator, EstimatorParams):
@@ -191,7 +199,9 @@ class PIDParams:
     @classmethod
     def from_section(cls, sec: Section) -> PIDParams:
         """Read the PID mapping (layout of ``config/controller/pid.yaml``)."""
-        sec.reject_unknown({"dt", "integral", "anti_windup", "pid", "reference_filter", "estimator"})
+        sec.reject_unknown(
+            {"dt", "integral", "anti_windup", "pid", "reference_filter", "estimator", "wind_feedforward"}
+        )
         pid = sec.section("pid")
         pid.reject_unknown({"bandwidth", "zeta", "integral_time"})
         ref = sec.section("reference_filter")
@@ -208,6 +218,7 @@ class PIDParams:
                 integral=sec.boolean("integral", True),
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
                 anti_windup=sec.boolean("anti_windup", True),
+                wind_feedforward=wind_feedforward_section(sec),
             )
         except ConfigError:
             raise
@@ -241,12 +252,22 @@ class PIDController(ObserverController):
         Linear damping.
     params : PIDParams
         Tuning.
+    windage : object, optional
+        The vessel's windage (``area_frontal_wind``, ``area_lateral_wind``, ``loa``),
+        required when ``params.wind_feedforward`` is set.
     """
 
-    def __init__(self, M: Any, D: Any, params: PIDParams) -> None:
+    def __init__(self, M: Any, D: Any, params: PIDParams, windage: Any = None) -> None:
         if not isinstance(params, PIDParams):
             raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
-        super().__init__(M, D, params.estimator, params.dt)
+        self._windage = windage
+        super().__init__(
+            M,
+            D,
+            params.estimator,
+            params.dt,
+            make_wind_feedforward(params.wind_feedforward, windage, params.dt),
+        )
         self._z = np.zeros(3)  # integral of the NED error (m*s, m*s, rad*s)
         self._e = np.zeros(3)  # NED error of the last period
         self._ref = np.zeros(9)  # [eta_d (3), eta_d_dot (3), eta_d_ddot (3)], heading unwrapped
@@ -275,6 +296,8 @@ class PIDController(ObserverController):
         if not isinstance(params, PIDParams):
             raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
         self.estimator.redesign(params.estimator, params.dt)
+        if params.wind_feedforward != self.params.wind_feedforward or params.dt != self.params.dt:
+            self.wind_feedforward = make_wind_feedforward(params.wind_feedforward, self._windage, params.dt)
         self._design(params)
 
     @property

@@ -54,10 +54,10 @@ def _controller_table() -> dict[str, tuple[Any, Any]]:
     # Imported lazily: a scenario names one controller, the other may be absent.
     from dp_core import lqg, pid
 
-    # (loader, factory(M, D, params, vessel_params)); only the LQG has a wind feed-forward
+    # (loader, factory(M, D, params, vessel_params)); the vessel's windage for the wind feed-forward
     return {
         "lqg": (lqg.load_lqg, lambda M, D, p, vp: lqg.LQGController(M, D, p, windage=vp)),
-        "pid": (pid.load_pid, lambda M, D, p, vp: pid.PIDController(M, D, p)),
+        "pid": (pid.load_pid, lambda M, D, p, vp: pid.PIDController(M, D, p, windage=vp)),
     }
 
 
