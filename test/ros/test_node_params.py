@@ -286,3 +286,17 @@ def test_gps_wait_is_off_by_default(context) -> None:
         assert node.gps_waits == 0
     finally:
         node.destroy_node()
+
+
+def test_next_grid_instant() -> None:
+    from dp_interfaces.node_util import next_grid_instant
+
+    assert next_grid_instant(0.0, 0.5) == 0.5
+    assert next_grid_instant(0.3, 0.5) == 0.5
+    assert next_grid_instant(1.0, 0.5) == 1.5  # on the grid: the next one
+    assert next_grid_instant(0.1 * 3, 0.1) == pytest.approx(0.4)  # 0.30000000000000004 is on it
+    assert next_grid_instant(0.5 - 1e-9, 0.5) == 1.0  # within 1e-6 periods counts as reached
+    with pytest.raises(ValueError):
+        next_grid_instant(1.0, 0.0)
+    with pytest.raises(ValueError):
+        next_grid_instant(math.nan, 0.1)

@@ -55,6 +55,7 @@ __all__ = [
     "declare_parameters",
     "installed_config",
     "make_executor",
+    "next_grid_instant",
     "prefer_sim_time",
     "register_update_checks",
     "run_node",
@@ -299,6 +300,17 @@ def prefer_sim_time(node: Node, default: bool = True) -> None:
 def sim_now(node: Node) -> float:
     """The node's clock (sim time when ``use_sim_time``) in seconds."""
     return node.get_clock().now().nanoseconds * 1e-9
+
+
+def next_grid_instant(t: float, period: float) -> float:
+    """The first instant ``k * period`` after ``t`` (s); ``t`` on the grid counts as reached.
+
+    Nodes triggered by the plant's odometry sample on this grid, so their rates are exact
+    in sim time and a message stamped at an instant is never taken twice.
+    """
+    if not (math.isfinite(t) and math.isfinite(period) and period > 0.0):
+        raise ValueError(f"need finite t and period > 0, got {t}, {period}")
+    return (math.floor(t / period + 1e-6) + 1) * period
 
 
 # -- diagnostics -----------------------------------------------------------------

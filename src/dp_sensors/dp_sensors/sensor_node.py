@@ -42,6 +42,7 @@ from dp_interfaces.node_util import (
     check_file,
     declare_parameters,
     installed_config,
+    next_grid_instant,
     prefer_sim_time,
     register_update_checks,
     sim_now,
@@ -175,7 +176,7 @@ class SensorNode(Node, ABC):
         # rate is exact whatever the wall-clock load, and no timer races the plant.
         if t + 1e-6 >= self._next_t:
             period = 1.0 / self.values["rate_hz"]
-            self._next_t = (math.floor(t / period + 1e-6) + 1) * period
+            self._next_t = next_grid_instant(t, period)
             self._publish_sample(t, eta, nu)
 
     def not_ready(self, t: float) -> str | None:

@@ -74,6 +74,7 @@ from dp_interfaces.node_util import (
     check_file,
     declare_parameters,
     installed_config,
+    next_grid_instant,
     prefer_sim_time,
     register_update_checks,
     run_node,
@@ -188,7 +189,7 @@ class DisturbanceNode(Node):
             for name in due:
                 # Next instant on the grid of the period (no drift, no double publication).
                 period = self.period[name]
-                self._next_t[name] = (math.floor(t / period + 1e-6) + 1) * period
+                self._next_t[name] = next_grid_instant(t, period)
 
     def _on_update(self, changed: dict[str, Any]) -> None:
         for name in DEFAULT_RATES_HZ:
