@@ -179,6 +179,7 @@ def result_from_bag(bag: Path, sc: Scenario, max_thrust: np.ndarray) -> SimResul
         t=t + t0,
         eta=eta,
         nu=nan3,
+        eta_wave=nan3,
         eta_hat=nan3,
         gps=nan2,
         gyro=np.full(n, np.nan),
@@ -192,6 +193,7 @@ def result_from_bag(bag: Path, sc: Scenario, max_thrust: np.ndarray) -> SimResul
         saturated=np.any(cmd_thrust / max_thrust >= 0.999, axis=1),
         tau_wind=nan3,
         tau_waves=nan3,
+        tau_wave_drift=nan3,
         tau_current=nan3,
     )
 

@@ -453,3 +453,24 @@ def test_analysis_imports_no_rclpy():
     )
     code = "import sys, dp_core.analysis; sys.exit('rclpy' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], env=env, timeout=60).returncode == 0
+
+
+def test_experiments_tool_turns_a_graph_bag_into_a_result(tmp_path):
+    """tools/experiments.py (make experiments MODE=graph) reads a bag into a SimResult."""
+    import importlib.util
+
+    from dp_core.simulate import Scenario, evaluate
+
+    spec = importlib.util.spec_from_file_location("experiments_tool", REPO / "tools" / "experiments.py")
+    tool = importlib.util.module_from_spec(spec)
+    sys.modules["experiments_tool"] = tool  # its dataclasses look their module up
+    try:
+        spec.loader.exec_module(tool)
+    finally:
+        sys.modules.pop("experiments_tool", None)
+    bag = write_bag(tmp_path / "run", run_messages())
+    sc = Scenario.load(REPO / "config" / "scenarios" / "exp6_full_environment_noise.yaml")
+    res = tool.result_from_bag(bag, sc, MAX_THRUST)
+    assert res.t.size > 10 and np.all(np.isfinite(res.eta))
+    m = evaluate(res, warmup=0.0)
+    assert math.isfinite(m["horizontal_rms_m"]) and math.isfinite(m["peak_fraction"])
