@@ -368,7 +368,16 @@ def _eta_position(eta: Any) -> tuple[float, float]:
     return north, east
 
 
-class Gps:
+class _Sensor:
+    """What every sensor model shares: its parameters, sample period and random streams."""
+
+    def __init__(self, params: Any, seed: int, kind: int) -> None:
+        self.params = params
+        self.period = 1.0 / params.rate_hz
+        self._noise, self._drop = _streams(seed, kind)
+
+
+class Gps(_Sensor):
     """GPS receiver: noisy, biased, possibly dropped position fixes.
 
     Parameters
@@ -386,10 +395,8 @@ class Gps:
     """
 
     def __init__(self, params: GpsParams, seed: int) -> None:
-        self.params = params
-        self.period = 1.0 / params.rate_hz
+        super().__init__(params, seed, _GPS_KEY)
         self.frame = params.frame()
-        self._noise, self._drop = _streams(seed, _GPS_KEY)
         self._sigma = params.sigma_horizontal if params.enabled_noise else 0.0
 
     def measure(self, t: float, eta: Any, geodetic: bool = True) -> GpsReading | None:
@@ -416,7 +423,7 @@ class Gps:
         return GpsReading(north, east, lat, lon, self._sigma)
 
 
-class Gyro:
+class Gyro(_Sensor):
     """Gyrocompass: noisy, biased, possibly dropped heading.
 
     Parameters
@@ -432,9 +439,7 @@ class Gyro:
     """
 
     def __init__(self, params: GyroParams, seed: int) -> None:
-        self.params = params
-        self.period = 1.0 / params.rate_hz
-        self._noise, self._drop = _streams(seed, _GYRO_KEY)
+        super().__init__(params, seed, _GYRO_KEY)
         self._sigma = params.sigma if params.enabled_noise else 0.0
 
     def measure(self, t: float, psi: float) -> GyroReading | None:
@@ -450,7 +455,7 @@ class Gyro:
         return GyroReading(wrap_angle(psi + self.params.bias + self._sigma * noise), self._sigma)
 
 
-class Anemometer:
+class Anemometer(_Sensor):
     """Anemometer on the mast: noisy, possibly dropped apparent wind.
 
     Parameters
@@ -466,9 +471,7 @@ class Anemometer:
     """
 
     def __init__(self, params: AnemometerParams, seed: int) -> None:
-        self.params = params
-        self.period = 1.0 / params.rate_hz
-        self._noise, self._drop = _streams(seed, _ANEMOMETER_KEY)
+        super().__init__(params, seed, _ANEMOMETER_KEY)
         on = params.enabled_noise
         self._sigma_fraction = params.sigma_speed_fraction if on else 0.0
         self._sigma_angle = params.sigma_direction if on else 0.0
