@@ -15,6 +15,18 @@ current and first-order wave wrenches.  A command older than ``command_timeout_s
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
 disturbance wrench is replaced by zero.
 
+Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
+milliseconds of wall time, so a controller descheduled by other load on the machine
+would see its commands time out while it is only late (measured: a CPU hog beside an
+rtf-20 graph made the plant ramp the thrusters down four times in 1200 s, and a
+``make experiments MODE=graph`` run with other work on the machine drifted 90 m).
+The plant therefore holds sim time while the newest command's stamp lags it by more
+than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
+counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
+command it stops waiting, sim time runs on and the command timeout applies, as for
+a controller that is gone.  Until the first command there is
+nothing to wait for.
+
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz`` and ``/dp/thrusters/state`` (actual angle and thrust) at the
 same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
@@ -47,7 +59,7 @@ from dp_core.simulate import PLANTS, Scenario, make_wave_motion
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import load_vessel
 from dp_interfaces import convert, validate
-from dp_interfaces.frames import THRUSTER_NAMES
+from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.node_util import (
     Diagnostics,
     ParamSpec,
@@ -101,6 +113,19 @@ def _specs() -> list[ParamSpec]:
             1.0,
             "thrusters ramp to zero when the newest command is older than this (sim s)",
             range=(0.05, 3600.0),
+        ),
+        ParamSpec(
+            "max_command_lag_s",
+            0.5,
+            "hold sim time while the newest command's stamp is older than this (sim s; 0 = never "
+            "wait): a controller slowed by the machine's load is waited for, not timed out",
+            range=(0.0, 3600.0),
+        ),
+        ParamSpec(
+            "command_wait_timeout_s",
+            2.0,
+            "longest such wait (wall s); then sim time runs on and command_timeout_s applies",
+            range=(0.0, 3600.0),
         ),
         ParamSpec(
             "disturbance_timeout_s",
@@ -177,6 +202,11 @@ class VesselPlant(Node):
         self.cmd_fraction = [0.0, 0.0]
         self.cmd_angle = [float(a) for a in self.thrusters.angle]
         self.cmd_time = -math.inf
+        self.cmd_stamp = -math.inf  # header stamp of the newest command (sim s)
+        self.max_command_lag = p["max_command_lag_s"]
+        self.command_wait_timeout = p["command_wait_timeout_s"]
+        self._waiting_since: float | None = None  # wall time the current wait began
+        self.command_waits = 0
         self.clipped = 0
         self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
         self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
@@ -238,6 +268,7 @@ class VesselPlant(Node):
         self.cmd_fraction = [min(1.0, max(0.0, float(f))) for f in fraction]
         self.cmd_angle = [float(a) for a in angle]
         self.cmd_time = self.t
+        self.cmd_stamp = stamp_to_sec(msg.header.stamp)
 
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
@@ -258,6 +289,10 @@ class VesselPlant(Node):
             self.command_timeout = changed["command_timeout_s"]
         if "disturbance_timeout_s" in changed:
             self.disturbance_timeout = changed["disturbance_timeout_s"]
+        if "max_command_lag_s" in changed:
+            self.max_command_lag = changed["max_command_lag_s"]
+        if "command_wait_timeout_s" in changed:
+            self.command_wait_timeout = changed["command_wait_timeout_s"]
         if "odom_rate_hz" in changed:
             self.odom_every = max(1, round(1.0 / (changed["odom_rate_hz"] * self.dt)))
 
@@ -267,6 +302,20 @@ class VesselPlant(Node):
         return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
             self.count_publishers(topic) > 0 for topic in inputs
         )
+
+    def _wait_for_command(self) -> bool:
+        """True while sim time must be held for a late controller (see the module docstring)."""
+        if self.max_command_lag == 0.0 or self.cmd_stamp == -math.inf:
+            return False
+        if self.t - self.cmd_stamp <= self.max_command_lag + 1e-9:
+            self._waiting_since = None
+            return False
+        now = time.monotonic()
+        if self._waiting_since is None:
+            self._waiting_since = now
+            self.command_waits += 1
+            self.diagnostics.set_value("waits for a late command", self.command_waits)
+        return now - self._waiting_since <= self.command_wait_timeout
 
     def _on_tick(self) -> None:
         if self.finished:
@@ -296,6 +345,10 @@ class VesselPlant(Node):
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k + n
             self.diagnostics.set_value("behind rtf (re-anchored)", "yes")
         for _ in range(max(0, n)):
+            if self._wait_for_command():
+                # Hold sim time; pace from here once the command is in (the achieved rtf drops).
+                self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+                break
             self._step()
             if self.duration > 0.0 and self.t >= self.duration - 1e-9:
                 self.finished = True

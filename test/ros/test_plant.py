@@ -1,0 +1,89 @@
+"""vessel_plant in process: command timeout (thrusters ramp to zero) and waiting for a late controller."""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+
+from dp_interfaces import convert
+from dp_interfaces.frames import THRUSTER_NAMES
+from dp_vessel_sim.vessel_plant import VesselPlant
+
+pytestmark = pytest.mark.ros
+
+SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+
+
+@pytest.fixture
+def plant():
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=random.randint(1, 101))
+    node = VesselPlant(
+        context=ctx,
+        parameter_overrides=[
+            Parameter("scenario_file", value=str(SCENARIO)),
+            Parameter("command_wait_timeout_s", value=0.2),
+        ],
+    )
+    try:
+        yield node
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def _command(plant: VesselPlant, fraction: float, stamp: float):
+    thrust = [fraction * float(m) for m in plant.max_thrust]
+    plant._on_command(convert.joint_state_msg(THRUSTER_NAMES, [0.0, 0.0], thrust, stamp))
+
+
+def _run(plant: VesselPlant, seconds: float) -> None:
+    for _ in range(round(seconds / plant.dt)):
+        plant._step()
+
+
+def test_stale_command_ramps_the_thrusters_to_zero(plant):
+    for _ in range(50):  # 5 s of commands at 10 Hz, 0.4 of full thrust
+        _command(plant, 0.4, plant.t)
+        _run(plant, 0.1)
+    assert plant.thrusters.fraction == pytest.approx([0.4, 0.4], abs=1e-6)
+    _run(plant, 1.0)  # the command timeout (1 s): still held
+    assert min(plant.thrusters.fraction) > 0.35
+    _run(plant, 2.0)  # then ramped at the thrust-rate limit (0.1 / s), with a WARN
+    assert max(plant.thrusters.fraction) < 0.25
+    assert "timed out" in plant.diagnostics._message
+    _run(plant, 3.0)
+    assert plant.thrusters.fraction == pytest.approx([0.0, 0.0], abs=1e-9)
+
+
+def test_holds_sim_time_for_a_late_controller_then_gives_up(plant):
+    assert not plant._wait_for_command()  # no command yet: nothing to wait for
+    _command(plant, 0.2, plant.t)
+    _run(plant, 0.3)
+    assert not plant._wait_for_command()  # within max_command_lag_s (0.5 s)
+    _run(plant, 0.4)
+    assert plant._wait_for_command()  # 0.7 s behind: wait
+    assert plant.command_waits == 1
+    time.sleep(0.25)  # longer than command_wait_timeout_s
+    assert not plant._wait_for_command()  # the controller seems gone: run on
+    _command(plant, 0.2, plant.t)  # a fresh command ends the episode
+    assert not plant._wait_for_command()
+    _run(plant, 0.7)
+    assert plant._wait_for_command() and plant.command_waits == 2
+
+
+def test_waiting_can_be_switched_off(plant):
+    res = plant.set_parameters([Parameter("max_command_lag_s", value=0.0)])[0]
+    assert res.successful
+    _command(plant, 0.2, plant.t)
+    _run(plant, 5.0)
+    assert not plant._wait_for_command()
+    res = plant.set_parameters([Parameter("max_command_lag_s", value=-1.0)])[0]
+    assert not res.successful and "max_command_lag_s" in res.reason
+    assert math.isfinite(plant.t)
