@@ -301,15 +301,30 @@ def _fig_environment(ctx: _Ctx) -> Figure | None:
     if not srcs:
         return None
     fig, axes = _new(3)
-    total = _total(srcs) if len(srcs) > 1 else None
+    # The first-order wave load drives the wave-frequency motion only; the total is what acts
+    # on the low-frequency model (wind, wave drift, current), drawn over the faint first order.
+    lf = {k: v for k, v in srcs.items() if k != "waves"}
+    total = _total(lf) if len(lf) > 1 else None
     labels = ("surge force X (kN)", "sway force Y (kN)", "yaw moment N (kN·m)")
     titles = ("Surge force X (FRD)", "Sway force Y (FRD, + to starboard)", "Yaw moment N (FRD, + clockwise)")
     for i, (col, lab, title) in enumerate(zip(("X", "Y", "N"), labels, titles)):
         ax = axes[i, 0]
         _warmup(ax, ctx, i == 0)
+        if "waves" in srcs:
+            w = srcs["waves"]
+            ax.plot(
+                w.t, w.col(col) * 1e-3, color=_C_SRC["waves"], lw=0.6, alpha=0.3, label=_SRC_LABEL["waves"]
+            )
         if total is not None:  # underneath, so the components stay visible
-            ax.plot(total[0], total[1][:, i] * 1e-3, color=_C_SRC["total"], lw=0.9, alpha=0.7, label="total")
-        for k, s in srcs.items():
+            ax.plot(
+                total[0],
+                total[1][:, i] * 1e-3,
+                color=_C_SRC["total"],
+                lw=0.9,
+                alpha=0.7,
+                label="total on LF model",
+            )
+        for k, s in lf.items():
             ax.plot(s.t, s.col(col) * 1e-3, color=_C_SRC[k], lw=1.0, label=_SRC_LABEL.get(k, k))
         ax.axhline(0.0, color="0.3", lw=0.6)
         ax.set_ylabel(lab)
