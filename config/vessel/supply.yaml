@@ -70,9 +70,9 @@ vessel:
 
   # First-order (wave-frequency) motion, dp_core.wave_motion: the first-order wave load
   # drives (M_RB + M_A) xi_ddot + D xi_dot = tau_wave1 with the hydrodynamic coefficients
-  # at a wave frequency, superposed on the low-frequency model above (Fossen 2011,
-  # sec. 10.3).  A(w_min) and D(w_min) at wave frequencies would overstate the sway and
-  # yaw motion 1.5-2 times against ShipX's motion RAOs (test/unit/test_wave_motion.py).
+  # at a wave frequency, superposed on the low-frequency model above (Fossen 2011:
+  # superposition of wave-frequency and low-frequency motion).  A(w_min) and D(w_min) at wave frequencies would overstate the sway and
+  # yaw motion 1.1-1.8 times against ShipX's motion RAOs (test/unit/test_wave_motion.py).
   wave_frequency:
     frequency:
       value: 0.6283185

@@ -8,13 +8,14 @@ as large in sway and yaw, and the radiation damping is ten times the viscous one
 for the MSS supply vessel, ``A22`` is 2.8e6 kg at 0.1 rad/s and 6.5e6 kg at
 0.63 rad/s, ``A66`` 1.2e9 and 2.5e9 kg*m^2, and ``B22`` 8.3e4 and 1.5e6 N*s/m.
 Driving eq. 20 with the first-order wave force therefore overstates the
-wave-frequency motion: 1.7-1.9 times ShipX's motion RAOs in sway and 1.5-1.9 times
-in yaw for bow-quartering seas on 0.5-1.0 rad/s (``test_wave_motion.py`` prints the
-comparison).
+wave-frequency motion: with the parametric force RAOs, 1.1-1.7 times ShipX's
+motion RAOs in sway (bow-quartering and beam seas) and 1.6-1.8 times in yaw
+(bow-quartering) on 0.5-1.0 rad/s, against 0.7-1.2 and 1.1-1.3 times with this
+model (``test_wave_motion.py`` prints the tables).
 
-As in Fossen (2011, *Handbook of Marine Craft Hydrodynamics and Motion Control*,
-sec. 10.3, "superposition of wave-frequency and low-frequency motion"), the total
-motion is split::
+As in the superposition of wave-frequency and low-frequency motion of Fossen (2011,
+*Handbook of Marine Craft Hydrodynamics and Motion Control*), the total motion is
+split::
 
     eta = eta_LF + [R(psi_LF) xi[0:2], xi[2]],      nu = nu_LF + xi_dot
 
