@@ -121,3 +121,14 @@ def ros(ros_domain: int) -> Iterator[RosHarness]:
         yield harness
     finally:
         harness.close()
+
+
+@pytest.fixture
+def context(ros_domain: int) -> Iterator[Context]:
+    """A private rclpy context on the session's domain, for nodes built in process."""
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=ros_domain)
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import math
-import random
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 
 from dp_core.environment.wind import Wind
@@ -21,11 +19,9 @@ SENSORS = Path(__file__).resolve().parents[2] / "config" / "sensors" / "pb200.ya
 
 
 @pytest.fixture
-def node():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.randint(1, 101))
+def node(context):
     n = AnemometerNode(
-        context=ctx,
+        context=context,
         parameter_overrides=[
             Parameter("sensors_file", value=str(SENSORS)),
             Parameter("noise_enabled", value=False),
@@ -39,7 +35,6 @@ def node():
         yield n
     finally:
         n.destroy_node()
-        rclpy.try_shutdown(context=ctx)
 
 
 def _odom(t: float, psi: float, nu=(0.5, -0.2, 0.0)):

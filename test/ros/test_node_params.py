@@ -42,14 +42,6 @@ def _files() -> list[Parameter]:
     ]
 
 
-@pytest.fixture
-def context():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.randint(1, 101))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def _lqg(context, extra: list[Parameter] = ()) -> LqgControllerNode:
     params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "lqg.yaml")), *extra]
     return LqgControllerNode(context=context, parameter_overrides=params)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import math
-import random
 import time
 from pathlib import Path
 
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 
 from dp_interfaces import convert
@@ -21,11 +19,9 @@ SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_
 
 
 @pytest.fixture
-def plant():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.randint(1, 101))
+def plant(context):
     node = VesselPlant(
-        context=ctx,
+        context=context,
         parameter_overrides=[
             Parameter("scenario_file", value=str(SCENARIO)),
             Parameter("command_wait_timeout_s", value=0.2),
@@ -35,7 +31,6 @@ def plant():
         yield node
     finally:
         node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
 
 
 def _command(plant: VesselPlant, fraction: float, stamp: float):
