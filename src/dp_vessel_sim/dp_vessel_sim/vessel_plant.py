@@ -25,7 +25,9 @@ than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
 counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
 command it stops waiting, sim time runs on and the command timeout applies, as for
 a controller that is gone.  Until the first command there is
-nothing to wait for.
+nothing to wait for.  The default, 0.8 s, sits just below the 1 s command timeout: a
+lower one made the plant wait for ordinary hiccups at rtf 30 (17 ms of wall time is
+0.5 s of sim time), and the achieved rtf fell from 30 to 20 with no missed cycle.
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz`` and ``/dp/thrusters/state`` (actual angle and thrust) at the
@@ -116,9 +118,10 @@ def _specs() -> list[ParamSpec]:
         ),
         ParamSpec(
             "max_command_lag_s",
-            0.5,
+            0.8,
             "hold sim time while the newest command's stamp is older than this (sim s; 0 = never "
-            "wait): a controller slowed by the machine's load is waited for, not timed out",
+            "wait): a controller slowed by the machine's load is waited for, not timed out; keep it "
+            "below command_timeout_s minus the loop's latency (about 0.1 s)",
             range=(0.0, 3600.0),
         ),
         ParamSpec(
