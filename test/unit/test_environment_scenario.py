@@ -160,3 +160,15 @@ def test_environment_forces_cost_per_call(tmp_path, vessel):
         f"\nEnvironment.forces: {best:.1f} us per call (best of 5; {env.waves.n_components} wave components)"
     )
     assert best < 150.0
+
+
+def test_wave_params_without_building_the_environment(tmp_path, vessel):
+    sec, _ = _env_section(tmp_path, SCENARIO)
+    params = Environment.wave_params(sec)
+    assert params is not None and params == Environment.from_section(sec, vessel, seed=1).waves.params
+    off, _ = _env_section(
+        tmp_path, SCENARIO.replace("  waves:\n", "  waves:\n    enabled: false\n"), "nw.yaml"
+    )
+    assert Environment.wave_params(off) is None
+    calm, _ = _env_section(tmp_path, "scenario: {}\n", "calm.yaml")
+    assert Environment.wave_params(calm) is None

@@ -39,7 +39,7 @@ import numpy as np
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.environment import Environment
+from dp_core.environment import Environment, WaveParams
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
@@ -209,17 +209,18 @@ class SimResult:
 
 
 def make_wave_motion(
-    environment: Environment, vessel_params: Any, dt: float, vessel_file: Any = "vessel"
+    wave_params: WaveParams | None, vessel_params: Any, dt: float, vessel_file: Any = "vessel"
 ) -> WaveFrequencyMotion | None:
     """The first-order wave-motion model of a run, or None when it has no first-order waves.
+
+    ``wave_params`` is the run's sea state (``Environment.wave_params`` of its scenario).
 
     Raises
     ------
     ConfigError
-        If the environment has first-order waves but the vessel lacks ``wave_frequency``.
+        If there are first-order waves but the vessel lacks ``wave_frequency``.
     """
-    waves = environment.waves
-    if waves is None or not waves.params.include_first_order:
+    if wave_params is None or not wave_params.include_first_order:
         return None
     if vessel_params.wave_frequency is None:
         raise ConfigError(
@@ -243,7 +244,10 @@ def build(scenario: Scenario) -> dict[str, Any]:
     vessel = PLANTS[scenario.plant](vp)
     seed = scenario.seed
     environment = Environment.from_section(scenario.environment, vp, seed)
-    wave_motion = make_wave_motion(environment, vp, scenario.dt, scenario.files["vessel"])
+    waves = environment.waves
+    wave_motion = make_wave_motion(
+        None if waves is None else waves.params, vp, scenario.dt, scenario.files["vessel"]
+    )
     return {
         "vessel_params": vp,
         "vessel": vessel,

@@ -175,9 +175,8 @@ class VesselPlant(Node):
             sc = Scenario.load(p["scenario_file"])
             vp = load_vessel(sc.files["vessel"])
             tp = load_thrusters(sc.files["thrusters"])
-            # Built only to learn whether the scenario has first-order waves.
-            env = Environment.from_section(sc.environment, vp, sc.seed)
-            wave_motion = make_wave_motion(env, vp, sc.dt, sc.files["vessel"])
+            wave_params = Environment.wave_params(sc.environment)
+            wave_motion = make_wave_motion(wave_params, vp, sc.dt, sc.files["vessel"])
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.scenario = sc

@@ -98,6 +98,14 @@ def sub_seed(seed: int, part: str) -> int:
     return int(np.random.SeedSequence([int(seed), _SEED_KEYS[part]]).generate_state(1, np.uint64)[0])
 
 
+def _enabled_part(sec: Section, key: str) -> Section | None:
+    """The ``key`` sub-mapping of an environment, or None when absent or ``enabled: false``."""
+    if key not in sec:
+        return None
+    sub = sec.section(key)
+    return sub if sub.boolean("enabled", True) else None
+
+
 class EnvForces(NamedTuple):
     """Environment output at one instant.
 
@@ -177,6 +185,16 @@ class Environment:
         current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
 
+    @staticmethod
+    def wave_params(sec: Section) -> WaveParams | None:
+        """The sea state of an ``environment:`` mapping, or None without (enabled) waves.
+
+        Reads only the ``waves:`` part: cheaper than building the environment when a
+        node only needs to know the sea state (the plant, for its wave-motion model).
+        """
+        waves_sec = _enabled_part(sec, "waves")
+        return None if waves_sec is None else WaveParams.from_section(waves_sec)
+
     def air_velocity_ned(self, t: float) -> np.ndarray:
         """Air velocity over ground ``[V_n, V_e]`` (m/s), zero without wind.
 
@@ -217,21 +235,14 @@ class Environment:
         """
         sec.reject_unknown({"current", "wind", "waves", "ramp"})
         ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
-
-        def part(key: str) -> Section | None:
-            if key not in sec:
-                return None
-            sub = sec.section(key)
-            return sub if sub.boolean("enabled", True) else None
-
-        current_sec, wind_sec, waves_sec = part("current"), part("wind"), part("waves")
+        current_sec, wind_sec = _enabled_part(sec, "current"), _enabled_part(sec, "wind")
         current = wind = waves = None
         if current_sec is not None:
             current = Current(CurrentParams.from_section(current_sec), sub_seed(seed, "current"))
         if wind_sec is not None:
             wind = Wind(WindParams.from_section(wind_sec), vessel_params, sub_seed(seed, "wind"))
-        if waves_sec is not None:
-            params = WaveParams.from_section(waves_sec)
+        params = cls.wave_params(sec)
+        if params is not None:
             model = (
                 wave_load_model
                 if wave_load_model is not None
