@@ -323,14 +323,9 @@ class Wind:
         if len(eta) != 3 or len(nu) != 3:
             raise ValueError(f"eta and nu must have 3 elements, got {len(eta)} and {len(nu)}")
         speed, beta = self.speed_direction(t)
-        psi = float(eta[2])
-        # air velocity in NED is -speed [cos beta, sin beta]; rotate into body (R(psi)^T)
-        rel = beta - psi
-        u_air = -speed * math.cos(rel)
-        v_air = -speed * math.sin(rel)
-        u_rw = float(nu[0]) - u_air
-        v_rw = float(nu[1]) - v_air
-        return math.hypot(u_rw, v_rw), -math.atan2(v_rw, u_rw)
+        # air velocity in NED: -speed [cos beta, sin beta] (it blows away from beta)
+        air = (-speed * math.cos(beta), -speed * math.sin(beta))
+        return self.relative_wind_from_air(air, float(eta[2]), nu)
 
     @staticmethod
     def relative_wind_from_air(air_ned: Any, psi: float, nu: Any) -> tuple[float, float]:
