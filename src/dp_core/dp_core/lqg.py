@@ -869,9 +869,12 @@ class ObserverController:
         Noise model of the Kalman estimator.
     dt : float
         Control period (s).
-    wind_feedforward : WindFeedForward, optional
+    wind_feedforward : WindFeedForwardParams, optional
         Wind feed-forward (:mod:`dp_core.feedforward`): the demand becomes
         ``tau_fb - tau_ff`` and the estimator takes ``tau_ff`` as a known force.
+    windage : object, optional
+        The vessel's windage (``area_frontal_wind``, ``area_lateral_wind``, ``loa``);
+        required with ``wind_feedforward``.
     """
 
     def __init__(
@@ -880,16 +883,15 @@ class ObserverController:
         D: Any,
         estimator: EstimatorParams,
         dt: float,
-        wind_feedforward: WindFeedForward | None = None,
+        wind_feedforward: WindFeedForwardParams | None = None,
+        windage: Any = None,
     ) -> None:
         self._M, self._D = _check_plant(M, D)
         self._Minv = np.linalg.inv(self._M)
         self.estimator = KalmanEstimator(self._M, self._D, estimator, dt)
-        if wind_feedforward is not None and not isinstance(wind_feedforward, WindFeedForward):
-            raise ValueError(
-                f"wind_feedforward must be WindFeedForward, got {type(wind_feedforward).__name__}"
-            )
-        self.wind_feedforward = wind_feedforward
+        self._windage = windage
+        self._ff_setting: tuple[WindFeedForwardParams | None, float] = (wind_feedforward, dt)
+        self.wind_feedforward: WindFeedForward | None = make_wind_feedforward(wind_feedforward, windage, dt)
         self._ff = np.zeros(3)  # feed-forward estimate of the wind load of this period
         self._tau_d = np.zeros(3)  # last feedback demand
         self._tau_applied = np.zeros(3)  # what the thrusters achieved (estimator input)
@@ -990,6 +992,15 @@ class ObserverController:
         self._tau_applied += self._ff
         self._saturated = bool(saturated)
 
+    def _redesign_observer(
+        self, estimator: EstimatorParams, wind_feedforward: WindFeedForwardParams | None, dt: float
+    ) -> None:
+        """New estimator noise model; a changed feed-forward setting starts it afresh."""
+        self.estimator.redesign(estimator, dt)
+        if (wind_feedforward, dt) != self._ff_setting:
+            self.wind_feedforward = make_wind_feedforward(wind_feedforward, self._windage, dt)
+            self._ff_setting = (wind_feedforward, dt)
+
     # -- subclass hooks ----------------------------------------------------------------
     def _law(self, nd: float, ed: float, psid: float) -> np.ndarray:
         raise NotImplementedError
@@ -1029,14 +1040,7 @@ class LQGController(ObserverController):
     def __init__(self, M: Any, D: Any, params: LQGParams, windage: Any = None) -> None:
         if not isinstance(params, LQGParams):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
-        self._windage = windage
-        super().__init__(
-            M,
-            D,
-            params.estimator,
-            params.dt,
-            make_wind_feedforward(params.wind_feedforward, windage, params.dt),
-        )
+        super().__init__(M, D, params.estimator, params.dt, params.wind_feedforward, windage)
         self._z = np.zeros(3)  # integral of e_b (m*s, m*s, rad*s)
         self._xu = np.zeros(9)  # [e_b, nu_hat, tau] of the last period
         self._xz = np.zeros(9)  # [e_b, nu_hat, z] regulator input
@@ -1072,9 +1076,7 @@ class LQGController(ObserverController):
         """
         if not isinstance(params, LQGParams):
             raise ValueError(f"params must be LQGParams, got {type(params).__name__}")
-        self.estimator.redesign(params.estimator, params.dt)
-        if params.wind_feedforward != self.params.wind_feedforward or params.dt != self.params.dt:
-            self.wind_feedforward = make_wind_feedforward(params.wind_feedforward, self._windage, params.dt)
+        self._redesign_observer(params.estimator, params.wind_feedforward, params.dt)
         self._design(params)
 
     @property

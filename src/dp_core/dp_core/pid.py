@@ -43,7 +43,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.feedforward import WindFeedForwardParams, make_wind_feedforward, wind_feedforward_section
+from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.lqg import (
     EstimatorParams,
     ObserverController,
@@ -260,14 +260,7 @@ class PIDController(ObserverController):
     def __init__(self, M: Any, D: Any, params: PIDParams, windage: Any = None) -> None:
         if not isinstance(params, PIDParams):
             raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
-        self._windage = windage
-        super().__init__(
-            M,
-            D,
-            params.estimator,
-            params.dt,
-            make_wind_feedforward(params.wind_feedforward, windage, params.dt),
-        )
+        super().__init__(M, D, params.estimator, params.dt, params.wind_feedforward, windage)
         self._z = np.zeros(3)  # integral of the NED error (m*s, m*s, rad*s)
         self._e = np.zeros(3)  # NED error of the last period
         self._ref = np.zeros(9)  # [eta_d (3), eta_d_dot (3), eta_d_ddot (3)], heading unwrapped
@@ -295,9 +288,7 @@ class PIDController(ObserverController):
         """New tuning; estimate, integral and reference-filter state are kept."""
         if not isinstance(params, PIDParams):
             raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
-        self.estimator.redesign(params.estimator, params.dt)
-        if params.wind_feedforward != self.params.wind_feedforward or params.dt != self.params.dt:
-            self.wind_feedforward = make_wind_feedforward(params.wind_feedforward, self._windage, params.dt)
+        self._redesign_observer(params.estimator, params.wind_feedforward, params.dt)
         self._design(params)
 
     @property
