@@ -212,7 +212,7 @@ class _ConstantLoads:
 
 
 def test_first_order_and_newman_drift_exact_for_two_components():
-    p = WaveParams(hs=2.0, tp=8.0, n_frequencies=2)
+    p = WaveParams(hs=2.0, tp=8.0, n_frequencies=2, drift_band=10.0)  # one band: the full Newman sum
     waves = Waves(p, _ConstantLoads(), seed=9)
     c = waves.components
     eta = np.array([5.0, -3.0, 0.4])
@@ -230,6 +230,31 @@ def test_first_order_and_newman_drift_exact_for_two_components():
     np.testing.assert_allclose(waves.mean_drift(0.4), _ConstantLoads.D * np.sum(c.amplitude**2), rtol=1e-12)
 
 
+def test_drift_band_keeps_close_pairs_and_drops_distant_ones():
+    """Two components: their difference-frequency term is summed only when their bands touch."""
+    for band, kept in ((2.0, True), (0.05, False)):
+        p = WaveParams(hs=2.0, tp=8.0, n_frequencies=2, drift_band=band)
+        waves = Waves(p, _ConstantLoads(), seed=9)
+        c = waves.components
+        assert abs(c.omega[1] - c.omega[0]) > 2 * 0.05  # the two bins are ~1 rad/s apart
+        for t in (0.0, 7.3, 100.0):
+            theta = c.omega * t + c.phase
+            a1, a2 = c.amplitude
+            cross = 2 * a1 * a2 * math.cos(theta[0] - theta[1]) if kept else 0.0
+            exp2 = _ConstantLoads.D * (a1**2 + a2**2 + cross)
+            np.testing.assert_allclose(waves.force(t, np.array([0.0, 0.0, 0.4]))[1], exp2, rtol=1e-9)
+
+
+def _banded_newman(c, D, theta, drift_band):
+    """Brute-force O(N^2) double sum of the module docstring (the fast sum is O(N))."""
+    b = np.floor((c.omega - c.omega.min()) / drift_band)
+    w = np.abs(b[:, None] - b[None, :]) <= 1
+    a = c.amplitude
+    cos = np.cos(theta[:, None] - theta[None, :])
+    pair = w * a[:, None] * a[None, :] * cos  # (N, N)
+    return np.array([np.sum(pair * 0.5 * (d[:, None] + d[None, :])) for d in D])
+
+
 def test_heading_grid_interpolation_matches_direct_evaluation(parametric):
     p = WaveParams(hs=3.0, tp=8.0, direction_from=0.2, n_frequencies=60)
     waves = Waves(p, parametric, seed=4)
@@ -242,8 +267,7 @@ def test_heading_grid_interpolation_matches_direct_evaluation(parametric):
     for t in np.linspace(0.0, 300.0, 25):
         theta = c.omega * t + c.phase
         exp1 = (F * c.amplitude * np.exp(1j * theta)).sum(axis=1).real
-        q = np.sum(c.amplitude * np.exp(1j * theta))
-        exp2 = ((D * c.amplitude * np.exp(1j * theta)).sum(axis=1) * np.conj(q)).real
+        exp2 = _banded_newman(c, D, theta, p.drift_band)
         tau1, tau2 = waves.force(t, np.array([0.0, 0.0, psi]))
         errs.append(np.concatenate([np.abs(tau1 - exp1)[:2], np.abs(tau2 - exp2)[:2], exp1[:2], exp2[:2]]))
     errs = np.abs(np.array(errs))
@@ -262,6 +286,35 @@ def test_slowly_varying_drift_averages_to_the_mean_drift(parametric):
     np.testing.assert_allclose(tau2.mean(axis=0)[:2], waves.mean_drift(psi)[:2], rtol=0.05)
     assert tau2[:, 1].std() > 0.2 * abs(tau2[:, 1].mean())  # it does vary slowly
     assert np.all(waves.force(10.0, eta)[0] == 0.0)  # first order switched off
+
+
+def test_slow_drift_is_slow_and_full_newman_is_not(parametric):
+    """The exp6 sea: the banded drift has (almost) nothing above 2 x drift_band, the
+    full-band Newman sum half of its variance above 0.3 rad/s; both have the same mean."""
+    from scipy import signal
+
+    psi = 0.0
+    kw = dict(hs=4.0, tp=10.0, direction_from=math.radians(45.0), spreading=2.0, include_first_order=False)
+    dt = 0.5
+    t = np.arange(0.0, 4 * 3600.0, dt)
+    eta = np.array([0.0, 0.0, psi])
+    out = {}
+    for name, band in (("banded", 0.1), ("full", 100.0)):
+        waves = Waves(WaveParams(**kw, drift_band=band), parametric, seed=6)
+        y = np.array([waves.force(ti, eta)[1][1] for ti in t])  # sway
+        f, pxx = signal.welch(y - y.mean(), fs=1.0 / dt, nperseg=4096)
+        om = 2 * math.pi * f
+        above = np.trapezoid(pxx[om > 0.25], f[om > 0.25]) / np.trapezoid(pxx, f)
+        out[name] = (y.mean(), waves.mean_drift(psi)[1], above, y.min())
+        print(
+            f"\n{name}: sway drift mean {y.mean() / 1e3:.0f} kN (mean_drift {out[name][1] / 1e3:.0f}), "
+            f"min {y.min() / 1e3:.0f} kN, variance above 0.25 rad/s {100 * above:.1f} %"
+        )
+    assert out["banded"][1] == out["full"][1]  # the diagonal (mean drift) is untouched
+    for name in out:
+        assert out[name][0] == pytest.approx(out[name][1], rel=0.1)
+    assert out["banded"][2] < 0.02
+    assert out["full"][2] > 0.3
 
 
 def test_force_cost_per_call(parametric):
@@ -289,6 +342,8 @@ def test_force_cost_per_call(parametric):
         ({"hs": 2.0, "tp": 8.0, "spreading": 2.0, "n_directions": 1}, "n_directions"),
         ({"hs": 2.0, "tp": 8.0, "n_directions": 4}, "n_directions"),
         ({"hs": 2.0, "tp": 8.0, "omega_min": 1.0, "omega_max": 0.5}, "omega_min"),
+        ({"hs": 2.0, "tp": 8.0, "drift_band": 0.0}, "drift_band"),
+        ({"hs": 2.0, "tp": 8.0, "drift_band": math.inf}, "drift_band"),
     ],
 )
 def test_params_reject_bad_values(kw, match):
@@ -320,6 +375,10 @@ def test_from_section_units_and_errors():
     short = WaveParams.from_section(_sec({"hs": {"value": 2, "unit": "m"}, "tp": tp, "spreading": 2}))
     assert (long.n_frequencies, long.n_directions) == (100, 1)
     assert (short.n_frequencies, short.n_directions) == (40, 5)
+    assert long.drift_band == 0.1
+    hs = {"value": 2, "unit": "m"}
+    band = {"value": 0.05, "unit": "rad/s"}
+    assert WaveParams.from_section(_sec({"hs": hs, "tp": tp, "drift_band": band})).drift_band == 0.05
     bad = [
         ({"hs": {"value": 0, "unit": "m"}, "tp": tp}, "hs"),
         ({"hs": {"value": -2, "unit": "m"}, "tp": tp}, "hs"),
@@ -331,6 +390,8 @@ def test_from_section_units_and_errors():
         ({"hs": {"value": 2, "unit": "m"}, "tp": tp, "n_directions": 5}, "n_directions"),
         ({"hs": {"value": 2, "unit": "m"}, "tp": tp, "n_frequencies": 0}, "n_frequencies"),
         ({"hs": {"value": 2, "unit": "m"}, "tp": tp, "height": 3}, "height"),
+        ({"hs": hs, "tp": tp, "drift_band": {"value": 0, "unit": "rad/s"}}, "drift_band"),
+        ({"hs": hs, "tp": tp, "drift_band": {"value": 0.1, "unit": "m"}}, "drift_band"),
     ]
     for data, key in bad:
         with pytest.raises(ConfigError, match=f"^scen.yaml: environment.waves.{key}: "):

@@ -37,6 +37,7 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         n_directions: 5
         include_first_order: true
         include_second_order: true
+        drift_band: {value: 0.1, unit: rad/s}   # slowly varying drift: component pairs < 0.1-0.2 rad/s apart
 
 ``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
 smoothly over that time (:meth:`Environment.ramp`).

@@ -39,12 +39,29 @@ Loads
 -----
 First order: ``tau1 = sum_c A_c |F(omega_c, beta_c)| cos(omega_c t - k_c . x + eps_c + phase)``.
 Second order: Newman's (1974) approximation of the difference-frequency QTF,
-``T_ij = (D_i + D_j) / 2``, which sums exactly in O(N)::
+``T_ij = (D_i + D_j) / 2``, kept to small difference frequencies::
 
-    tau2 = sum_i sum_j A_i A_j (D_i + D_j)/2 cos(theta_i - theta_j) = Re[P conj(Q)],
-    P = sum_i A_i D_i e^{j theta_i},   Q = sum_i A_i e^{j theta_i},   theta_i = omega_i t - k_i . x + eps_i
+    tau2 = sum_i sum_j w_ij A_i A_j (D_i + D_j)/2 cos(theta_i - theta_j)
+    theta_i = omega_i t - k_i . x + eps_i
 
-(mean drift ``sum A_i^2 D_i`` plus the slowly varying drift at the difference frequencies).
+(mean drift ``sum A_i^2 D_i`` plus the slowly varying drift at the difference
+frequencies).  Newman's approximation replaces the off-diagonal QTF by its
+diagonal, which is only valid when ``omega_i - omega_j`` is small (Newman 1974;
+Faltinsen 1990 sec. 5.4), and the low-frequency vessel model it drives is meant for
+the slow motion (DP natural periods of one to a few minutes).  Summed over the whole
+wave band (``w_ij = 1``) it gave, in the Hs 4 m sea of exp6, half of the "slowly
+varying" sway and yaw variance above 0.3 rad/s (periods under 21 s) and sway peaks
+11 times the mean drift.  So the pairs are weighted by their difference frequency:
+the components are grouped into bands of width ``drift_band`` (``b_i = floor((omega_i
+- omega_min) / drift_band)``) and ``w_ij = 1`` when ``|b_i - b_j| <= 1``, else 0.  Every
+pair closer than ``drift_band`` is kept, none further apart than twice it (a taper
+between), every diagonal term is kept (the mean drift is exact), and the sum is still
+O(N)::
+
+    tau2 = Re[sum_b P_b conj(Q_{b-1} + Q_b + Q_{b+1})],
+    P_b = sum_{i in b} A_i D_i e^{j theta_i},   Q_b = sum_{i in b} A_i e^{j theta_i}
+
+A ``drift_band`` wider than the wave band gives the full Newman sum.
 
 Because the RAOs depend on the heading only through ``beta``, ``A_c F_c`` and
 ``A_c D_c`` are precomputed at construction on a heading grid (default every 5 deg)
@@ -403,6 +420,10 @@ DEFAULT_BAND = (0.5, 3.0)
 #: Default numbers of frequency and direction bins, indexed by "short-crested".
 DEFAULT_N_FREQUENCIES = {False: 100, True: 40}
 DEFAULT_N_DIRECTIONS = {False: 1, True: 5}
+#: Default difference-frequency band of the slowly varying drift (rad/s): every pair
+#: of components under 0.1 rad/s apart (periods over 63 s, the DP natural periods of
+#: one to a few minutes) is summed, none over 0.2 rad/s (31 s) apart.
+DEFAULT_DRIFT_BAND = 0.1
 
 
 @dataclass(frozen=True)
@@ -431,6 +452,10 @@ class WaveParams:
         Frequency band (rad/s); ``None`` = ``(0.5, 3.0) * 2 pi / Tp``.
     include_first_order, include_second_order : bool
         Compute the first-order force and/or the second-order drift.
+    drift_band : float
+        Width (rad/s) of the difference-frequency bands of the slowly varying drift
+        (module docstring): pairs of components closer than this are summed, none
+        further apart than twice it.  Default ``DEFAULT_DRIFT_BAND``.
     """
 
     hs: float
@@ -444,6 +469,7 @@ class WaveParams:
     omega_max: float | None = None
     include_first_order: bool = True
     include_second_order: bool = True
+    drift_band: float = DEFAULT_DRIFT_BAND
 
     def __post_init__(self) -> None:
         if self.n_frequencies is None:
@@ -461,6 +487,8 @@ class WaveParams:
             raise ValueError(f"gamma must be >= 1, got {self.gamma}")
         if self.spreading < 0.0:
             raise ValueError(f"spreading must be >= 0, got {self.spreading}")
+        if not (math.isfinite(self.drift_band) and self.drift_band > 0.0):
+            raise ValueError(f"drift_band must be finite and > 0 rad/s, got {self.drift_band}")
         if self.n_frequencies < 1:
             raise ValueError(f"n_frequencies must be >= 1, got {self.n_frequencies}")
         if self.spreading == 0.0 and self.n_directions != 1:
@@ -501,6 +529,7 @@ class WaveParams:
             omega_max=sec.quantity("omega_max", "angular_rate", None, gt=0.0),
             include_first_order=sec.boolean("include_first_order", True),
             include_second_order=sec.boolean("include_second_order", True),
+            drift_band=sec.quantity("drift_band", "angular_rate", d["drift_band"].default, gt=0.0),
         )
         try:
             return cls(**params)
@@ -609,15 +638,20 @@ class Waves:
         psi_grid = np.arange(n_grid + 1) * (_TWO_PI / n_grid)
         beta = np.mod(chi[None, :] - psi_grid[:, None], _TWO_PI)  # (n_grid + 1, N)
         om = np.broadcast_to(comp.omega, beta.shape)
-        rows = np.zeros((n_grid + 1, 7, n), dtype=complex)
+        rows = np.zeros((2, n_grid + 1, 3, n), dtype=complex)  # [first order, drift]
         if params.include_first_order:
-            rows[:, 0:3, :] = np.moveaxis(_force_complex(load_model, om, beta), 0, 1) * self._amp
+            rows[0] = np.moveaxis(_force_complex(load_model, om, beta), 0, 1) * self._amp
         if params.include_second_order:
-            rows[:, 3:6, :] = np.moveaxis(np.asarray(load_model.drift(om, beta)), 0, 1) * self._amp
-        rows[:, 6, :] = self._amp
+            rows[1] = np.moveaxis(np.asarray(load_model.drift(om, beta)), 0, 1) * self._amp
         if not np.all(np.isfinite(rows)):
             raise ValueError("wave load model returned non-finite values")
-        self._rows = np.ascontiguousarray(rows)
+        self._rows1 = np.ascontiguousarray(rows[0])
+        self._rows2 = np.ascontiguousarray(rows[1])
+        # difference-frequency bands of the slowly varying drift (module docstring)
+        band = np.floor((comp.omega - comp.omega.min()) / params.drift_band).astype(int)
+        n_bands = int(band.max()) + 1
+        self._band = band
+        self._band_amp = np.where(band[None, :] == np.arange(n_bands)[:, None], self._amp[None, :], 0.0)
         self._key: tuple[float, float, float] | None = None
         self._e = np.ones(n, dtype=complex)
 
@@ -660,12 +694,16 @@ class Waves:
         g0 = min(int(p), self._n_grid - 1)
         w = p - g0
         # rows of grid points g0 and g0 + 1 against the phasors, then linear interpolation
-        # in psi (plain Python on 14 numbers is cheaper than more numpy calls)
-        r = (self._rows[g0 : g0 + 2].reshape(14, -1) @ e).tolist()
-        f1 = [a + w * (b - a) for a, b in zip(r[0:6], r[7:13])]
-        q = r[6].conjugate()  # Q is the same on every grid row
-        tau1 = np.array([f1[0].real, f1[1].real, f1[2].real])
-        tau2 = np.array([(f1[3] * q).real, (f1[4] * q).real, (f1[5] * q).real])
+        # in psi (plain Python on 6 numbers is cheaper than more numpy calls)
+        r = (self._rows1[g0 : g0 + 2].reshape(6, -1) @ e).tolist()
+        tau1 = np.array([a + w * (b - a) for a, b in zip(r[0:3], r[3:6])]).real
+        # slowly varying drift: Re[sum_c A_c D_c e_c conj(S_b(c))], S_b = Q_{b-1} + Q_b + Q_{b+1}
+        q = self._band_amp @ e
+        s = q.copy()
+        s[1:] += q[:-1]
+        s[:-1] += q[1:]
+        r = (self._rows2[g0 : g0 + 2].reshape(6, -1) @ (e * s[self._band].conj())).tolist()
+        tau2 = np.array([a + w * (b - a) for a, b in zip(r[0:3], r[3:6])]).real
         return tau1, tau2
 
     def mean_drift(self, psi: float) -> np.ndarray:
@@ -673,5 +711,5 @@ class Waves:
         p = (psi % _TWO_PI) * self._inv_step
         g0 = min(int(p), self._n_grid - 1)
         w = p - g0
-        m = self._rows[g0 : g0 + 2, 3:6, :].real @ self._amp
+        m = self._rows2[g0 : g0 + 2].real @ self._amp
         return m[0] + w * (m[1] - m[0])
