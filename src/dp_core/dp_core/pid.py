@@ -40,7 +40,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
@@ -52,7 +51,7 @@ from dp_core.lqg import (
     _positive,
     conditional_integration,
 )
-from dp_core.vessel import wrap_angle
+from dp_core.reference import ReferenceFilter, reference_filter
 
 __all__ = [
     "PIDController",
@@ -112,27 +111,6 @@ def pid_gains(
     Kd = 2.0 * M @ np.diag(z * wn) - D
     Ki = Kp @ np.diag(1.0 / ti)
     return Kp, Kd, Ki
-
-
-def reference_filter(omega: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold third-order reference filter of one DOF (Fossen 2011, 10.2.1).
-
-    State ``[x_d, x_d_dot, x_d_ddot]``, input the set point r::
-
-        x_d''' = omega^3 (r - x_d) - (2 zeta + 1) omega^2 x_d' - (2 zeta + 1) omega x_d''
-
-    Returns
-    -------
-    Ad : numpy.ndarray, shape (3, 3)
-    Bd : numpy.ndarray, shape (3, 1)
-    """
-    w, z = float(omega), float(zeta)
-    if not (math.isfinite(w) and w > 0 and math.isfinite(z) and z > 0 and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"omega, zeta and dt must be finite and > 0, got {omega}, {zeta}, {dt}")
-    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-(w**3), -(2 * z + 1) * w**2, -(2 * z + 1) * w]])
-    B = np.array([[0.0], [0.0], [w**3]])
-    Ad, Bd, _, _, _ = cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt, method="zoh")
-    return Ad, Bd
 
 
 @dataclass(frozen=True)
@@ -263,9 +241,7 @@ class PIDController(ObserverController):
         super().__init__(M, D, params.estimator, params.dt, params.wind_feedforward, windage)
         self._z = np.zeros(3)  # integral of the NED error (m*s, m*s, rad*s)
         self._e = np.zeros(3)  # NED error of the last period
-        self._ref = np.zeros(9)  # [eta_d (3), eta_d_dot (3), eta_d_ddot (3)], heading unwrapped
-        self._ref_started = False
-        self._ref_in = np.zeros(12)  # [reference state (9), set point (3)]
+        self._reference = ReferenceFilter(params.ref_omega, params.ref_zeta, params.dt)
         self._x = np.zeros(9)  # [e_b, e_b_dot, R^T z] control-law input
         self._design(params)
 
@@ -274,14 +250,7 @@ class PIDController(ObserverController):
         Kp, Kd, Ki = pid_gains(self._M, self._D, wn, params.zeta, params.integral_time)
         self.params = params
         self._gains = PIDGains(Kp=Kp, Kd=Kd, Ki=Ki, omega_n=wn)
-        # reference filter of the three DOF as one (9,) state ordered [x (3), v (3), a (3)]
-        Ar, Br = np.zeros((9, 9)), np.zeros((9, 3))
-        for i in range(3):
-            Ad, Bd = reference_filter(params.ref_omega[i], params.ref_zeta[i], params.dt)
-            idx = [i, 3 + i, 6 + i]
-            Ar[np.ix_(idx, idx)] = Ad
-            Br[idx, i] = Bd[:, 0]
-        self._ArBr = np.hstack([Ar, Br])
+        self._reference.redesign(params.ref_omega, params.ref_zeta, params.dt)
         self._K = np.hstack([Kp, Kd, Ki])
 
     def redesign(self, params: PIDParams) -> None:
@@ -304,29 +273,12 @@ class PIDController(ObserverController):
     @property
     def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference-filter output ``(eta_d, eta_d_dot, eta_d_ddot)`` in NED, heading wrapped."""
-        eta_d = self._ref[0:3].copy()
-        eta_d[2] = wrap_angle(float(eta_d[2]))
-        return eta_d, self._ref[3:6].copy(), self._ref[6:9].copy()
-
-    def _advance_reference(self, nd: float, ed: float, psid: float) -> None:
-        est = self.estimator
-        ref = self._ref
-        if not self._ref_started:
-            ref[:] = 0.0
-            ref[0:3] = (est._n, est._e, est._psi)
-            self._ref_started = True
-            return
-        # heading input taken the short way round from the filter's own heading
-        ri = self._ref_in
-        ri[0:9] = ref
-        ri[9:12] = (nd, ed, ref[2] + wrap_angle(psid - ref[2]))
-        self._ref = self._ArBr @ ri
+        return self._reference.output
 
     def _law(self, nd: float, ed: float, psid: float) -> np.ndarray:
-        self._advance_reference(nd, ed, psid)
-        ref = self._ref
-        xd, yd, pd, vxd, vyd, rd = ref[0:6].tolist()
         est = self.estimator
+        ref = self._reference.step((est._n, est._e, est._psi), (nd, ed, psid))
+        xd, yd, pd, vxd, vyd, rd = ref[0:6].tolist()
         en, ee, epsi = self._error_ned(xd, yd, pd)
         self._e[:] = (en, ee, epsi)
         c, s = math.cos(est._psi), math.sin(est._psi)
