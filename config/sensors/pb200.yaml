@@ -33,6 +33,14 @@ sensors:
       value: 10.0
       unit: Hz
       source: "estimate: 10 Hz heading output, typical of a marine heading sensor and the controller rate"
+    rate_of_turn_sigma:
+      value: 0.1
+      unit: deg/s
+      source: >-
+        estimate: the PB200 sends a rate of turn (NMEA ROT, 2 Hz by default, configurable
+        like the heading) from its solid-state rate gyro; Airmar states no accuracy for
+        it, 0.1 deg/s (6 deg/min) 1-sigma white noise is a conservative figure for a
+        MEMS rate gyro; sent with every heading sample (sensor_msgs/Imu angular_velocity)
     bias: {value: 0.0, unit: deg, source: "no bias by default (fault tests set one)"}
     dropout_probability: 0.0   # probability a heading sample is lost (fault tests)
     noise: true

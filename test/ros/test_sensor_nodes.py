@@ -196,7 +196,14 @@ def test_sensors_sample_truth_drop_garbage_and_report(graph: Sim) -> None:
         assert m.header.frame_id == "imu_link"
         np.testing.assert_allclose(m.orientation_covariance[8], s_psi**2)
         assert m.orientation_covariance[0] == m.orientation_covariance[4] == frames.UNUSED_VARIANCE
-        assert m.angular_velocity_covariance[0] == -1.0 and m.linear_acceleration_covariance[0] == -1.0
+        assert m.linear_acceleration_covariance[0] == -1.0
+        # rate of turn (pb200.yaml gives its sigma): FLU z, variance of that sigma
+        assert m.angular_velocity_covariance[0] == m.angular_velocity_covariance[4] == frames.UNUSED_VARIANCE
+        np.testing.assert_allclose(m.angular_velocity_covariance[8], SENSORS.gyro.rate_sigma**2)
+    s_rate = SENSORS.gyro.rate_sigma
+    rates = np.array([convert.parse_imu_rate(m) for m in imu])  # truth at rest: r = 0
+    assert abs(rates.mean()) < 4 * s_rate / math.sqrt(len(imu))
+    assert 0.7 * s_rate < rates.std() < 1.3 * s_rate
     for node in ("gps", "gyro"):
         sim.wait_diag(node, ok, "sampling at", since=w0)
 

@@ -78,6 +78,7 @@ class _Gps(NamedTuple):
 
 class _Gyro(NamedTuple):
     psi: float
+    rate: float | None = None  # rate of turn (rad/s, NED), None when the Imu has none
 
 
 def wind_feedforward_specs(ff: WindFeedForwardParams | None) -> list[ParamSpec]:
@@ -335,7 +336,7 @@ class ControllerNode(Node, ABC):
             self.gps_wait_timeouts += 1
             self._waiting_gps = False
             self._cycle(self.next_tick, late=True)
-        self._gyro_new = _Gyro(psi)
+        self._gyro_new = _Gyro(psi, convert.parse_imu_rate(msg))
         self._gyro_time = t
         if self.next_tick is None:
             self.next_tick = t

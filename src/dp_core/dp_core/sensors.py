@@ -119,6 +119,7 @@ class LocalFrame:
 # Airmar PB200 (thesis 2.2.4, ref. [15]): GPS 3 m, heading 2 deg.
 _PB200_GPS_SIGMA = 3.0
 _PB200_HEADING_SIGMA = math.radians(2.0)
+_PB200_RATE_SIGMA = math.radians(0.1)  # estimate, see config/sensors/pb200.yaml
 # Default datum: open sea in the central North Sea.
 _DEFAULT_LAT0 = math.radians(58.0)
 _DEFAULT_LON0 = math.radians(2.0)
@@ -211,6 +212,10 @@ class GyroParams:
         Probability in [0, 1) that a sample is lost.
     enabled_noise : bool
         False turns the random noise off (bias and dropouts still apply).
+    rate_sigma : float or None
+        Standard deviation (rad/s) of the white noise on the rate of turn sent with
+        each heading (default 0.1 deg/s, an estimate for the PB200); None = the
+        sensor gives no rate of turn.
     """
 
     sigma: float = _PB200_HEADING_SIGMA
@@ -218,17 +223,24 @@ class GyroParams:
     bias: float = 0.0
     dropout_probability: float = 0.0
     enabled_noise: bool = True
+    rate_sigma: float | None = _PB200_RATE_SIGMA
 
     def __post_init__(self) -> None:
         _check_common(self.rate_hz, self.dropout_probability, self.sigma, "sigma")
         _finite(self.bias, "bias")
+        if self.rate_sigma is not None:
+            _check(
+                _finite(self.rate_sigma, "rate_sigma") >= 0.0,
+                f"rate_sigma must be >= 0, got {self.rate_sigma}",
+            )
 
     @classmethod
     def from_section(cls, sec: Section) -> GyroParams:
         """Build from a ``gyro:`` mapping (deg, Hz; every key optional)."""
-        sec.reject_unknown({"sigma", "rate", "bias", "dropout_probability", "noise"})
+        sec.reject_unknown({"sigma", "rate", "bias", "dropout_probability", "noise", "rate_of_turn_sigma"})
         d = cls()
         return cls(
+            rate_sigma=sec.quantity("rate_of_turn_sigma", "angular_rate", d.rate_sigma, ge=0.0),
             sigma=sec.quantity("sigma", "angle", d.sigma, ge=0.0),
             rate_hz=sec.quantity("rate", "frequency", d.rate_hz, gt=0.0),
             bias=sec.quantity("bias", "angle", d.bias),
@@ -337,10 +349,16 @@ class GpsReading(NamedTuple):
 
 
 class GyroReading(NamedTuple):
-    """One heading measurement (rad, wrapped to (-pi, pi]) and its sigma (rad)."""
+    """One heading measurement (rad, wrapped to (-pi, pi]) and its sigma (rad).
+
+    ``rate`` is the rate of turn (rad/s, NED: positive to starboard) with its sigma
+    ``rate_sigma`` (rad/s), both None from a sensor without one.
+    """
 
     psi: float
     sigma: float
+    rate: float | None = None
+    rate_sigma: float | None = None
 
 
 class WindReading(NamedTuple):
@@ -441,18 +459,35 @@ class Gyro(_Sensor):
     def __init__(self, params: GyroParams, seed: int) -> None:
         super().__init__(params, seed, _GYRO_KEY)
         self._sigma = params.sigma if params.enabled_noise else 0.0
+        self._rate_sigma = None
+        if params.rate_sigma is not None:
+            self._rate_sigma = params.rate_sigma if params.enabled_noise else 0.0
+            # own stream: switching the rate on leaves the heading noise as it was
+            self._rate_noise = np.random.default_rng(
+                np.random.SeedSequence(int(seed), spawn_key=(_GYRO_KEY, 2))
+            )
 
-    def measure(self, t: float, psi: float) -> GyroReading | None:
-        """Sample heading ``psi`` (rad) at time ``t`` (s); None if the sample drops out.
+    def measure(self, t: float, psi: float, r: float | None = None) -> GyroReading | None:
+        """Sample heading ``psi`` (rad) and yaw rate ``r`` (rad/s) at time ``t`` (s).
 
-        Call once per sample period; each call draws the next noise sample.
+        Returns None if the sample drops out.  The rate of turn is measured when the
+        sensor has one (``params.rate_sigma``) and ``r`` is given.  Call once per sample
+        period; each call draws the next noise sample.
         """
         _finite(t, "t")
         psi = _finite(psi, "psi")
         noise = float(self._noise.standard_normal())
+        rate = None
+        if self._rate_sigma is not None:
+            rate_noise = float(self._rate_noise.standard_normal())
+            if r is not None:
+                rate = _finite(r, "r") + self._rate_sigma * rate_noise
         if self._drop.random() < self.params.dropout_probability:
             return None
-        return GyroReading(wrap_angle(psi + self.params.bias + self._sigma * noise), self._sigma)
+        heading = wrap_angle(psi + self.params.bias + self._sigma * noise)
+        if rate is None:
+            return GyroReading(heading, self._sigma)
+        return GyroReading(heading, self._sigma, rate, self._rate_sigma)
 
 
 class Anemometer(_Sensor):

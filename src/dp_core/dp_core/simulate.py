@@ -344,7 +344,7 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
                 gps_new = r
                 last_gps = (r.north, r.east)
         if k % gyro_every == 0:
-            r = gyro.measure(t, eta[2])
+            r = gyro.measure(t, eta[2], nu[2])
             if r is not None:
                 gyro_new = r
                 last_gyro = r.psi

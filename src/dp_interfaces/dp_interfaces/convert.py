@@ -47,6 +47,7 @@ __all__ = [
     "parse_air_velocity",
     "parse_apparent_wind",
     "parse_imu",
+    "parse_imu_rate",
     "parse_joint_state",
     "parse_navsatfix",
     "parse_odometry",
@@ -236,13 +237,23 @@ def parse_navsatfix(msg: Any) -> tuple[float, float, float, float | None, float 
     return lat, lon, float(msg.altitude), math.sqrt(cov[1, 1]), math.sqrt(cov[0, 0])
 
 
-def imu_msg(psi_ned: float, sigma_psi: float, stamp: Stamp, frame_id: str = FRAME_IMU) -> Imu:
+def imu_msg(
+    psi_ned: float,
+    sigma_psi: float,
+    stamp: Stamp,
+    frame_id: str = FRAME_IMU,
+    rate_ned: float | None = None,
+    sigma_rate: float | None = None,
+) -> Imu:
     """``sensor_msgs/Imu`` carrying a gyrocompass heading ``psi_ned`` (rad, clockwise from north).
 
     Orientation is the ENU yaw quaternion; ``orientation_covariance`` has the
-    yaw variance ``sigma_psi^2`` and ``UNUSED_VARIANCE`` for roll and pitch.
-    Angular velocity and linear acceleration are not measured:
-    ``*_covariance[0] = -1`` (REP-145).
+    yaw variance ``sigma_psi^2`` and ``UNUSED_VARIANCE`` for roll and pitch.  With
+    ``rate_ned`` (rad/s, the NED yaw rate, positive to starboard) the rate of turn is
+    ``angular_velocity.z`` (FLU: ``-rate_ned``) with the variance ``sigma_rate^2`` and
+    ``UNUSED_VARIANCE`` for roll and pitch rate; without it the angular velocity is
+    unknown.  Linear acceleration is not measured.  Unknown: ``*_covariance[0] = -1``
+    (REP-145).
     """
     if not (math.isfinite(sigma_psi) and sigma_psi >= 0.0):
         raise ValueError(f"sigma_psi must be finite and >= 0, got {sigma_psi}")
@@ -252,7 +263,17 @@ def imu_msg(psi_ned: float, sigma_psi: float, stamp: Stamp, frame_id: str = FRAM
     msg.orientation_covariance = np.diag([UNUSED_VARIANCE, UNUSED_VARIANCE, float(sigma_psi) ** 2]).ravel()
     unknown = np.zeros(9)
     unknown[0] = -1.0
-    msg.angular_velocity_covariance = unknown
+    if rate_ned is None:
+        msg.angular_velocity_covariance = unknown
+    else:
+        if not math.isfinite(rate_ned):
+            raise ValueError(f"rate_ned must be finite, got {rate_ned}")
+        if sigma_rate is None or not (math.isfinite(sigma_rate) and sigma_rate >= 0.0):
+            raise ValueError(f"sigma_rate must be finite and >= 0 with a rate, got {sigma_rate}")
+        msg.angular_velocity.z = -float(rate_ned)
+        msg.angular_velocity_covariance = np.diag(
+            [UNUSED_VARIANCE, UNUSED_VARIANCE, float(sigma_rate) ** 2]
+        ).ravel()
     msg.linear_acceleration_covariance = unknown.copy()
     return msg
 
@@ -265,6 +286,13 @@ def parse_imu(msg: Any) -> tuple[float, float | None]:
     if cov[0] == -1.0 or cov[8] == 0.0:
         return psi, None
     return psi, math.sqrt(cov[8])
+
+
+def parse_imu_rate(msg: Any) -> float | None:
+    """The NED yaw rate (rad/s) of an Imu-like message, or None when its angular velocity is unknown."""
+    if float(msg.angular_velocity_covariance[0]) == -1.0:
+        return None
+    return -float(msg.angular_velocity.z)
 
 
 def joint_state_msg(

@@ -215,7 +215,10 @@ def validate_navsatfix(msg: Any, frame_id: str | None = None) -> Reason:
 
 @_never_raises
 def validate_imu(msg: Any, frame_id: str | None = None) -> Reason:
-    """Check a ``sensor_msgs/Imu`` used as a heading: orientation present and unit, sane covariance."""
+    """Check a ``sensor_msgs/Imu`` used as a heading: orientation present and unit, sane covariance.
+
+    A rate of turn (angular velocity covariance not unknown) must be finite with a sane covariance.
+    """
 
     def cov() -> Reason:
         c = np.asarray(msg.orientation_covariance, dtype=float).ravel()
@@ -223,11 +226,20 @@ def validate_imu(msg: Any, frame_id: str | None = None) -> Reason:
             return "orientation unknown (covariance[0] = -1)"
         return check_covariance(c, 3, "orientation covariance")
 
+    def rate() -> Reason:
+        c = np.asarray(msg.angular_velocity_covariance, dtype=float).ravel()
+        if c.size == 9 and c[0] == -1.0:
+            return None  # no rate of turn: allowed
+        if not math.isfinite(float(msg.angular_velocity.z)):
+            return "angular_velocity.z not finite"
+        return check_covariance(c, 3, "angular velocity covariance")
+
     return _first(
         lambda: check_frame(msg.header, frame_id),
         lambda: _check_stamp(msg.header),
         cov,
         lambda: check_quaternion(msg.orientation),
+        rate,
     )
 
 

@@ -5,9 +5,13 @@ Subscribes ``/dp/vessel/odom`` (plant ground truth), samples the heading at
 ``sigma_deg``, bias and dropouts from the sensors file) and publishes
 ``/dp/sensors/gyro/imu``: orientation = the ENU yaw quaternion of the
 measured heading, ``orientation_covariance`` diag(UNUSED_VARIANCE,
-UNUSED_VARIANCE, sigma^2) (rad^2), angular velocity and linear acceleration
-unknown (``covariance[0] = -1``, REP-145).  The covariance states the rated
-accuracy ``sigma_deg`` also when ``noise_enabled`` is false.
+UNUSED_VARIANCE, sigma^2) (rad^2).  With ``rate_of_turn`` (default: when the
+sensors file gives a ``rate_of_turn_sigma``) the rate of turn, with white noise of
+``rate_of_turn_sigma_deg_s``, is ``angular_velocity.z`` (FLU) with the covariance
+diag(UNUSED_VARIANCE, UNUSED_VARIANCE, sigma_rate^2); otherwise the angular
+velocity is unknown.  Linear acceleration is unknown (``covariance[0] = -1``,
+REP-145).  The covariances state the rated accuracies also when
+``noise_enabled`` is false.
 
 Run::
 
@@ -60,6 +64,17 @@ class GyroNode(SensorNode):
                 range=(0.0, 90.0),
             ),
             ParamSpec(
+                "rate_of_turn",
+                gyro.rate_sigma is not None,
+                "send the rate of turn in angular_velocity.z, default: the sensors_file gives its sigma",
+            ),
+            ParamSpec(
+                "rate_of_turn_sigma_deg_s",
+                float(math.degrees(gyro.rate_sigma if gyro.rate_sigma is not None else math.radians(0.1))),
+                "1-sigma rate-of-turn noise (deg/s; rad/s inside), default from sensors_file",
+                range=(0.0, 10.0),
+            ),
+            ParamSpec(
                 "noise_enabled",
                 bool(gyro.enabled_noise),
                 "add the random noise (false: ideal heading, covariance still from sigma_deg)",
@@ -72,15 +87,26 @@ class GyroNode(SensorNode):
             rate_hz=values["rate_hz"],
             sigma=math.radians(values["sigma_deg"]),
             enabled_noise=values["noise_enabled"],
+            rate_sigma=math.radians(values["rate_of_turn_sigma_deg_s"]) if values["rate_of_turn"] else None,
         )
         return Gyro(params, values["seed"])
 
     def sample(self, t: float, eta: np.ndarray, nu: np.ndarray) -> Imu | None:
-        reading = self.model.measure(t, float(eta[2]))
+        reading = self.model.measure(t, float(eta[2]), float(nu[2]))  # nu: body FRD, r = NED yaw rate
         if reading is None:
             return None
         sigma = math.radians(self.values["sigma_deg"])
-        return convert.imu_msg(reading.psi, sigma, t, frame_id=self.values["frame_id"])
+        rate_sigma = (
+            math.radians(self.values["rate_of_turn_sigma_deg_s"]) if reading.rate is not None else None
+        )
+        return convert.imu_msg(
+            reading.psi,
+            sigma,
+            t,
+            frame_id=self.values["frame_id"],
+            rate_ned=reading.rate,
+            sigma_rate=rate_sigma,
+        )
 
 
 def main(args: Sequence[str] | None = None) -> int:
