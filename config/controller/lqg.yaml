@@ -7,8 +7,8 @@
 #   R  = diag(1/max_force^2)                        on [X, Y, N]
 #   Qi = diag(1/(max_error * integral_time)^2)      on the integral of e_b (eq. 36)
 # With these numbers the discrete closed loop (M, D of config/vessel/supply.yaml)
-# has surge/sway poles at |s| = 0.085-0.096 rad/s (natural periods 65-75 s,
-# damping ratio 0.75), yaw at 0.19 rad/s (damping 0.9), and three integral poles
+# has surge/sway poles at |s| = 0.093-0.105 rad/s (natural periods 60-68 s,
+# damping ratio 0.75), yaw at 0.26 rad/s (damping 0.8), and three integral poles
 # at 1/integral_time; the DP band stays well below the 0.5-1 rad/s of the waves.
 dt:
   value: 0.1
@@ -26,18 +26,21 @@ anti_windup: true    # conditional integration while the allocation saturates
 command_filter:
   time_constant:
     surge:
-      value: 2.0
+      value: 3.0
       unit: s
       source: >-
-        tuned in batch sweeps of exp2/exp5/exp6 over (surge, sway, yaw) time
-        constants 0-5 s: with (2, 1, 2) s the exp6 > 0.2 Hz command RMS drops from
+        re-tuned with the reference filter, the rate of turn and the stiffer regulator
+        below: 3 s brings the exp6 > 0.2 Hz angle-command RMS from 0.94 to 0.71 deg (seed 6)
+        with the hold maxima unchanged within 0.2 m. Earlier, in batch sweeps of
+        exp2/exp5/exp6 over (surge, sway, yaw) time constants 0-5 s: with (2, 1, 2) s the exp6 > 0.2 Hz command RMS drops from
         0.016 to 0.006 (fraction) and 3.6 to 1.3 deg (angle), exp5/exp6 hold errors
         unchanged within 1 %, exp2 overshoot 1.8 m / 2.4 deg (was 3.8 m / 4.6 deg)
     sway:
-      value: 2.0
+      value: 3.0
       unit: s
       source: >-
-        re-tuned with the wave-frequency states and the thruster bias
+        as surge (3 s, with the reference filter exp2's overshoot no longer limits it);
+        before: re-tuned with the wave-frequency states and the thruster bias
         (config/thrusters/azimuths.yaml allocation_bias 0.2): (2, 2, 3) s gives an
         exp6 > 0.2 Hz angle-command RMS of 0.88 deg (1.15 deg with sway 1 s) and exp2
         overshoot 0.69 m / 0.67 deg; (2, 2, 2) s raised the exp2 heading overshoot to
@@ -69,19 +72,42 @@ wind_feedforward:
     unit: "1"
     source: "estimate: same windage centroid as the environment model (dp_core.environment.wind)"
 
+# Set-point reference filter (dp_core.reference, Fossen 2011 sec. 10.2.1): a new set
+# point, or an offset start, becomes a smooth critically damped trajectory that the
+# regulator follows, so the regulator can be stiff against disturbances without the
+# step response overshooting through the azimuths' slew and thrust-rate limits.
+reference_filter:
+  omega:
+    surge:
+      value: 0.05
+      unit: rad/s
+      source: "choice: about half the position loop's |s| (~0.1 rad/s); a 10 m step takes ~2 min"
+    sway: {value: 0.05, unit: rad/s, source: "choice: as surge"}
+    yaw:
+      value: 0.08
+      unit: rad/s
+      source: "choice: under half the yaw loop's |s|; a 10 deg step takes ~80 s"
+  zeta:
+    surge: {value: 1.0, unit: "1", source: "choice: critical damping, the reference does not overshoot"}
+    sway: {value: 1.0, unit: "1", source: "choice: as surge"}
+    yaw: {value: 1.0, unit: "1", source: "choice: as surge"}
+
 regulator:
   max_error:
     surge:
-      value: 3.0
+      value: 2.5
       unit: m
       source: >-
-        choice: thesis fig. 16 accepts overshoots below 5 m; 3 m is the GPS 1-sigma
-        (config/sensors/pb200.yaml), below which a correction is not worth thrust
-    sway: {value: 3.0, unit: m, source: "choice: same as surge (round footprint)"}
+        tuned: a quarter of the 10 m hold limit of exp5/exp6; batch sweeps of exp2/exp5 and
+        exp6 seeds 1, 4, 6, 7, 12 (3 m before the reference filter, which kept exp2's
+        overshoot in check, and the band-limited wave drift): exp6 seed 6 max 9.4 -> 8.8 m
+    sway: {value: 2.5, unit: m, source: "tuned with surge (round footprint)"}
     yaw:
-      value: 3.0
+      value: 1.5
       unit: deg
-      source: "choice: thesis fig. 16 accepts heading overshoots below 5 deg; 1.5 x the 2 deg gyro sigma"
+      source: >-
+        tuned in the same sweeps: with the rate of turn in the filter the yaw loop can be
+        stiff (3 deg before); 2 deg left exp6 seed 7 at 5.1 deg, 1.5 deg gives 4.8 deg
   max_velocity:
     surge:
       value: 0.5
@@ -124,16 +150,18 @@ estimator:
   # Qn = B diag(process_noise^2) B'.
   process_noise:
     surge:
-      value: 2.0e5
+      value: 3.0e5
       unit: N
       source: >-
-        thesis 3.2.2 gives 1e5 (the order of the largest expected disturbance, read as
+        re-tuned to 3e5 with the band-limited wave drift (dp_core.environment.waves), which
+        left the > 0.2 Hz command RMS room: exp6 seed 6 max 12.1 -> 9.6 m (with the rate of
+        turn). Before: thesis 3.2.2 gives 1e5 (the order of the largest expected disturbance, read as
         N per sqrt(Hz) of white force); raised to 2e5 once the WF states below take the
         first-order wave motion: batch sweeps of exp2/5/6 (5 seeds) gave a faster
         low-frequency estimate in wave-drift groups (exp6 seed 6 max 28 -> 24 m, p95 of
         seeds 1-5 down 1.5-2 m) at the cost of > 0.2 Hz azimuth-angle command RMS
         (1.1-1.4 -> 1.7-2.7 deg); 3e5 lowers the max further (21 m) but doubles that cost
-    sway: {value: 2.0e5, unit: N, source: "tuned with surge in the same sweeps"}
+    sway: {value: 3.0e5, unit: N, source: "tuned with surge in the same sweeps"}
     yaw:
       value: 1.0e6
       unit: N*m
@@ -195,3 +223,10 @@ estimator:
     north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}
+  rate_of_turn_sigma:
+    value: 0.1
+    unit: deg/s
+    source: >-
+      config/sensors/pb200.yaml: the PB200's rate of turn; the yaw rate tells the filter
+      within a few samples that a yaw moment has changed, where the 2 deg heading noise
+      needs tens of seconds

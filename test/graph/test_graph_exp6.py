@@ -128,11 +128,6 @@ def test_holds_like_the_batch_experiment(graph_run, batch_metrics) -> None:
     assert head.max() < 1.3 * batch_metrics["heading_max_deg"]
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="known miss inherited from the batch experiment 6 (see test_experiments.py): "
-    "the shipped tuning exceeds 10 m / 5 deg in this sea; the graph realisation varies run to run",
-)
 def test_holds_within_the_issue_bounds(graph_run) -> None:
     horiz, head = _graph_errors(graph_run)
     assert horiz.max() < 10.0

@@ -54,26 +54,11 @@ def test_exp4_current_with_integral_returns_to_set_point() -> None:
     assert m["horizontal_max_m"] < 0.2, "error after 900 s"
 
 
-# Known misses of the shipped tuning, measured (batch, deterministic) and kept visible:
-# strict xfail, so a change that meets the issue's number makes these tests fail until
-# the marker is removed.  See the issue notes and results/experiments.md.
-MISS_EXP6_HOLD = (
-    "known miss: exp6 max horizontal error 13.6 m (target < 10 m) in wave-drift groups near t = 1600 s"
-    " (sway drift up to -0.86 MN over 5 s) where the forward azimuth saturates; seeds 1-12: 8 of 12 < 10 m"
-)
-MISS_EXP6_HEADING = (
-    "known miss: exp6 max heading error 6.5 deg (target < 5 deg) at t = 1100 s, a wave-drift yaw-moment"
-    " group (-7 to -13.5 MN m in 5 s) before a saturation of the forward azimuth; p95 3.1 deg"
-)
-
-
 @pytest.mark.parametrize(
     "name",
     [
         "exp5_full_environment",
-        pytest.param(
-            "exp6_full_environment_noise", marks=pytest.mark.xfail(strict=True, reason=MISS_EXP6_HOLD)
-        ),
+        "exp6_full_environment_noise",
     ],
 )
 def test_full_environment_holds_position(name: str) -> None:
@@ -87,9 +72,7 @@ def test_full_environment_holds_position(name: str) -> None:
     "name",
     [
         "exp5_full_environment",
-        pytest.param(
-            "exp6_full_environment_noise", marks=pytest.mark.xfail(strict=True, reason=MISS_EXP6_HEADING)
-        ),
+        "exp6_full_environment_noise",
     ],
 )
 def test_full_environment_holds_heading(name: str) -> None:

@@ -49,8 +49,11 @@ def rotation(psi: float) -> np.ndarray:
 
 
 def load_feedback() -> LQGParams:
-    """The shipped settings without the wind feed-forward (tested in test_feedforward.py)."""
-    return dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    """The shipped settings without the wind feed-forward (tested in test_feedforward.py) and
+    without the set-point reference filter (tested below): the regulator acts on the set point."""
+    return dataclasses.replace(
+        load_lqg(LQG_YAML), wind_feedforward=None, reference_omega=None, reference_zeta=None
+    )
 
 
 @pytest.fixture(scope="module")
@@ -168,9 +171,9 @@ def test_table1_untuned_closed_loops_keep_plant_eigenvalues():
 def test_shipped_yaml_follows_brysons_rule(shipped):
     assert shipped.dt == pytest.approx(0.1)
     assert shipped.integral and shipped.anti_windup
-    np.testing.assert_allclose(shipped.Q[:3], 1.0 / np.array([3.0, 3.0, 3.0 * DEG]) ** 2)
+    np.testing.assert_allclose(shipped.Q[:3], 1.0 / np.array([2.5, 2.5, 1.5 * DEG]) ** 2)
     np.testing.assert_allclose(shipped.R, 1.0 / np.array([2e5, 2e5, 7e6]) ** 2)
-    np.testing.assert_allclose(shipped.Qi, 1.0 / (np.array([3.0, 3.0, 3.0 * DEG]) * 60.0) ** 2)
+    np.testing.assert_allclose(shipped.Qi, 1.0 / (np.array([2.5, 2.5, 1.5 * DEG]) * 60.0) ** 2)
     np.testing.assert_allclose(shipped.estimator.sigma, [3.0, 3.0, 2.0 * DEG])
     np.testing.assert_allclose(bryson([2.0, 0.5]), [0.25, 4.0])
 
@@ -186,7 +189,7 @@ def _write_variant(tmp_path, old: str, new: str) -> Path:
 @pytest.mark.parametrize(
     ("old", "new", "key"),
     [
-        ("value: 3.0\n      unit: m\n", "value: -3.0\n      unit: m\n", "regulator.max_error.surge"),
+        ("value: 2.5\n      unit: m\n", "value: -2.5\n      unit: m\n", "regulator.max_error.surge"),
         ("value: 0.1\n  unit: s", "value: 0.0\n  unit: s", "dt"),
         ("integral: true", "integral: yes please", "integral"),
         (
@@ -293,7 +296,7 @@ def test_without_integral_offset_matches_lqr_stiffness(shipped):
     """Thesis fig. 17: no integral, constant load -> offset e = K_pos^-1 d."""
     params = dataclasses.replace(shipped, integral=False)
     d = np.array([8e4, -6e4, 1.5e6])
-    ctl, eta, _ = run_closed_loop(params, np.zeros(3), np.zeros(3), 1500.0, d_body=d)
+    ctl, eta, _ = run_closed_loop(params, np.zeros(3), np.zeros(3), 3000.0, d_body=d)
     e_b = np.linalg.solve(ctl.gains.K[:, :3], d)  # tau = -K_pos e_b = -d at rest
     expected = rotation(e_b[2]) @ e_b  # e_b is in the body frame of the (offset) heading
     assert np.linalg.norm(expected[:2]) > 1.0  # a real offset
@@ -343,7 +346,7 @@ def test_estimator_uses_achieved_force():
     b = LQGController(M, D, load_feedback())
     for ctl in (a, b):
         tau = ctl.step(gps(30.0, 0.0), gyro(0.0), np.zeros(3))
-        assert abs(tau[0]) > 1e5
+        assert abs(tau[0]) > 5e4  # first step of the 3 s command low-pass
     a.report_applied(np.zeros(3), True)  # nothing delivered
     a.step(None, None, np.zeros(3))
     b.step(None, None, np.zeros(3))  # no report: assumes the demand was delivered
@@ -390,9 +393,9 @@ def test_multirate_fusion_tracks_a_moving_vessel(shipped):
     rms = np.sqrt(np.mean(errs**2, axis=0))
     assert np.all(rms[:2] < 1.5)  # m, from 3 m GPS noise
     assert rms[2] < 1.0 * DEG  # from 2 deg gyro noise
-    # m/s; 0.051 with the shipped process noise 2e5 N (raised from 1e5 N with the WF
-    # states, to follow wave-drift loads faster: config/controller/lqg.yaml)
-    assert np.all(rms[3:5] < 0.06)
+    # m/s; 0.055-0.065 with the shipped process noise 3e5 N (raised from 1e5 N with the
+    # WF states and the band-limited drift, to follow drift loads faster: config/controller/lqg.yaml)
+    assert np.all(rms[3:5] < 0.08)
     # the vessel turned through +-180 deg on the way without a jump in the estimate
     assert plant.eta[2] > math.pi
     # periodic (not steady-state) covariance: smallest at a GPS fix, growing until the next
@@ -402,6 +405,40 @@ def test_multirate_fusion_tracks_a_moving_vessel(shipped):
     P = est.covariance
     np.testing.assert_allclose(P, P.T, atol=1e-12 * np.abs(P).max())
     assert np.min(np.linalg.eigvalsh(P)) > 0.0
+
+
+def test_rate_of_turn_sharpens_the_yaw_estimate(shipped):
+    """Heading 2 deg at 10 Hz alone vs. with a 0.1 deg/s rate of turn, on a vessel turned
+    by an unknown, varying yaw moment: the yaw-rate and heading estimates get better."""
+    assert shipped.estimator.rate_sigma == pytest.approx(0.1 * DEG)
+    out = {}
+    for use_rate in (False, True):
+        rng = np.random.default_rng(3)
+        est = KalmanEstimator(M, D, shipped.estimator, shipped.dt)
+        plant = LinearPlant([0.0, 0.0, 0.0], shipped.dt)
+        errs = []
+        for k in range(3000):
+            d = (0.0, 0.0, 3e6 * math.sin(2 * math.pi * k * shipped.dt / 60.0))  # unknown to the filter
+            est.predict(np.zeros(3))
+            xy = tuple(plant.eta[:2] + 3.0 * rng.standard_normal(2)) if k % 10 == 0 else None
+            psi = plant.eta[2] + 2 * DEG * rng.standard_normal()
+            rate = plant.nu[2] + 0.1 * DEG * rng.standard_normal()
+            est.correct(xy, psi, rate if use_rate else None)
+            plant.step(np.zeros(3), d)
+            if k > 1000:
+                eta_hat, nu_hat = est.estimate
+                e_psi = (eta_hat[2] - plant.eta[2] + math.pi) % (2 * math.pi) - math.pi
+                errs.append([e_psi, nu_hat[2] - plant.nu[2]])
+        out[use_rate] = np.sqrt(np.mean(np.array(errs) ** 2, axis=0))
+    g, r = np.degrees(out[False]), np.degrees(out[True])
+    print(f"\nyaw estimate RMS (heading deg, rate deg/s): gyro only {g}, with rate {r}")
+    assert out[True][1] < 0.85 * out[False][1]
+    assert out[True][0] < 0.7 * out[False][0]
+    no_rate = dataclasses.replace(shipped.estimator, rate_sigma=None)
+    est = KalmanEstimator(M, D, no_rate, shipped.dt)
+    est.correct((0.0, 0.0), 0.0)
+    est.correct(None, None, 0.5)  # a rate without a rate_sigma is not used
+    np.testing.assert_array_equal(est.estimate[1], np.zeros(3))
 
 
 def test_gps_dropout_grows_position_uncertainty(shipped):
@@ -494,3 +531,46 @@ def test_estimator_params_type_checked(shipped):
         KalmanEstimator(M, D, shipped, 0.1)
     with pytest.raises(ValueError, match="process_noise"):
         EstimatorParams(np.array([1.0, -1.0, 1.0]), np.ones(3), 1.0, np.ones(3))
+
+
+# -- set-point reference filter ------------------------------------------------------
+def test_reference_filter_smooths_a_setpoint_step():
+    """With the shipped reference filter a 20 m / 10 deg step starts at zero demand, the
+    reference moves monotonically (no overshoot) and reaches the set point; a re-design
+    keeps it where it is."""
+    params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    assert params.reference_omega is not None
+    ctl = LQGController(M, D, params)
+    sp = np.array([20.0, 0.0, 10 * DEG])
+    tau0 = ctl.step(gps(0.0, 0.0), gyro(0.0), sp)
+    np.testing.assert_allclose(tau0, 0.0, atol=1e-9)  # the reference starts at the vessel
+    refs = []
+    for k in range(6000):  # 600 s, vessel held at the start (no plant): only the reference moves
+        ctl.step(None, None, sp)
+        refs.append(ctl.reference[0].copy())
+        if k == 100:
+            ctl.redesign(params)
+    refs = np.array(refs)
+    assert np.all(np.diff(refs[:, 0]) >= -1e-9) and np.all(np.diff(refs[:, 2]) >= -1e-12)
+    assert refs[:, 0].max() <= 20.0 + 1e-6 and refs[:, 2].max() <= 10 * DEG + 1e-9
+    np.testing.assert_allclose(refs[-1], sp, atol=1e-3)
+    # half-way after about 1.7 / omega (third-order, critically damped)
+    t_half = 0.1 * (np.argmax(refs[:, 0] > 10.0) + 1)
+    assert 1.0 / params.reference_omega[0] < t_half < 3.0 / params.reference_omega[0]
+
+
+def test_reference_filter_closed_loop_has_no_overshoot():
+    params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    _, eta, _ = run_closed_loop(params, [10.0, 10.0, 10 * DEG], np.zeros(3), 400.0)
+    assert np.all(eta[:, 0] > -0.5) and np.all(eta[:, 1] > -0.5) and np.all(eta[:, 2] > -0.5 * DEG)
+    assert np.hypot(eta[-1, 0], eta[-1, 1]) < 0.5 and abs(eta[-1, 2]) < 0.5 * DEG
+
+
+def test_reference_filter_yaml_errors(tmp_path):
+    text = LQG_YAML.read_text()
+    bad = tmp_path / "lqg.yaml"
+    bad.write_text(text.replace("reference_filter:\n  omega:", "reference_filter:\n  omegas:", 1))
+    with pytest.raises(ConfigError, match="reference_filter"):
+        load_lqg(bad)
+    with pytest.raises(ValueError, match="both"):
+        dataclasses.replace(load_lqg(LQG_YAML), reference_zeta=None)

@@ -114,7 +114,7 @@ def test_bad_time_constants_rejected(shipped, bad):
 
 def test_bad_yaml_time_constant_is_a_config_error(tmp_path):
     text = LQG_YAML.read_text()
-    old = "    sway:\n      value: 2.0\n      unit: s"
+    old = "    sway:\n      value: 3.0\n      unit: s"
     assert old in text
     path = tmp_path / "lqg.yaml"
     path.write_text(text.replace(old, "    sway:\n      value: -1.0\n      unit: s"))

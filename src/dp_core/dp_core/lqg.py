@@ -78,6 +78,7 @@ from dp_core.feedforward import (
     make_wind_feedforward,
     wind_feedforward_section,
 )
+from dp_core.reference import ReferenceFilter
 from dp_core.vessel import wrap_angle as _wrap
 
 __all__ = [
@@ -369,6 +370,10 @@ class EstimatorParams:
         Rn = diag(sigma**2) per sample.
     wave_model : WaveModelParams or None
         Wave-frequency motion states (wave filtering); None = no WF states.
+    rate_sigma : float or None
+        Standard deviation (rad/s) of a rate-of-turn measurement per sample (the
+        heading sensor's yaw rate, which includes the wave-frequency yaw rate);
+        None = rates are not used.
     """
 
     process_noise: np.ndarray
@@ -376,6 +381,7 @@ class EstimatorParams:
     bias_time: float
     sigma: np.ndarray
     wave_model: WaveModelParams | None = None
+    rate_sigma: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "process_noise", _positive("process_noise", self.process_noise, (3,)))
@@ -388,14 +394,29 @@ class EstimatorParams:
         if self.wave_model is not None and not isinstance(self.wave_model, WaveModelParams):
             kind = type(self.wave_model).__name__
             raise ValueError(f"wave_model must be WaveModelParams or None, got {kind}")
+        if self.rate_sigma is not None:
+            r = float(self.rate_sigma)
+            if not (math.isfinite(r) and r > 0.0):
+                raise ValueError(f"rate_sigma must be finite and > 0 rad/s, got {self.rate_sigma}")
+            object.__setattr__(self, "rate_sigma", r)
 
     @classmethod
     def from_section(cls, sec: Section) -> EstimatorParams:
         """Read an ``estimator:`` mapping (see ``config/controller/lqg.yaml``)."""
-        sec.reject_unknown({"process_noise", "bias_change", "bias_time", "measurement_sigma", "wave_model"})
+        sec.reject_unknown(
+            {
+                "process_noise",
+                "bias_change",
+                "bias_time",
+                "measurement_sigma",
+                "rate_of_turn_sigma",
+                "wave_model",
+            }
+        )
         force3 = ("force", "force", "moment")
         wave = sec.section("wave_model") if "wave_model" in sec else None
         return cls(
+            rate_sigma=sec.quantity("rate_of_turn_sigma", "angular_rate", None, gt=0.0),
             wave_model=None if wave is None else WaveModelParams.from_section(wave),
             process_noise=_dof_quantities(sec, "process_noise", force3),
             bias_change=_dof_quantities(sec, "bias_change", force3),
@@ -436,6 +457,9 @@ class LQGParams:
     wind_feedforward : WindFeedForwardParams or None
         Wind feed-forward from the measured apparent wind (:mod:`dp_core.feedforward`);
         None = off.
+    reference_omega, reference_zeta : numpy.ndarray, shape (3,), or None
+        Set-point reference filter (:mod:`dp_core.reference`): natural frequency
+        (rad/s) and damping per DOF; None = the regulator acts on the set point itself.
     """
 
     Q: np.ndarray
@@ -447,12 +471,21 @@ class LQGParams:
     anti_windup: bool = True
     command_filter_time: Any = (0.0, 0.0, 0.0)
     wind_feedforward: WindFeedForwardParams | None = None
+    reference_omega: Any = None
+    reference_zeta: Any = None
 
     def __post_init__(self) -> None:
         if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
             raise ValueError(
                 f"wind_feedforward must be WindFeedForwardParams or None, got {self.wind_feedforward!r}"
             )
+        if (self.reference_omega is None) != (self.reference_zeta is None):
+            raise ValueError("reference_omega and reference_zeta must both be given or both be None")
+        if self.reference_omega is not None:
+            object.__setattr__(
+                self, "reference_omega", _positive("reference_omega", self.reference_omega, (3,))
+            )
+            object.__setattr__(self, "reference_zeta", _positive("reference_zeta", self.reference_zeta, (3,)))
         object.__setattr__(self, "Q", _positive("Q", self.Q, (6,)))
         object.__setattr__(self, "R", _positive("R", self.R, (3,)))
         object.__setattr__(self, "Qi", _positive("Qi", self.Qi, (3,)))
@@ -483,7 +516,16 @@ class LQGParams:
         ``Qi = 1/(max_error * integral_time)^2``.
         """
         sec.reject_unknown(
-            {"dt", "integral", "anti_windup", "command_filter", "regulator", "estimator", "wind_feedforward"}
+            {
+                "dt",
+                "integral",
+                "anti_windup",
+                "command_filter",
+                "reference_filter",
+                "regulator",
+                "estimator",
+                "wind_feedforward",
+            }
         )
         reg = sec.section("regulator")
         reg.reject_unknown({"max_error", "max_velocity", "max_force", "integral_time"})
@@ -498,6 +540,12 @@ class LQGParams:
         tc.reject_unknown(DOF)
         filter_time = np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
         wind_ff = wind_feedforward_section(sec)
+        ref_omega = ref_zeta = None
+        if "reference_filter" in sec:
+            ref = sec.section("reference_filter")
+            ref.reject_unknown({"omega", "zeta"})
+            ref_omega = _dof_quantities(ref, "omega", ("angular_rate",) * 3)
+            ref_zeta = _dof_quantities(ref, "zeta", ("dimensionless",) * 3)
         try:
             return cls(
                 Q=bryson(np.concatenate([max_error, max_velocity])),
@@ -509,6 +557,8 @@ class LQGParams:
                 anti_windup=sec.boolean("anti_windup", True),
                 command_filter_time=filter_time,
                 wind_feedforward=wind_ff,
+                reference_omega=ref_omega,
+                reference_zeta=ref_zeta,
             )
         except ConfigError:
             raise
@@ -648,6 +698,12 @@ class KalmanEstimator:
         self._F[:3, :3] = np.eye(3)
         self._Ft = self._F.T.copy()
         self._sig2 = (float(params.sigma[0]) ** 2, float(params.sigma[1]) ** 2, float(params.sigma[2]) ** 2)
+        # rate of turn: r plus the WF yaw rate d/dt xi2 = -w0^2 xi1 - 2 zeta w0 xi2 (noise-free part)
+        h = np.zeros(n)
+        h[5] = 1.0
+        if wave is not None:
+            h[9:] = A_w[5]
+        self._rate_h = h
         self._frame = 0.0
 
     def redesign(self, params: EstimatorParams, dt: float | None = None) -> None:
@@ -720,12 +776,13 @@ class KalmanEstimator:
         self._psi = _wrap(self._psi + dpsi)
         s[0 : n - 3] = new[3:n]
 
-    def correct(self, xy: tuple[float, float] | None, psi: float | None) -> None:
-        """Apply a GPS fix ``(north, east)`` (m) and/or a heading ``psi`` (rad).
+    def correct(self, xy: tuple[float, float] | None, psi: float | None, rate: float | None = None) -> None:
+        """Apply a GPS fix ``(north, east)`` (m), a heading ``psi`` (rad) and/or a yaw rate (rad/s).
 
         Before the estimator is initialised the fixes are held until both a
         position and a heading have arrived; the estimate then starts at them
-        with zero velocity and bias.
+        with zero velocity and bias.  A rate is used only when the noise model has
+        a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
         """
         if not self.initialised:
             if xy is not None:
@@ -740,7 +797,7 @@ class KalmanEstimator:
                 self._P = self.P_steady.copy()
                 self.initialised = True
             return
-        if xy is None and psi is None:
+        if xy is None and psi is None and rate is None:
             return
         P = self._P
         if xy is not None:
@@ -776,6 +833,13 @@ class KalmanEstimator:
                 inn = _wrap(psi - self._psi)
                 Ph = P[:, 2]
                 K = Ph / (Ph[2] + self._sig2[2])
+            P = P - np.outer(K, Ph)
+            self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
+        if rate is not None and self.params.rate_sigma is not None:
+            h = self._rate_h
+            inn = rate - float(h[3:] @ self._s[: self._n_states - 3])
+            Ph = P @ h
+            K = Ph / (h @ Ph + self.params.rate_sigma**2)
             P = P - np.outer(K, Ph)
             self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
         self._P = 0.5 * (P + P.T)
@@ -919,8 +983,8 @@ class ObserverController:
         ----------
         gps : object with ``.north``, ``.east`` (m, local NED), or None
             Newest GPS fix since the previous call.
-        gyro : object with ``.psi`` (rad), or None
-            Newest gyrocompass heading since the previous call.
+        gyro : object with ``.psi`` (rad) and optionally ``.rate`` (rad/s, or None), or None
+            Newest gyrocompass heading (and rate of turn) since the previous call.
         setpoint : array_like, shape (3,)
             eta_d = [north (m), east (m), heading (rad)].
         wind : object with ``.speed`` (m/s), ``.angle`` (rad), or None
@@ -941,6 +1005,9 @@ class ObserverController:
         nd, ed, psid = _vector3("setpoint", setpoint)
         xy = None if gps is None else (_finite("gps.north", gps.north), _finite("gps.east", gps.east))
         psi_m = None if gyro is None else _finite("gyro.psi", gyro.psi)
+        rate = (
+            None if gyro is None or getattr(gyro, "rate", None) is None else _finite("gyro.rate", gyro.rate)
+        )
         wff = self.wind_feedforward
         if wind is not None:
             speed, angle = _finite("wind.speed", wind.speed), _finite("wind.angle", wind.angle)
@@ -953,7 +1020,7 @@ class ObserverController:
             if self._have_prev:
                 self._end_of_period()
             est.predict(self._tau_applied)
-        est.correct(xy, psi_m)
+        est.correct(xy, psi_m, rate)
         if not est.initialised:
             self._tau_d[:] = 0.0
             self._tau_applied[:] = 0.0
@@ -1045,6 +1112,7 @@ class LQGController(ObserverController):
         self._xu = np.zeros(9)  # [e_b, nu_hat, tau] of the last period
         self._xz = np.zeros(9)  # [e_b, nu_hat, z] regulator input
         self._tau_lp = np.zeros(3)  # state of the command low-pass (N, N, N*m)
+        self._reference: ReferenceFilter | None = None
         self._design(params)
 
     def _design(self, params: LQGParams) -> None:
@@ -1062,6 +1130,12 @@ class LQGController(ObserverController):
             closed_loop_eigenvalues=eig,
         )
         self._Kfull = np.hstack([K_x, K_e])
+        if params.reference_omega is None:
+            self._reference = None
+        elif self._reference is None:
+            self._reference = ReferenceFilter(params.reference_omega, params.reference_zeta, params.dt)
+        else:  # a re-design keeps the reference where it is
+            self._reference.redesign(params.reference_omega, params.reference_zeta, params.dt)
         self._Iz = np.hstack([Ad_aug[6:9, 0:6], Bd_aug[6:9, :]])  # z[k+1] - z[k] from [x, tau]
         self._WG = self._Minv @ (-K_e)
         # exact ZOH discretisation of 1 / (T s + 1): y += a (u - y), a = 1 - exp(-dt / T)
@@ -1089,13 +1163,24 @@ class LQGController(ObserverController):
         """Integral ``z`` of the body-frame error (m*s, m*s, rad*s)."""
         return self._z.copy()
 
+    @property
+    def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Reference-filter output ``(eta_d, eta_d_dot, eta_d_ddot)`` (NED), or None without one."""
+        return None if self._reference is None else self._reference.output
+
     def _law(self, nd: float, ed: float, psid: float) -> np.ndarray:
-        dn, de, dpsi = self._error_ned(nd, ed, psid)
         est = self.estimator
         c, s = math.cos(est._psi), math.sin(est._psi)
         xz = self._xz
+        if self._reference is None:
+            vn = ve = rd = 0.0
+        else:
+            ref = self._reference.step((est._n, est._e, est._psi), (nd, ed, psid))
+            nd, ed, psid, vn, ve, rd = ref[0:6].tolist()
+        dn, de, dpsi = self._error_ned(nd, ed, psid)
         xz[0:3] = (c * dn + s * de, -s * dn + c * de, dpsi)  # e_b = R(psi_hat)^T (eta_hat - eta_d)
         xz[3:6] = est._s[0:3]
+        xz[3:6] -= (c * vn + s * ve, -s * vn + c * ve, rd)  # nu_hat - R^T eta_d_dot
         xz[6:9] = self._z
         self._xu[0:6] = xz[0:6]
         lp = self._tau_lp
