@@ -311,6 +311,28 @@ def test_imu_msg_heading_and_unknown_fields() -> None:
     psi, s = convert.parse_imu(msg)
     assert psi == pytest.approx(math.pi / 2) and s == pytest.approx(sigma)
     assert validate.validate_imu(msg, "imu_link") is None
+    assert convert.parse_imu_rate(msg) is None  # no rate of turn
+
+
+def test_imu_msg_rate_of_turn_sign_and_bad_values() -> None:
+    from dp_interfaces import convert
+
+    s_rate = math.radians(0.1)
+    msg = convert.imu_msg(0.0, 0.03, 3.0, rate_ned=0.02, sigma_rate=s_rate)  # turning to starboard
+    assert msg.angular_velocity.z == pytest.approx(-0.02)  # FLU: z up, clockwise is negative
+    ac = np.asarray(msg.angular_velocity_covariance)
+    assert ac[8] == pytest.approx(s_rate**2) and ac[0] == ac[4] == UNUSED_VARIANCE
+    assert convert.parse_imu_rate(msg) == pytest.approx(0.02)
+    assert validate.validate_imu(msg, "imu_link") is None
+    msg.angular_velocity.z = math.nan
+    assert "angular_velocity" in validate.validate_imu(msg, "imu_link")
+    msg.angular_velocity.z = 0.0
+    msg.angular_velocity_covariance[8] = math.inf
+    assert "angular velocity covariance" in validate.validate_imu(msg, "imu_link")
+    with pytest.raises(ValueError, match="rate_ned"):
+        convert.imu_msg(0.0, 0.03, 3.0, rate_ned=math.nan, sigma_rate=s_rate)
+    with pytest.raises(ValueError, match="sigma_rate"):
+        convert.imu_msg(0.0, 0.03, 3.0, rate_ned=0.01)
 
 
 def test_wrench_joint_state_pose_msgs() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -262,3 +263,30 @@ def test_without_noise_turns_off_noise_only():
     assert q.gps.sigma_horizontal == p.gps.sigma_horizontal  # the stated accuracy is kept
     r = Gyro(q.gyro, seed=1).measure(0.0, 0.5)
     assert r.psi == pytest.approx(0.51, abs=1e-12) and r.sigma == 0.0
+
+
+def test_gyro_rate_of_turn_noise_and_own_stream():
+    base = load_sensors(DEFAULT).gyro
+    assert base.rate_sigma == pytest.approx(math.radians(0.1))
+    with_rate = Gyro(base, 5)
+    without = Gyro(dataclasses.replace(base, rate_sigma=None), 5)
+    r_true = 0.01
+    rates, same = [], True
+    for k in range(20000):
+        a = with_rate.measure(0.1 * k, 0.2, r_true)
+        b = without.measure(0.1 * k, 0.2, r_true)
+        rates.append(a.rate - r_true)
+        same &= a.psi == b.psi and b.rate is None and a.rate_sigma == base.rate_sigma
+    assert same  # switching the rate on leaves the heading noise as it was
+    assert np.std(rates) == pytest.approx(base.rate_sigma, rel=0.05)
+    assert with_rate.measure(0.0, 0.2).rate is None  # no true rate given: none measured
+    with pytest.raises(ValueError, match="r"):
+        with_rate.measure(0.0, 0.2, math.nan)
+
+
+def test_gyro_rate_of_turn_sigma_bad_yaml(tmp_path):
+    def neg(s):
+        s["gyro"]["rate_of_turn_sigma"] = {"value": -0.1, "unit": "deg/s"}
+
+    with pytest.raises(ConfigError, match=r"gyro\.rate_of_turn_sigma"):
+        load_sensors(_write(tmp_path, neg))
