@@ -703,7 +703,8 @@ class KalmanEstimator:
         h[5] = 1.0
         if wave is not None:
             h[9:] = A_w[5]
-        self._rate_h = h
+        self._rate_idx = np.flatnonzero(h)  # 1 or 3 states: index the few columns, not all of P
+        self._rate_hv = h[self._rate_idx]
         self._frame = 0.0
 
     def redesign(self, params: EstimatorParams, dt: float | None = None) -> None:
@@ -836,10 +837,10 @@ class KalmanEstimator:
             P = P - np.outer(K, Ph)
             self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
         if rate is not None and self.params.rate_sigma is not None:
-            h = self._rate_h
-            inn = rate - float(h[3:] @ self._s[: self._n_states - 3])
-            Ph = P @ h
-            K = Ph / (h @ Ph + self.params.rate_sigma**2)
+            idx, hv = self._rate_idx, self._rate_hv
+            inn = rate - float(hv @ self._s[idx - 3])  # full state x = [p (3), s]
+            Ph = P[:, idx] @ hv
+            K = Ph / (hv @ Ph[idx] + self.params.rate_sigma**2)
             P = P - np.outer(K, Ph)
             self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
         self._P = 0.5 * (P + P.T)
