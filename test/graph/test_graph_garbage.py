@@ -73,6 +73,11 @@ def _garbage(t: float) -> list[tuple[str, type, object]]:
     apparent = convert.apparent_wind_msg(30.0, 0.5, t)
     apparent.vector.y = math.inf
     out.append(("/dp/sensors/anemometer/wind", Vector3Stamped, apparent))
+    apparent_frame = convert.apparent_wind_msg(30.0, 0.5, t, frame_id="map")  # not the body axes
+    out.append(("/dp/sensors/anemometer/wind", Vector3Stamped, apparent_frame))
+    imu_rate = convert.imu_msg(0.3, 0.03, t, rate_ned=0.01, sigma_rate=0.002)
+    imu_rate.angular_velocity.z = NAN
+    out.append(("/dp/sensors/gyro/imu", Imu, imu_rate))
     imu2 = convert.imu_msg(0.3, 0.03, t)
     imu2.orientation.x, imu2.orientation.w = 3.0, 3.0  # not a unit quaternion
     out.append(("/dp/sensors/gyro/imu", Imu, imu2))

@@ -49,7 +49,7 @@ from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel, load_vessel
 from dp_interfaces import convert, validate
-from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
+from dp_interfaces.frames import FRAME_ANEMOMETER, THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.node_util import (
     Diagnostics,
     ParamSpec,
@@ -198,6 +198,13 @@ class ControllerNode(Node, ABC):
                 "WARN on /diagnostics when the newest GPS or gyro reading is older than this (sim s)",
                 range=(0.01, 3600.0),
             ),
+            ParamSpec(
+                "anemometer_frame_id",
+                FRAME_ANEMOMETER,
+                "frame of the apparent wind (axes aligned with base_link, FLU); wind in another "
+                "frame is dropped, since it cannot be rotated into the body frame without tf",
+                read_only=True,
+            ),
         ]
         try:
             self._weight_specs = self.weight_specs(self.file_params)
@@ -251,7 +258,7 @@ class ControllerNode(Node, ABC):
             self,
             Vector3Stamped,
             "/dp/sensors/anemometer/wind",
-            validate.validate_vector3,
+            lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
             self._on_wind,
             self.diagnostics,
         )

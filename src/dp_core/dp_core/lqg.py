@@ -96,6 +96,7 @@ __all__ = [
     "design_gains",
     "linear_model",
     "load_lqg",
+    "reference_filter_section",
     "table1_eigenvalues",
 ]
 
@@ -117,7 +118,11 @@ class WindFix(Protocol):
 
 
 class GyroFix(Protocol):
-    """What :meth:`LQGController.step` reads from a gyrocompass reading (rad)."""
+    """What :meth:`LQGController.step` reads from a gyrocompass reading (rad).
+
+    An optional ``rate`` attribute (rad/s, or None) is the rate of turn
+    (:class:`dp_core.sensors.GyroReading` has one).
+    """
 
     psi: float
 
@@ -252,6 +257,15 @@ def table1_eigenvalues(M: Any, D: Any) -> dict[str, np.ndarray]:
 # ---------------------------------------------------------------------------
 # parameters
 # ---------------------------------------------------------------------------
+def reference_filter_section(sec: Section) -> tuple[np.ndarray, np.ndarray]:
+    """``(omega (rad/s), zeta)`` per DOF from a ``reference_filter:`` mapping (dp_core.reference)."""
+    sec.reject_unknown({"omega", "zeta"})
+    return (
+        _dof_quantities(sec, "omega", ("angular_rate",) * 3),
+        _dof_quantities(sec, "zeta", ("dimensionless",) * 3),
+    )
+
+
 def _dof_quantities(sec: Section, key: str, dims: Sequence[str], names: Sequence[str] = DOF) -> np.ndarray:
     """Read ``key: {surge: q, sway: q, yaw: q}`` (each > 0) into a (3,) SI array."""
     sub = sec.section(key)
@@ -540,12 +554,11 @@ class LQGParams:
         tc.reject_unknown(DOF)
         filter_time = np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
         wind_ff = wind_feedforward_section(sec)
-        ref_omega = ref_zeta = None
-        if "reference_filter" in sec:
-            ref = sec.section("reference_filter")
-            ref.reject_unknown({"omega", "zeta"})
-            ref_omega = _dof_quantities(ref, "omega", ("angular_rate",) * 3)
-            ref_zeta = _dof_quantities(ref, "zeta", ("dimensionless",) * 3)
+        ref_omega, ref_zeta = (
+            reference_filter_section(sec.section("reference_filter"))
+            if "reference_filter" in sec
+            else (None, None)
+        )
         try:
             return cls(
                 Q=bryson(np.concatenate([max_error, max_velocity])),
@@ -871,7 +884,8 @@ class LQGGains:
         The plain regulator (eq. 33) for the same Q, R.
     L : numpy.ndarray, shape (n, 3)
         Steady-state predictor gain from ``control.dlqe`` (estimator with bias states and, n = 15, WF states;
-        all measurements every period); the running filter starts from its covariance.
+        GPS and heading every period, without the rate of turn); the running filter starts from its
+        covariance.
     Ad, Bd : numpy.ndarray
         Zero-order-hold plant (6, 6), (6, 3) at the control period.
     Ad_aug, Bd_aug : numpy.ndarray

@@ -50,6 +50,7 @@ from dp_core.lqg import (
     _dof_quantities,
     _positive,
     conditional_integration,
+    reference_filter_section,
 )
 from dp_core.reference import ReferenceFilter, reference_filter
 
@@ -182,16 +183,15 @@ class PIDParams:
         )
         pid = sec.section("pid")
         pid.reject_unknown({"bandwidth", "zeta", "integral_time"})
-        ref = sec.section("reference_filter")
-        ref.reject_unknown({"omega", "zeta"})
+        ref_omega, ref_zeta = reference_filter_section(sec.section("reference_filter"))
         rate3, num3 = ("angular_rate",) * 3, ("dimensionless",) * 3
         try:
             return cls(
                 bandwidth=_dof_quantities(pid, "bandwidth", rate3),
                 zeta=_dof_quantities(pid, "zeta", num3),
                 integral_time=_dof_quantities(pid, "integral_time", ("time",) * 3),
-                ref_omega=_dof_quantities(ref, "omega", rate3),
-                ref_zeta=_dof_quantities(ref, "zeta", num3),
+                ref_omega=ref_omega,
+                ref_zeta=ref_zeta,
                 estimator=EstimatorParams.from_section(sec.section("estimator")),
                 integral=sec.boolean("integral", True),
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
