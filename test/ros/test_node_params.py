@@ -109,6 +109,20 @@ def test_lqg_wind_feedforward_parameters(context) -> None:
         node.destroy_node()
 
 
+def test_lqg_reference_filter_parameter(context) -> None:
+    node = _lqg(context)
+    try:
+        ref = node.controller._reference
+        assert ref is not None and ref.omega[1] == pytest.approx(0.05)
+        res = node.set_parameters([Parameter("ref_omega_sway_rad_s", value=0.1)])[0]
+        assert res.successful, res.reason
+        assert node.controller._reference is ref and ref.omega[1] == pytest.approx(0.1)  # state kept
+        res = node.set_parameters([Parameter("ref_omega_sway_rad_s", value=0.0)])[0]
+        assert not res.successful and "ref_omega_sway_rad_s" in res.reason
+    finally:
+        node.destroy_node()
+
+
 def test_pid_node_is_a_drop_in(context) -> None:
     params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "pid.yaml"))]
     node = PidControllerNode(context=context, parameter_overrides=params)

@@ -9,6 +9,8 @@ design fails is rejected with the reason).  If the controller file has an
 ``estimator.wave_model`` (wave filtering), its peak frequency, damping and WF
 motion standard deviations are parameters too (the model itself cannot be
 switched on or off at run time: that changes the estimator's state dimension).
+With a ``reference_filter`` in the file, its natural frequencies are parameters
+``ref_omega_{dof}_rad_s`` (as the PID node's); the damping comes from the file.
 The wind feed-forward (:mod:`dp_core.feedforward`) is set by
 ``wind_feedforward_gain`` (0 = off) and ``wind_feedforward_filter_s``; its wind-load
 model (Blendermann row, centroid) comes from the controller file.
@@ -84,6 +86,16 @@ class LqgControllerNode(ControllerNode):
         specs.append(ParamSpec("integral", bool(p.integral), "integral action (eq. 35-38)"))
         specs.append(ParamSpec("anti_windup", bool(p.anti_windup), "conditional integration when saturated"))
         specs += wind_feedforward_specs(p.wind_feedforward)
+        if p.reference_omega is not None:
+            for dof, value in zip(DOF, p.reference_omega):
+                specs.append(
+                    ParamSpec(
+                        f"ref_omega_{dof}_rad_s",
+                        float(value),
+                        "natural frequency of the set-point reference filter (dp_core.reference)",
+                        range=(1e-4, 10.0),
+                    )
+                )
         wm = p.estimator.wave_model
         if wm is not None:
             specs.append(
@@ -123,8 +135,12 @@ class LqgControllerNode(ControllerNode):
             std = np.array([v[f"wave_motion_std_{dof}_{u}"] / f for dof, (u, f) in zip(DOF, _WAVE_STD)])
             wm = WaveModelParams(v["wave_peak_frequency_rad_s"], v["wave_damping"], std)
             estimator = dataclasses.replace(estimator, wave_model=wm)
+        ref_omega = self.file_params.reference_omega
+        if ref_omega is not None:
+            ref_omega = np.array([v[f"ref_omega_{dof}_rad_s"] for dof in DOF])
         return dataclasses.replace(
             self.file_params,
+            reference_omega=ref_omega,
             wind_feedforward=wind_feedforward_from_values(self.file_params.wind_feedforward, v),
             estimator=estimator,
             Q=bryson(np.concatenate([lim["max_error"], lim["max_velocity"]])),
