@@ -223,6 +223,10 @@ estimator:
     north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}
+  # The estimate starts at the mean of the first GPS fixes (and of the headings meanwhile):
+  # one 3 m fix would start it, and the set-point reference filter with it, metres off
+  # (a 6 m excursion at the start of a graph run of exp6); 10 fixes give 0.95 m.
+  initial_fixes: 10
   rate_of_turn_sigma:
     value: 0.1
     unit: deg/s

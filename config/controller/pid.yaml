@@ -103,6 +103,7 @@ estimator:
     north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
     heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}
+  initial_fixes: 10   # as lqg.yaml: the estimate starts at the mean of the first 10 GPS fixes
   rate_of_turn_sigma:
     value: 0.1
     unit: deg/s

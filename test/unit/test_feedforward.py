@@ -164,6 +164,7 @@ def test_environment_apparent_wind_ramps_like_the_load():
 def test_controller_opposes_the_estimated_wind_and_tells_the_observer():
     vessel = Vessel(VP)
     base = load_lqg(REPO / "config" / "controller" / "lqg.yaml")
+    base = dataclasses.replace(base, estimator=dataclasses.replace(base.estimator, initial_fixes=1))
     with_ff = LQGController(vessel.M, vessel.D, base, windage=VP)
     without = LQGController(vessel.M, vessel.D, dataclasses.replace(base, wind_feedforward=None))
     gps, gyro = SimpleNamespace(north=0.0, east=0.0), SimpleNamespace(psi=0.0)

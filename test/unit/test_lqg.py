@@ -48,12 +48,17 @@ def rotation(psi: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def one_fix(p: LQGParams) -> LQGParams:
+    """``p`` with the estimate starting at the first fix (the shipped file averages 10)."""
+    return dataclasses.replace(p, estimator=dataclasses.replace(p.estimator, initial_fixes=1))
+
+
 def load_feedback() -> LQGParams:
-    """The shipped settings without the wind feed-forward (tested in test_feedforward.py) and
-    without the set-point reference filter (tested below): the regulator acts on the set point."""
-    return dataclasses.replace(
-        load_lqg(LQG_YAML), wind_feedforward=None, reference_omega=None, reference_zeta=None
-    )
+    """The shipped settings without the wind feed-forward (tested in test_feedforward.py),
+    without the set-point reference filter (tested below): the regulator acts on the set
+    point, and with the estimate starting at the first fix (averaging tested below)."""
+    p = load_lqg(LQG_YAML)
+    return one_fix(dataclasses.replace(p, wind_feedforward=None, reference_omega=None, reference_zeta=None))
 
 
 @pytest.fixture(scope="module")
@@ -190,6 +195,8 @@ def _write_variant(tmp_path, old: str, new: str) -> Path:
     ("old", "new", "key"),
     [
         ("value: 2.5\n      unit: m\n", "value: -2.5\n      unit: m\n", "regulator.max_error.surge"),
+        ("initial_fixes: 10", "initial_fixes: 0", "estimator.initial_fixes"),
+        ("initial_fixes: 10", "initial_fixes: 2.5", "estimator.initial_fixes"),
         ("value: 0.1\n  unit: s", "value: 0.0\n  unit: s", "dt"),
         ("integral: true", "integral: yes please", "integral"),
         (
@@ -538,7 +545,7 @@ def test_reference_filter_smooths_a_setpoint_step():
     """With the shipped reference filter a 20 m / 10 deg step starts at zero demand, the
     reference moves monotonically (no overshoot) and reaches the set point; a re-design
     keeps it where it is."""
-    params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    params = one_fix(dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None))
     assert params.reference_omega is not None
     ctl = LQGController(M, D, params)
     sp = np.array([20.0, 0.0, 10 * DEG])
@@ -559,8 +566,36 @@ def test_reference_filter_smooths_a_setpoint_step():
     assert 1.0 / params.reference_omega[0] < t_half < 3.0 / params.reference_omega[0]
 
 
-def test_reference_filter_closed_loop_has_no_overshoot():
+def test_estimate_starts_at_the_mean_of_the_first_fixes():
+    """The shipped file averages 10 GPS fixes (and the headings meanwhile) before starting:
+    zero force until then, then the means, and the reference filter starts there."""
     params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    assert params.estimator.initial_fixes == 10
+    ctl = LQGController(M, D, params)
+    rng = np.random.default_rng(5)
+    xs, psis = [], []
+    for k in range(91):  # GPS at 1 Hz (k = 0, 10, ..., 90: ten fixes), gyro at 10 Hz
+        fix = None
+        if k % 10 == 0:
+            xs.append(3.0 * rng.standard_normal(2))
+            fix = gps(*xs[-1])
+        psis.append(math.pi + 2 * DEG * rng.standard_normal())  # around +-180 deg: circular mean
+        tau = ctl.step(fix, gyro(psis[-1]), [0.0, 0.0, math.pi])
+        if k < 90:
+            np.testing.assert_array_equal(tau, np.zeros(3))
+            assert not ctl.initialised
+    assert ctl.initialised
+    eta_hat, _ = ctl.estimate
+    np.testing.assert_allclose(eta_hat[:2], np.mean(xs, axis=0), atol=1e-9)
+    circ = math.atan2(np.mean(np.sin(psis)), np.mean(np.cos(psis)))
+    assert abs(math.remainder(eta_hat[2] - circ, 2 * math.pi)) < 1e-9
+    np.testing.assert_allclose(ctl.reference[0][:2], eta_hat[:2], atol=1e-9)
+    with pytest.raises(ValueError, match="initial_fixes"):
+        dataclasses.replace(params.estimator, initial_fixes=0)
+
+
+def test_reference_filter_closed_loop_has_no_overshoot():
+    params = one_fix(dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None))
     _, eta, _ = run_closed_loop(params, [10.0, 10.0, 10 * DEG], np.zeros(3), 400.0)
     assert np.all(eta[:, 0] > -0.5) and np.all(eta[:, 1] > -0.5) and np.all(eta[:, 2] > -0.5 * DEG)
     assert np.hypot(eta[-1, 0], eta[-1, 1]) < 0.5 and abs(eta[-1, 2]) < 0.5 * DEG

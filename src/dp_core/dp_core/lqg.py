@@ -388,6 +388,10 @@ class EstimatorParams:
         Standard deviation (rad/s) of a rate-of-turn measurement per sample (the
         heading sensor's yaw rate, which includes the wave-frequency yaw rate);
         None = rates are not used.
+    initial_fixes : int
+        GPS fixes averaged before the estimate starts (>= 1), at the mean of those
+        fixes and of the headings received meanwhile: a single 3 m fix would start
+        the estimate, and a set-point reference filter with it, metres off.
     """
 
     process_noise: np.ndarray
@@ -396,8 +400,13 @@ class EstimatorParams:
     sigma: np.ndarray
     wave_model: WaveModelParams | None = None
     rate_sigma: float | None = None
+    initial_fixes: int = 1
 
     def __post_init__(self) -> None:
+        if isinstance(self.initial_fixes, bool) or not isinstance(self.initial_fixes, int | np.integer):
+            raise ValueError(f"initial_fixes must be an integer >= 1, got {self.initial_fixes!r}")
+        if self.initial_fixes < 1:
+            raise ValueError(f"initial_fixes must be >= 1, got {self.initial_fixes}")
         object.__setattr__(self, "process_noise", _positive("process_noise", self.process_noise, (3,)))
         object.__setattr__(self, "bias_change", _positive("bias_change", self.bias_change, (3,)))
         object.__setattr__(self, "sigma", _positive("sigma", self.sigma, (3,)))
@@ -424,6 +433,7 @@ class EstimatorParams:
                 "bias_time",
                 "measurement_sigma",
                 "rate_of_turn_sigma",
+                "initial_fixes",
                 "wave_model",
             }
         )
@@ -431,6 +441,7 @@ class EstimatorParams:
         wave = sec.section("wave_model") if "wave_model" in sec else None
         return cls(
             rate_sigma=sec.quantity("rate_of_turn_sigma", "angular_rate", None, gt=0.0),
+            initial_fixes=sec.integer("initial_fixes", 1, min=1, max=1000),
             wave_model=None if wave is None else WaveModelParams.from_section(wave),
             process_noise=_dof_quantities(sec, "process_noise", force3),
             bias_change=_dof_quantities(sec, "bias_change", force3),
@@ -651,8 +662,8 @@ class KalmanEstimator:
         self._P = self.P_steady.copy()
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
         self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
-        self._pending_xy: tuple[float, float] | None = None
-        self._pending_psi: float | None = None
+        # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
+        self._pending = np.zeros(6)
         self.initialised = False
 
     # -- design ----------------------------------------------------------------
@@ -758,7 +769,7 @@ class KalmanEstimator:
     def reset(self) -> None:
         """Forget the estimate; the next fixes re-initialise it."""
         self.initialised = False
-        self._pending_xy = self._pending_psi = None
+        self._pending[:] = 0.0
         self._s[:] = 0.0
         self._P = self.P_steady.copy()
 
@@ -793,19 +804,21 @@ class KalmanEstimator:
     def correct(self, xy: tuple[float, float] | None, psi: float | None, rate: float | None = None) -> None:
         """Apply a GPS fix ``(north, east)`` (m), a heading ``psi`` (rad) and/or a yaw rate (rad/s).
 
-        Before the estimator is initialised the fixes are held until both a
-        position and a heading have arrived; the estimate then starts at them
-        with zero velocity and bias.  A rate is used only when the noise model has
+        Before the estimator is initialised the fixes are collected until
+        ``params.initial_fixes`` positions and at least one heading have arrived;
+        the estimate then starts at their means (circular for the heading) with zero
+        velocity and bias.  A rate is used only when the noise model has
         a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
         """
         if not self.initialised:
+            acc = self._pending
             if xy is not None:
-                self._pending_xy = xy
+                acc[0:3] += (xy[0], xy[1], 1.0)
             if psi is not None:
-                self._pending_psi = psi
-            if self._pending_xy is not None and self._pending_psi is not None:
-                self._n, self._e = self._pending_xy
-                self._psi = _wrap(self._pending_psi)
+                acc[3:6] += (math.cos(psi), math.sin(psi), 1.0)
+            if acc[2] >= self.params.initial_fixes and acc[5] > 0.0:
+                self._n, self._e = float(acc[0] / acc[2]), float(acc[1] / acc[2])
+                self._psi = _wrap(math.atan2(acc[4], acc[3]))
                 self._frame = self._psi
                 self._s[:] = 0.0
                 self._P = self.P_steady.copy()
