@@ -35,6 +35,7 @@ RTF = 10.0
 RATES = {
     "/clock": DEFAULT_CLOCK_RATE_HZ,
     "/dp/vessel/odom": 10.0,
+    "/dp/vessel/odom_lf": 10.0,
     "/dp/thrusters/state": 10.0,
     **{f"/dp/disturbance/{name}": rate for name, rate in DEFAULT_RATES_HZ.items()},
     "/dp/sensors/gps/fix": 1.0,

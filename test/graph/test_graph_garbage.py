@@ -60,6 +60,10 @@ def _garbage(t: float) -> list[tuple[str, type, object]]:
     out.append(("/dp/vessel/odom", Odometry, odom))
     odom_frame = convert.odometry_msg([100.0, 0.0, 0.0], [0.0, 0.0, 0.0], t, frame_id="odom")
     out.append(("/dp/vessel/odom", Odometry, odom_frame))
+    odom_lf = convert.odometry_msg([0.0, NAN, 0.0], [0.0, 0.0, 0.0], t)
+    out.append(("/dp/vessel/odom_lf", Odometry, odom_lf))
+    odom_lf_frame = convert.odometry_msg([100.0, 0.0, 0.0], [0.0, 0.0, 0.0], t, frame_id="odom")
+    out.append(("/dp/vessel/odom_lf", Odometry, odom_lf_frame))
     fix = convert.navsatfix_msg(math.radians(58.0), math.radians(2.0), 0.0, 3.0, 3.0, t)
     fix.latitude = NAN
     out.append(("/dp/sensors/gps/fix", NavSatFix, fix))
@@ -121,6 +125,7 @@ def test_still_holds(garbage_run) -> None:
 def test_no_nan_downstream(garbage_run) -> None:
     topics = {
         "/dp/vessel/odom",
+        "/dp/vessel/odom_lf",
         "/dp/thrusters/state",
         "/dp/thrusters/command",
         "/dp/controller/estimate",

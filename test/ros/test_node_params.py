@@ -6,8 +6,10 @@ spun against other processes), plus start-up failures of the real executables.
 
 from __future__ import annotations
 
+import functools
 import math
 import random
+import tempfile
 import time
 from pathlib import Path
 
@@ -42,8 +44,19 @@ def _files() -> list[Parameter]:
     ]
 
 
+@functools.cache
+def _lqg_one_fix() -> str:
+    """The shipped lqg.yaml with the estimate starting at the first fix (the file averages
+    10; these tests step the node fix by fix)."""
+    text = (CONFIG / "controller" / "lqg.yaml").read_text()
+    assert "initial_fixes: 10" in text
+    path = Path(tempfile.mkdtemp()) / "lqg.yaml"
+    path.write_text(text.replace("initial_fixes: 10", "initial_fixes: 1"))
+    return str(path)
+
+
 def _lqg(context, extra: list[Parameter] = ()) -> LqgControllerNode:
-    params = [*_files(), Parameter("controller_file", value=str(CONFIG / "controller" / "lqg.yaml")), *extra]
+    params = [*_files(), Parameter("controller_file", value=_lqg_one_fix()), *extra]
     return LqgControllerNode(context=context, parameter_overrides=params)
 
 

@@ -100,6 +100,15 @@ TOPICS: dict[str, Topic] = {
             "ground truth, map (ENU) / base_link (FLU)",
         ),
         Topic(
+            "/dp/vessel/odom_lf",
+            "nav_msgs/msg/Odometry",
+            QOS_STATE,
+            "vessel_plant",
+            ("disturbances", "bag_recorder"),
+            "ground truth of the low-frequency motion alone (eq. 20 state, odom minus the "
+            "wave-frequency motion), map (ENU) / base_link (FLU): where the wave and current loads act",
+        ),
+        Topic(
             "/dp/thrusters/state",
             "sensor_msgs/msg/JointState",
             QOS_STATE,

@@ -21,8 +21,10 @@ newest ground-truth odometry, each at its own rate of sim time:
   like the wind load);
 - ``/dp/disturbance/current`` (``current_rate_hz``, default 2 Hz): the extra
   damping and cross-flow drag due to the relative current (eq. 21),
-  ``Vessel.current_load``; it changes with the low-frequency velocity (periods
-  of a minute) and a little with the wave-frequency one. The plant runs in still
+  ``Vessel.current_load`` at the low-frequency state (``/dp/vessel/odom_lf``), as
+  in the batch simulator: with the total velocity the quadratic drag also acts on
+  the wave-frequency velocity, whose damping is already in the wave-frequency model
+  (exp6 batch: RMS 2.33 -> 2.63 m, max 8.8 -> 10.7 m). The plant runs in still
   water and holds each wrench until the next (zero-order hold).
 
 The slower wind, drift and current streams are a choice for the graph's speed: every
@@ -32,16 +34,15 @@ odometry rate to come closest to the batch simulator, which evaluates the
 environment at every plant step.
 
 Where the waves are evaluated: force RAOs and drift coefficients belong to the
-vessel's mean position and heading, but the odometry carries the wave-frequency
-motion too; evaluating the wave field at the moving pose would add a spurious
-second-order force (the phase ``k . xi`` correlates with the force; about 0.3 m of
-mean surge offset in exp5).  The batch simulator uses the low-frequency state;
-this node has only the odometry and evaluates the wave loads at its first-order
-low-pass with ``wave_pose_time_s`` (default 30 s: wave periods of 5-20 s are
-attenuated 4-10 times, the slow drift of the vessel followed).
+vessel's mean position and heading, not to the pose including the wave-frequency
+motion (evaluating the wave field at the moving pose adds a spurious second-order
+force, about 0.3 m of mean surge offset in exp5), so the wave loads are evaluated at
+the low-frequency pose of ``/dp/vessel/odom_lf``, as in the batch simulator.  The
+wind acts on the total motion (``/dp/vessel/odom``), as there.
 
 Timing: a wrench is computed when a ground-truth odometry sample arrives whose
-stamp reaches the next instant of its grid (every 1/rate of sim time), and is
+stamp reaches the next instant of its grid (with the newest low-frequency state,
+which the plant publishes just before it) (every 1/rate of sim time), and is
 stamped with that sample's time, so the loads are exactly as fresh as the
 plant's state and the rates are exact whatever the wall-clock load.  A sim-time
 watchdog reports stale or missing odometry (``odom_timeout_s``) on ``/diagnostics``.
@@ -115,13 +116,6 @@ def _specs() -> list[ParamSpec]:
             for name, rate in DEFAULT_RATES_HZ.items()
         ),
         ParamSpec(
-            "wave_pose_time_s",
-            DEFAULT_WAVE_POSE_TIME_S,
-            "time constant of the low-pass of the odometry pose at which the wave field is "
-            "evaluated (sim s; 0 = the raw pose); see the module docstring",
-            range=(0.0, 600.0),
-        ),
-        ParamSpec(
             "odom_timeout_s",
             1.0,
             "no output when the newest odometry is older than this (sim s)",
@@ -129,9 +123,6 @@ def _specs() -> list[ParamSpec]:
         ),
     ]
 
-
-#: Low-pass time constant (s) of the pose the wave loads are evaluated at; see the module docstring.
-DEFAULT_WAVE_POSE_TIME_S = 30.0
 
 #: Default publishing rate of each wrench (sim Hz); see the module docstring.
 DEFAULT_RATES_HZ = {"waves": 10.0, "wave_drift": 2.0, "wind": 2.0, "current": 2.0}
@@ -154,9 +145,8 @@ class DisturbanceNode(Node):
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.vessel = PLANTS[sc.plant](vp)
         self.odom_timeout = p["odom_timeout_s"]
-        self.wave_pose_time = p["wave_pose_time_s"]
-        self._mean_pose: tuple[float, np.ndarray] | None = None  # (t, low-passed eta)
         self._truth: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._lf: tuple[float, np.ndarray, np.ndarray] | None = None  # newest low-frequency state
         self.published = 0
 
         self.diagnostics = Diagnostics(self, "environment")
@@ -172,20 +162,35 @@ class DisturbanceNode(Node):
         validated_subscription(
             self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
         )
+        validated_subscription(
+            self,
+            Odometry,
+            "/dp/vessel/odom_lf",
+            validate.validate_odometry,
+            self._on_odom_lf,
+            self.diagnostics,
+        )
         self.period = {name: 1.0 / p[f"{name}_rate_hz"] for name in DEFAULT_RATES_HZ}
         self._next_t = dict.fromkeys(DEFAULT_RATES_HZ, -math.inf)
         self._timer = self.create_timer(0.5, self._on_timer)  # sim-time watchdog
         register_update_checks(self, self._specs, self._on_update)
         self.diagnostics.warn("no odometry yet on /dp/vessel/odom")
 
+    def _on_odom_lf(self, msg: Odometry) -> None:
+        eta, nu = convert.parse_odometry(msg)
+        self._lf = (stamp_to_sec(msg.header.stamp), eta, nu)
+
     def _on_odom(self, msg: Odometry) -> None:
         eta, nu = convert.parse_odometry(msg)
         t = stamp_to_sec(msg.header.stamp)
         self._truth = (t, eta, nu)
-        mean_eta = self._low_pass_pose(t, eta)
+        lf = self._lf
+        if lf is None or t - lf[0] > self.odom_timeout:
+            self.diagnostics.warn("no fresh low-frequency state on /dp/vessel/odom_lf: not publishing")
+            return
         due = [name for name, t_next in self._next_t.items() if t + 1e-6 >= t_next]
         if due:
-            self._publish(t, eta, mean_eta, nu, due)
+            self._publish(t, eta, nu, lf[1], lf[2], due)
             for name in due:
                 # Next instant on the grid of the period (no drift, no double publication).
                 period = self.period[name]
@@ -197,26 +202,6 @@ class DisturbanceNode(Node):
                 self.period[name] = 1.0 / changed[f"{name}_rate_hz"]
         if "odom_timeout_s" in changed:
             self.odom_timeout = changed["odom_timeout_s"]
-        if "wave_pose_time_s" in changed:
-            self.wave_pose_time = changed["wave_pose_time_s"]
-
-    def _low_pass_pose(self, t: float, eta: np.ndarray) -> np.ndarray:
-        """First-order low-pass of the pose in sim time (heading filtered on the circle)."""
-        prev = self._mean_pose
-        if prev is None or self.wave_pose_time == 0.0 or t <= prev[0]:
-            mean = eta.copy() if prev is None or self.wave_pose_time == 0.0 else prev[1]
-        else:
-            a = -math.expm1(-(t - prev[0]) / self.wave_pose_time)
-            m = prev[1]
-            mean = np.array(
-                [
-                    m[0] + a * (eta[0] - m[0]),
-                    m[1] + a * (eta[1] - m[1]),
-                    math.remainder(m[2] + a * math.remainder(eta[2] - m[2], 2.0 * math.pi), 2.0 * math.pi),
-                ]
-            )
-        self._mean_pose = (max(t, prev[0]) if prev is not None else t, mean)
-        return mean
 
     def _on_timer(self) -> None:
         t = sim_now(self)
@@ -227,12 +212,12 @@ class DisturbanceNode(Node):
             self.diagnostics.warn(f"odometry is {t - t_odom:.2f} s old: not publishing")
 
     def _publish(
-        self, t: float, eta: np.ndarray, mean_eta: np.ndarray, nu: np.ndarray, due: list[str]
+        self, t: float, eta: np.ndarray, nu: np.ndarray, eta_lf: np.ndarray, nu_lf: np.ndarray, due: list[str]
     ) -> None:
-        f = self.environment.forces(t, eta, nu, wave_eta=mean_eta)
+        f = self.environment.forces(t, eta, nu, wave_eta=eta_lf)
         loads = {"wind": f.wind, "waves": f.waves_first, "wave_drift": f.waves_second}
         if "current" in due:
-            loads["current"] = self.vessel.current_load(eta, nu, f.current_ned)
+            loads["current"] = self.vessel.current_load(eta_lf, nu_lf, f.current_ned)
         for name in due:
             if not np.all(np.isfinite(loads[name])):
                 self.diagnostics.error(f"non-finite {name} load at t = {t:.2f} s: not published")

@@ -30,8 +30,10 @@ lower one made the plant wait for ordinary hiccups at rtf 30 (17 ms of wall time
 0.5 s of sim time), and the achieved rtf fell from 30 to 20 with no missed cycle.
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
-``odom_rate_hz`` and ``/dp/thrusters/state`` (actual angle and thrust) at the
-same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
+``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
+the wave-frequency motion: the disturbances node evaluates the wave and current
+loads on it, as the batch simulator does) and ``/dp/thrusters/state`` (actual
+angle and thrust) at the same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
 come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
 
 Run::
@@ -216,6 +218,9 @@ class VesselPlant(Node):
         self.diagnostics = Diagnostics(self, "plant")
         self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
         self.pub_odom = self.create_publisher(Odometry, "/dp/vessel/odom", TOPICS["/dp/vessel/odom"].qos)
+        self.pub_odom_lf = self.create_publisher(
+            Odometry, "/dp/vessel/odom_lf", TOPICS["/dp/vessel/odom_lf"].qos
+        )
         self.pub_state = self.create_publisher(
             JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
         )
@@ -401,6 +406,8 @@ class VesselPlant(Node):
 
     def _publish_state(self) -> None:
         t = self.t
+        # low-frequency state first: the disturbances node computes on the odometry's arrival
+        self.pub_odom_lf.publish(convert.odometry_msg(self.eta_lf, self.nu_lf, t))
         self.pub_odom.publish(convert.odometry_msg(self.eta, self.nu, t))
         thrust = np.asarray(self.thrusters.fraction) * self.max_thrust
         self.pub_state.publish(convert.joint_state_msg(THRUSTER_NAMES, self.thrusters.angle, thrust, t))
