@@ -4,9 +4,9 @@ For each real-time factor of a ladder, runs the full graph (one OS process per
 node, loopback DDS) on thesis experiment 6 for ``--duration`` sim seconds and
 checks, from the controller's /diagnostics and the monitor's receive times:
 
-- no missed cycle: the controller's first command is for an instant within the
-  first two seconds (it starts on its first GPS fix and gyro sample, both due at
-  t = 0; the 1 Hz fix at t = 0 may be lost to discovery), the bag holds a
+- no missed cycle: the controller's first command comes once its estimator has
+  averaged its first ``initial_fixes`` GPS fixes (the first due at t = 0; one more
+  fix is allowed, since the fix at t = 0 may be lost to discovery), the bag holds a
   command for every control instant from there to the end of the run (the
   recorder subscribes reliably), and the controller's /diagnostics count none
   of them late, i.e. computed without the gyro sample of its own instant;
@@ -49,14 +49,20 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 import numpy as np  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
+from dp_core.lqg import load_lqg  # noqa: E402
+from dp_core.sensors import load_sensors  # noqa: E402
+from dp_core.simulate import Scenario  # noqa: E402
 from dp_vessel_sim.graph import run_graph  # noqa: E402
 
 SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 PERIOD = 0.1
-# The controller starts on its first GPS fix and gyro sample (both at t = 0); a fix
-# published before the controller has matched the GPS publisher is lost (best
-# effort), so allow the start on the fix at 1 s.
-FIRST_COMMAND_BY_S = 2.0
+# The controller starts once its estimator has averaged `initial_fixes` GPS fixes (the
+# first at t = 0); a fix published before the controller has matched the GPS publisher
+# is lost (best effort), so allow one fix more.
+_SC = Scenario.load(SCENARIO)
+FIRST_COMMAND_BY_S = (load_lqg(_SC.files["controller"]).estimator.initial_fixes + 1) / load_sensors(
+    _SC.files["sensors"]
+).gps.rate_hz
 
 
 def command_instants(bag: Path) -> np.ndarray:

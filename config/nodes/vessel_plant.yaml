@@ -11,7 +11,7 @@ vessel_plant:
     clock_rate_hz: 5.0         # /clock rate: every sim-time node processes every clock message
     odom_rate_hz: 10.0         # ground truth and thruster state
     command_timeout_s: 1.0     # older command: thrusters ramp to zero
-    max_command_lag_s: 0.8     # hold sim time while the newest command lags more (0 = never)
+    max_command_lag_s: 0.15    # hold sim time while the newest command lags more (0 = never)
     command_wait_timeout_s: 2.0 # longest such wait (wall s), then the command timeout applies
     disturbance_timeout_s: 1.0 # older wrench: replaced by zero
     duration_s: 0.0            # 0 = run until shut down

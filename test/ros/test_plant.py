@@ -59,11 +59,12 @@ def test_stale_command_ramps_the_thrusters_to_zero(plant):
 
 def test_holds_sim_time_for_a_late_controller_then_gives_up(plant):
     assert not plant._wait_for_command()  # no command yet: nothing to wait for
+    assert plant.max_command_lag == pytest.approx(0.15)
     _command(plant, 0.2, plant.t)
-    _run(plant, 0.6)
-    assert not plant._wait_for_command()  # within max_command_lag_s (0.8 s)
-    _run(plant, 0.4)
-    assert plant._wait_for_command()  # 1.0 s behind: wait
+    _run(plant, 0.1)
+    assert not plant._wait_for_command()  # within max_command_lag_s (0.15 s)
+    _run(plant, 0.1)
+    assert plant._wait_for_command()  # 0.2 s behind: wait
     assert plant.command_waits == 1
     time.sleep(0.25)  # longer than command_wait_timeout_s
     assert not plant._wait_for_command()  # the controller seems gone: run on

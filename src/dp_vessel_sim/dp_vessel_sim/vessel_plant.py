@@ -25,9 +25,11 @@ than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
 counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
 command it stops waiting, sim time runs on and the command timeout applies, as for
 a controller that is gone.  Until the first command there is
-nothing to wait for.  The default, 0.8 s, sits just below the 1 s command timeout: a
-lower one made the plant wait for ordinary hiccups at rtf 30 (17 ms of wall time is
-0.5 s of sim time), and the achieved rtf fell from 30 to 20 with no missed cycle.
+nothing to wait for.  The default, 0.15 s (one and a half control periods), keeps
+the loop the batch simulator's: with 0.8 s the plant ran up to 0.8 s ahead of the
+controller at rtf 20 on two cores, and exp6 (2100 s) gave 2.64 m RMS / 9.6 m max
+instead of 2.37 / 8.96 (batch 2.33 / 8.84); the price is the achieved rtf under
+load (bench/graph_rtf.py: rtf 30 passes, rtf 40 achieves 32).
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
@@ -120,7 +122,7 @@ def _specs() -> list[ParamSpec]:
         ),
         ParamSpec(
             "max_command_lag_s",
-            0.8,
+            0.15,
             "hold sim time while the newest command's stamp is older than this (sim s; 0 = never "
             "wait): a controller slowed by the machine's load is waited for, not timed out; keep it "
             "below command_timeout_s minus the loop's latency (about 0.1 s)",
