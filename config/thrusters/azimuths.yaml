@@ -21,9 +21,11 @@ thrusters:
       unit: N
       source: >-
         tuned (issue: the thesis full-environment experiment, fig. 21-22, 2 kn current,
-        13 ft waves, 60 kn wind, runs near maximum thrust): with the wind feed-forward,
-        batch exp5 peaks at 0.90 of this (1.00, with 0.9 % of the time saturated, at
-        700 kN; 0.77 at 1000 kN). About the bollard thrust of a ~5.5 MW ducted azimuth
+        13 ft waves, 60 kn wind, runs near maximum thrust): batch exp5 peaks at 0.83 of
+        this with the shipped controller (0.84 as the node graph), exp6 at 0.88-1.00 over
+        seeds 1-12. Chosen when the exp5 peak was 0.90 (1.00, with 0.9 % of the time
+        saturated, at 700 kN; 0.77 at 1000 kN), before the wave drift was kept to small
+        difference frequencies, whose smaller peaks brought it to 0.83. About the bollard thrust of a ~5.5 MW ducted azimuth
         (~150 N/kW), large for an 83 m vessel: the 60 kn storm of the thesis is at the
         edge of what such a vessel holds
   azimuth_fwd:
