@@ -728,6 +728,7 @@ class KalmanEstimator:
         if wave is not None:
             h[9:] = A_w[5]
         self._rate_idx = np.flatnonzero(h)  # 1 or 3 states: index the few columns, not all of P
+        self._rate_sidx = self._rate_idx - 3  # the same states in s (x = [p (3), s])
         self._rate_hv = h[self._rate_idx]
         self._frame = 0.0
 
@@ -864,7 +865,7 @@ class KalmanEstimator:
             self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
         if rate is not None and self.params.rate_sigma is not None:
             idx, hv = self._rate_idx, self._rate_hv
-            inn = rate - float(hv @ self._s[idx - 3])  # full state x = [p (3), s]
+            inn = rate - float(hv @ self._s[self._rate_sidx])
             Ph = P[:, idx] @ hv
             K = Ph / (hv @ Ph[idx] + self.params.rate_sigma**2)
             P = P - np.outer(K, Ph)

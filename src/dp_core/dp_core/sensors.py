@@ -73,11 +73,15 @@ def _check(ok: bool, message: str) -> None:
         raise ValueError(message)
 
 
-def _streams(seed: int, kind: int) -> tuple[np.random.Generator, np.random.Generator]:
+def _stream(seed: int, kind: int, k: int) -> np.random.Generator:
+    """Random stream ``k`` of sensor ``kind`` (0 noise, 1 dropouts, 2 and up extra noises)."""
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    noise, drop = (np.random.SeedSequence(int(seed), spawn_key=(kind, k)) for k in (0, 1))
-    return np.random.default_rng(noise), np.random.default_rng(drop)
+    return np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(kind, k)))
+
+
+def _streams(seed: int, kind: int) -> tuple[np.random.Generator, np.random.Generator]:
+    return _stream(seed, kind, 0), _stream(seed, kind, 1)
 
 
 # -- local frame ---------------------------------------------------------------
@@ -463,9 +467,7 @@ class Gyro(_Sensor):
         if params.rate_sigma is not None:
             self._rate_sigma = params.rate_sigma if params.enabled_noise else 0.0
             # own stream: switching the rate on leaves the heading noise as it was
-            self._rate_noise = np.random.default_rng(
-                np.random.SeedSequence(int(seed), spawn_key=(_GYRO_KEY, 2))
-            )
+            self._rate_noise = _stream(seed, _GYRO_KEY, 2)
 
     def measure(self, t: float, psi: float, r: float | None = None) -> GyroReading | None:
         """Sample heading ``psi`` (rad) and yaw rate ``r`` (rad/s) at time ``t`` (s).
