@@ -10,7 +10,7 @@ export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
 export MPLBACKEND ?= Agg
 
 # Package metadata and the config files the packages install into share/.
-PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
+PKG_FILES := $(wildcard */package.xml */setup.py */setup.cfg src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
 .PHONY: setup demo test bench experiments lint format clean
 
@@ -19,20 +19,23 @@ setup: $(VENV)/.deps-stamp install/.build-stamp
 $(VENV)/.deps-stamp: requirements.txt
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	@# ROS wheels ship package.xml files: keep colcon's crawl out of the venv.
+	@touch $(VENV)/COLCON_IGNORE
 	@touch $@
 
-# colcon builds every ament_python package under src/ (symlink install: edits
-# to Python sources need no rebuild; only package metadata changes trigger one).
+# colcon builds every package of the repository: the ROS packages at the top level,
+# the pure-Python ones under src/ and config/ (dp_config); symlink install: edits to
+# Python sources need no rebuild, only package metadata changes trigger one.
 install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
-	mkdir -p log && source $(VENV)/bin/activate && colcon --log-base log build --base-paths src \
+	mkdir -p log && source $(VENV)/bin/activate && colcon --log-base log build \
 		--symlink-install --event-handlers console_cohesion- summary+ > log/colcon-build.txt 2>&1 \
 		|| { cat log/colcon-build.txt; exit 1; }
 	@tail -n 2 log/colcon-build.txt
 	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
-	@# workspace environment (what `ros2 run dp_core dp-analyze` runs on a ROS install).
-	@for exe in dp-analyze dp-batch; do \
-		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/dp_core/lib/dp_core/%s" "$$@"\n' \
-			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$exe" > $(VENV)/bin/$$exe; \
+	@# workspace environment (what `ros2 run dp_analysis dp-analyze` runs on a ROS install).
+	@for pe in dp_analysis:dp-analyze dp_core:dp-batch; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
+		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/%s/lib/%s/%s" "$$@"\n' \
+			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$pkg" "$$pkg" "$$exe" > $(VENV)/bin/$$exe; \
 		chmod +x $(VENV)/bin/$$exe; done
 	@touch $@
 

@@ -156,7 +156,7 @@ def table1(sc: Scenario) -> tuple[dict, str, bool]:
 
 def result_from_bag(bag: Path, sc: Scenario, max_thrust: np.ndarray) -> SimResult:
     """The graph run's bag as a :class:`SimResult` on the controller's 10 Hz grid."""
-    from dp_core.analysis import load_bag
+    from dp_analysis import load_bag
 
     data = load_bag(bag)
     odom, cmd, state = data.get("odom"), data.get("command"), data.get("state")

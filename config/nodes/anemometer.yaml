@@ -1,6 +1,6 @@
 # ROS 2 parameters of the `anemometer` node (dp_sensors), for --params-file:
 #   ros2 run dp_sensors anemometer --ros-args --params-file config/nodes/anemometer.yaml
-#   python -m dp_interfaces.process run dp_sensors anemometer --params-file config/nodes/anemometer.yaml
+#   python -m dp_runtime.process run dp_sensors anemometer --params-file config/nodes/anemometer.yaml
 # ROS parameter files hold plain scalars, so units are in the names (_hz, _percent, _deg, _s).
 # The noise model itself (each value with unit and source) is config/sensors/pb200.yaml;
 # rate_hz, sigma_speed_percent, sigma_direction_deg and noise_enabled default to that
@@ -9,7 +9,7 @@ anemometer:
   ros__parameters:
     # The graph runs on the plant's /clock.
     use_sim_time: true
-    # sensors_file defaults to the installed share/dp_sensors/config/sensors/pb200.yaml.
+    # sensors_file defaults to the installed share/dp_config/sensors/pb200.yaml.
     # Same stream as dp_core.simulate for scenario seed 0 (seed * 1000 + 13).
     seed: 13
     # No sample when the newest ground truth is older than this (sim s).

@@ -1,6 +1,6 @@
 # ROS 2 parameters of the `gps` node (dp_sensors), for --params-file:
 #   ros2 run dp_sensors gps --ros-args --params-file config/nodes/gps.yaml
-#   python -m dp_interfaces.process run dp_sensors gps --params-file config/nodes/gps.yaml
+#   python -m dp_runtime.process run dp_sensors gps --params-file config/nodes/gps.yaml
 # ROS parameter files hold plain scalars, so units are in the names (_hz, _m, _s).
 # The noise model itself (sigma, rate, datum, bias, dropouts, each with unit and
 # source) is config/sensors/pb200.yaml; rate_hz, sigma_m and noise_enabled
@@ -12,7 +12,7 @@ gps:
   ros__parameters:
     # The graph runs on the plant's /clock.
     use_sim_time: true
-    # sensors_file defaults to the installed share/dp_sensors/config/sensors/pb200.yaml.
+    # sensors_file defaults to the installed share/dp_config/sensors/pb200.yaml.
     # Same stream as dp_core.simulate for scenario seed 0 (seed * 1000 + 11).
     seed: 11
     # No fix when the newest ground truth is older than this (sim s): 1 GPS period.

@@ -1,7 +1,7 @@
 # ROS 2 parameters of the `lqg_controller` node (dp_controller), for --params-file:
 #   ros2 run dp_controller lqg_controller --ros-args --params-file config/nodes/lqg_controller.yaml
 # The weights default to config/controller/lqg.yaml (installed to
-# share/dp_controller/config/controller/lqg.yaml) and are set here only to override
+# share/dp_config/controller/lqg.yaml) and are set here only to override
 # them; each is a Bryson limit (Q or R = 1/limit^2), run-time changeable, e.g.
 #     max_error_surge_m: 2.0
 #     max_force_sway_n: 300000.0

@@ -2,7 +2,7 @@
 #   ros2 run dp_vessel_sim vessel_plant --ros-args --params-file config/nodes/vessel_plant.yaml
 # Units are in the names (_hz, _s). The vessel, thrusters, plant model, dt and initial
 # pose come from the scenario file (default: the installed
-# share/dp_vessel_sim/config/scenarios/exp6_full_environment_noise.yaml).
+# share/dp_config/scenarios/exp6_full_environment_noise.yaml).
 vessel_plant:
   ros__parameters:
     # The plant owns sim time: it publishes /clock and never listens to it.

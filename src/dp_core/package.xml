@@ -3,7 +3,7 @@
 <package format="3">
   <name>dp_core</name>
   <version>0.1.0</version>
-  <description>Pure-Python numerical core of the DP simulator: vessel, environment, sensors, thrusters, LQG, batch simulator, analysis. Imports no rclpy.</description>
+  <description>Pure-Python numerical core of the DP simulator: vessel, environment, sensors, thrusters, LQG, batch simulator, metrics, campaigns. Imports no rclpy and no other project package.</description>
   <maintainer email="maintainers@example.com">DP simulator maintainers</maintainer>
   <license>MIT</license>
 
@@ -13,9 +13,6 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-control-pip</exec_depend>
   <exec_depend>python3-pymap3d-pip</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- frame conventions (dp_interfaces.frames, rclpy-free) used by the bag analysis -->
-  <exec_depend>dp_interfaces</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

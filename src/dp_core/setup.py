@@ -19,7 +19,6 @@ setup(
     entry_points={
         "console_scripts": [
             "dp-batch = dp_core.cli:batch_main",
-            "dp-analyze = dp_core.analysis:main",
         ],
     },
 )

@@ -19,7 +19,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from dp_core.simulate import Scenario, evaluate, simulate
-from dp_interfaces.process import group_members
+from dp_runtime.process import group_members
 from dp_vessel_sim.disturbances import DEFAULT_RATES_HZ
 from dp_vessel_sim.graph import run_graph
 from dp_vessel_sim.vessel_plant import DEFAULT_CLOCK_RATE_HZ

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import PoseStamped
 
-from dp_core.vessel import wrap_angle
+from dp_core.frames import wrap_angle
 from dp_interfaces import convert
 from dp_interfaces.topics import TOPICS
 from dp_vessel_sim.graph import run_graph

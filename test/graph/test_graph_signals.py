@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from dp_interfaces.process import ros_env
+from dp_runtime.process import ros_env
 
 pytestmark = pytest.mark.graph
 

@@ -3,7 +3,7 @@
 Network rule: DDS stays on loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``
 unless the caller set it) and every test session picks its own random
 ``ROS_DOMAIN_ID`` in 1..101, so concurrent runs on one machine do not see
-each other.  Child processes are started with :mod:`dp_interfaces.process`
+each other.  Child processes are started with :mod:`dp_runtime.process`
 (own session, stopped by process group).
 """
 
@@ -21,7 +21,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from dp_interfaces.process import NodeGroup, find_install_base, ros_env
+from dp_runtime.process import NodeGroup, find_install_base, ros_env
 
 REPO = Path(__file__).resolve().parents[2]
 

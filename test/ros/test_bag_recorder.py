@@ -30,9 +30,9 @@ from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, NavSatFix
 
-from dp_core.analysis import STANDARD_TOPICS
-from dp_interfaces.process import ExecutableNotFound, NodeProcess, ros_env, start_node
+from dp_analysis import STANDARD_TOPICS
 from dp_interfaces.topics import TOPICS
+from dp_runtime.process import ExecutableNotFound, NodeProcess, ros_env, start_node
 
 pytestmark = pytest.mark.graph
 

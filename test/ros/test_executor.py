@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 
-from dp_interfaces.node_util import StartupError, make_executor
+from dp_runtime.node import StartupError, make_executor
 
 
 def test_default_is_the_events_executor(ros, monkeypatch) -> None:

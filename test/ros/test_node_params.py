@@ -23,9 +23,9 @@ from rclpy.qos import QoSCompatibility, qos_check_compatible
 
 from dp_controller.lqg_controller import LqgControllerNode
 from dp_controller.pid_controller import PidControllerNode
-from dp_interfaces.node_util import StartupError
-from dp_interfaces.process import ExecutableNotFound, ros_env, start_node
 from dp_interfaces.topics import TOPICS
+from dp_runtime.node import StartupError
+from dp_runtime.process import ExecutableNotFound, ros_env, start_node
 from dp_sensors.anemometer import AnemometerNode
 from dp_vessel_sim.disturbances import DisturbanceNode
 from dp_vessel_sim.vessel_plant import VesselPlant
@@ -308,7 +308,7 @@ def test_gps_wait_is_off_by_default(context) -> None:
 
 
 def test_next_grid_instant() -> None:
-    from dp_interfaces.node_util import next_grid_instant
+    from dp_runtime.node import next_grid_instant
 
     assert next_grid_instant(0.0, 0.5) == 0.5
     assert next_grid_instant(0.3, 0.5) == 0.5

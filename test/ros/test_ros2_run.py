@@ -23,8 +23,8 @@ from pathlib import Path
 
 import pytest
 
-from dp_interfaces import process
-from dp_interfaces.process import (
+from dp_runtime import process
+from dp_runtime.process import (
     ExecutableNotFound,
     NodeGroup,
     NodeProcess,
@@ -55,22 +55,12 @@ START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-
 GONE_TIMEOUT_S = 25.0
 
 
-def _module_file(pkg: str, exe: str) -> Path:
-    return REPO / "src" / pkg / pkg / f"{exe}.py"
-
-
 def _cases() -> list:
-    cases = []
-    for pkg, exe in EXECUTABLES:
-        marks = []
-        if not _module_file(pkg, exe).is_file():
-            marks.append(pytest.mark.xfail(strict=False, reason="module not yet written"))
-        cases.append(pytest.param(pkg, exe, id=f"{pkg}/{exe}", marks=marks))
-    return cases
+    return [pytest.param(pkg, exe, id=f"{pkg}/{exe}") for pkg, exe in EXECUTABLES]
 
 
 def _params_file(install_base: Path, pkg: str, exe: str) -> Path | None:
-    path = install_base / pkg / "share" / pkg / "config" / "nodes" / f"{exe}.yaml"
+    path = install_base / "dp_config" / "share" / "dp_config" / "nodes" / f"{exe}.yaml"
     return path if path.is_file() else None
 
 
@@ -86,7 +76,10 @@ def harness(make_harness) -> Iterator:
 @pytest.fixture(scope="module")
 def started(child_env: dict[str, str], install_base: Path, tmp_path_factory) -> Iterator[dict]:
     """Start every executable that can be found; stop all at the end whatever happened."""
-    group = NodeGroup(env=child_env, log_dir=tmp_path_factory.mktemp("ros2_run_logs"))
+    # As `ros2 run` on a sourced workspace: the default files come from the dp_config package
+    # in the ament index, not from DP_CONFIG_DIR.
+    env = {k: v for k, v in child_env.items() if k != "DP_CONFIG_DIR"}
+    group = NodeGroup(env=env, log_dir=tmp_path_factory.mktemp("ros2_run_logs"))
     procs: dict[tuple[str, str], NodeProcess | Exception] = {}
     with group:
         for pkg, exe in EXECUTABLES:
@@ -174,7 +167,7 @@ def test_ros2_run_equivalent() -> None:
 def test_cli_which(child_env: dict[str, str], install_base: Path) -> None:
     env = {**child_env, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     out = subprocess.run(
-        [sys.executable, "-m", "dp_interfaces.process", "which", "dp_sensors", "gps"],
+        [sys.executable, "-m", "dp_runtime.process", "which", "dp_sensors", "gps"],
         env=env,
         capture_output=True,
         text=True,

@@ -29,11 +29,12 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, NavSatFix
 
+from dp_core import frames as core_frames
 from dp_core.sensors import load_sensors
 from dp_interfaces import convert, frames
-from dp_interfaces.node_util import ParamSpec, check_value
-from dp_interfaces.process import group_members
 from dp_interfaces.topics import TOPICS
+from dp_runtime.node import ParamSpec, check_value
+from dp_runtime.process import group_members
 
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
@@ -121,9 +122,9 @@ def in_window(msgs: list, t0: float, t1: float) -> list:
 @pytest.fixture(scope="module")
 def graph(make_harness, child_env: dict[str, str], install_base: Path, tmp_path_factory) -> Iterator[Sim]:
     """gps and gyro running as processes, plus the test's Sim; everything stopped at the end."""
-    from dp_interfaces.process import NodeGroup
+    from dp_runtime.process import NodeGroup
 
-    share = install_base / "dp_sensors" / "share" / "dp_sensors" / "config" / "nodes"
+    share = install_base / "dp_config" / "share" / "dp_config" / "nodes"
     harness = make_harness(f"test_sensor_nodes_{os.getpid()}")
     try:
         with NodeGroup(env=child_env, log_dir=tmp_path_factory.mktemp("sensor_logs")) as nodes:
@@ -189,7 +190,7 @@ def test_sensors_sample_truth_drop_garbage_and_report(graph: Sim) -> None:
         )
 
     s_psi = SENSORS.gyro.sigma
-    err = np.array([frames.wrap_angle(convert.parse_imu(m)[0] - TRUTH[2]) for m in imu])
+    err = np.array([core_frames.wrap_angle(convert.parse_imu(m)[0] - TRUTH[2]) for m in imu])
     assert abs(err.mean()) < 4 * s_psi / math.sqrt(len(imu))
     assert 0.7 * s_psi < err.std() < 1.3 * s_psi
     for m in imu:
@@ -359,7 +360,7 @@ def test_update_checks_reject_with_reason_and_apply(ros) -> None:
     """Rules rclpy's descriptor cannot express (a ``check``) are enforced by our callback."""
     from rclpy.node import Node
 
-    from dp_interfaces.node_util import declare_parameters, register_update_checks
+    from dp_runtime.node import declare_parameters, register_update_checks
 
     node = Node("update_checks", context=ros.context)
     try:
@@ -379,7 +380,7 @@ def test_update_checks_reject_with_reason_and_apply(ros) -> None:
 
 
 def test_run_node_turns_startup_error_into_status_2(capsys, ros_domain: int) -> None:
-    from dp_interfaces.node_util import StartupError, run_node
+    from dp_runtime.node import StartupError, run_node
 
     def factory():
         raise StartupError("demo: parameter 'x': must be a float in [0.0, 1.0], got 2.0")
@@ -393,7 +394,7 @@ def test_list_parameters_round_trip(ros) -> None:
     """rclpy returns numeric arrays as array.array; list specs accept them."""
     from rclpy.node import Node
 
-    from dp_interfaces.node_util import declare_parameters
+    from dp_runtime.node import declare_parameters
 
     node = Node("list_params", context=ros.context)
     try:

@@ -1,4 +1,4 @@
-"""Bag analysis (dp_core.analysis): bags are built here with rosbags, answers are analytic.
+"""Bag analysis (dp_analysis): bags are built here with rosbags, answers are analytic.
 
 The synthetic run (sim time from 1000 s, 120 s long):
 
@@ -33,7 +33,7 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from dp_core.analysis import BagError, compute_metrics, load_bag, main, make_figures, write_report
+from dp_analysis import BagError, compute_metrics, load_bag, main, make_figures, write_report
 from dp_core.sensors import LocalFrame
 
 REPO = Path(__file__).resolve().parents[2]
@@ -448,10 +448,9 @@ def test_cli_bad_options_exit_2(full_bag, tmp_path, capsys):
 
 
 def test_analysis_imports_no_rclpy():
-    env = dict(
-        os.environ, PYTHONPATH=os.pathsep.join(str(REPO / "src" / p) for p in ("dp_core", "dp_interfaces"))
-    )
-    code = "import sys, dp_core.analysis; sys.exit('rclpy' in sys.modules)"
+    paths = [REPO / "src" / "dp_core", REPO / "src" / "dp_analysis", REPO / "dp_interfaces"]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(p) for p in paths))
+    code = "import sys, dp_analysis, dp_analysis.cli; sys.exit('rclpy' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], env=env, timeout=60).returncode == 0
 
 

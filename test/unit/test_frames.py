@@ -13,10 +13,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from dp_interfaces import frames, validate
-from dp_interfaces.frames import (
-    THRUSTER_NAMES,
-    UNUSED_VARIANCE,
+from dp_core import frames as core_frames
+from dp_core.frames import (
     angle_from_flu,
     angle_to_flu,
     cov_eta_from_enu,
@@ -33,6 +31,8 @@ from dp_interfaces.frames import (
     yaw_ned_to_enu,
     yaw_to_quaternion,
 )
+from dp_interfaces import frames, validate
+from dp_interfaces.frames import THRUSTER_NAMES, UNUSED_VARIANCE
 
 RNG = np.random.default_rng(20240611)
 N = 200
@@ -459,17 +459,17 @@ def test_frames_and_validate_import_no_rclpy() -> None:
     ],
 )
 def test_apparent_wind_signs_and_round_trip(speed, angle_deg, flu):
-    x, y = frames.apparent_wind_to_flu(speed, math.radians(angle_deg))
+    x, y = core_frames.apparent_wind_to_flu(speed, math.radians(angle_deg))
     assert (x, y) == pytest.approx(flu, abs=1e-12)
-    s, a = frames.apparent_wind_from_flu(x, y)
+    s, a = core_frames.apparent_wind_from_flu(x, y)
     assert s == pytest.approx(speed)
-    assert frames.wrap_angle(a - math.radians(angle_deg)) == pytest.approx(0.0, abs=1e-12)
+    assert core_frames.wrap_angle(a - math.radians(angle_deg)) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_air_velocity_ned_enu_round_trip():
-    x, y = frames.air_velocity_to_enu([3.0, -4.0])  # 3 m/s north, 4 m/s west
+    x, y = core_frames.air_velocity_to_enu([3.0, -4.0])  # 3 m/s north, 4 m/s west
     assert (x, y) == (-4.0, 3.0)
-    np.testing.assert_array_equal(frames.air_velocity_from_enu(x, y), [3.0, -4.0])
+    np.testing.assert_array_equal(core_frames.air_velocity_from_enu(x, y), [3.0, -4.0])
 
 
 def test_validate_vector3():

@@ -12,15 +12,8 @@ import yaml
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
-from dp_core.vessel import (
-    DEFAULT_VESSEL_FILE,
-    LinearVessel,
-    Vessel,
-    VesselParams,
-    load_vessel,
-    rotation,
-    wrap_angle,
-)
+from dp_core.frames import wrap_angle
+from dp_core.vessel import LinearVessel, Vessel, VesselParams, load_vessel, rotation
 
 REPO = Path(__file__).resolve().parents[2]
 SUPPLY = REPO / "config" / "vessel" / "supply.yaml"
@@ -75,7 +68,10 @@ def test_rotation_eq2():
 
 # -- parameters -----------------------------------------------------------------
 def test_default_file_is_supply():
-    assert DEFAULT_VESSEL_FILE.resolve() == SUPPLY.resolve()
+    # load_vessel() with no path reads vessel/supply.yaml of the configuration (DP_CONFIG_DIR here)
+    default, supply = load_vessel(), load_vessel(SUPPLY)
+    np.testing.assert_array_equal(default.M_RB, supply.M_RB)
+    np.testing.assert_array_equal(default.D, supply.D)
 
 
 def test_mass_matrix_symmetric_positive_definite(params, vessel):

@@ -51,8 +51,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from dp_core.frames import wrap_angle
 from dp_core.thrusters import ThrusterParams, configuration_matrix
-from dp_core.vessel import wrap_angle
 
 __all__ = ["Allocation", "Allocator"]
 

@@ -12,11 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from dp_core.config import ConfigError
+from dp_core.frames import wrap_angle
+from dp_core.paths import config_path
 from dp_core.simulate import Scenario, SimResult, evaluate, simulate
-from dp_core.vessel import wrap_angle
 
-REPO = Path(__file__).resolve().parents[3]
-DEFAULT_SCENARIO = REPO / "config" / "scenarios" / "exp5_full_environment.yaml"
+#: Default scenario, relative to the configuration folder (dp_core.paths).
+DEFAULT_SCENARIO = "scenarios/exp5_full_environment.yaml"
 
 
 def plot_batch(result: SimResult, path: Path) -> Path:
@@ -79,12 +80,20 @@ def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None)
 def batch_main(argv: list[str] | None = None) -> int:
     """``dp-batch SCENARIO [--out DIR] [--duration S]``."""
     p = argparse.ArgumentParser(prog="dp-batch", description="Run a scenario in the batch simulator.")
-    p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO)
+    p.add_argument(
+        "scenario",
+        type=Path,
+        nargs="?",
+        default=None,
+        help=f"scenario YAML (default: {DEFAULT_SCENARIO} of the configuration)",
+    )
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/<time>-<name>)")
     p.add_argument("--duration", type=float, default=None, help="override the duration [s]")
     a = p.parse_args(argv)
     try:
-        out = a.out or REPO / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{a.scenario.stem}"
+        if a.scenario is None:
+            a.scenario = config_path(DEFAULT_SCENARIO)
+        out = a.out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{a.scenario.stem}"
         m = run_batch(a.scenario, out, a.duration)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)

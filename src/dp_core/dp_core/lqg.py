@@ -78,8 +78,8 @@ from dp_core.feedforward import (
     make_wind_feedforward,
     wind_feedforward_section,
 )
+from dp_core.frames import wrap_angle as _wrap
 from dp_core.reference import ReferenceFilter
-from dp_core.vessel import wrap_angle as _wrap
 
 __all__ = [
     "EstimatorParams",

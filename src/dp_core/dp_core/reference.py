@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.signal import cont2discrete
 
-from dp_core.vessel import wrap_angle
+from dp_core.frames import wrap_angle
 
 __all__ = ["ReferenceFilter", "reference_filter"]
 

@@ -35,7 +35,7 @@ import numpy as np
 import pymap3d
 
 from dp_core.config import Section, load_yaml
-from dp_core.vessel import wrap_angle
+from dp_core.frames import wrap_angle
 
 __all__ = [
     "Anemometer",

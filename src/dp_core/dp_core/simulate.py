@@ -40,14 +40,13 @@ import numpy as np
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.environment import Environment, WaveParams
+from dp_core.frames import wrap_angle
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
-from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
+from dp_core.vessel import LinearVessel, Vessel, load_vessel
 from dp_core.wave_motion import WaveFrequencyMotion
 
 __all__ = ["Scenario", "SimResult", "evaluate", "high_frequency_rms", "simulate"]
-
-CONFIG_DIR = Path(__file__).resolve().parents[3] / "config"
 
 
 def _controller_table() -> dict[str, tuple[Any, Any]]:

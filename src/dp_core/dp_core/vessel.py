@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import Section, load_yaml
+from dp_core.frames import wrap_angle
 from dp_core.wave_motion import WaveFrequencyParams
 
 __all__ = [
@@ -49,41 +50,15 @@ __all__ = [
     "VesselParams",
     "load_vessel",
     "rotation",
-    "wrap_angle",
 ]
 
 _TWO_PI = 2.0 * math.pi
 _SYM_RTOL = 1e-6  # allowed relative asymmetry of M_RB, M_A (symmetrised below it)
 
-#: Default vessel file, relative to the repository root.
-DEFAULT_VESSEL_FILE = Path(__file__).resolve().parents[3] / "config" / "vessel" / "supply.yaml"
-
 
 # ---------------------------------------------------------------------------
 # Kinematics
 # ---------------------------------------------------------------------------
-def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle (rad) to the interval (-pi, pi].
-
-    Parameters
-    ----------
-    a : float or array_like
-        Angle(s) in radians.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        The same angle(s) in (-pi, pi]; a float for scalar input.
-    """
-    if isinstance(a, float | int) and not isinstance(a, bool):
-        w = math.pi - (math.pi - a) % _TWO_PI
-        return math.pi if w <= -math.pi else w
-    arr = np.asarray(a, dtype=float)
-    w = np.pi - np.mod(np.pi - arr, _TWO_PI)
-    w = np.where(w <= -np.pi, np.pi, w)
-    return float(w) if w.ndim == 0 else w
-
-
 def rotation(psi: float) -> np.ndarray:
     """Body-to-NED rotation ``R(psi)`` for 3 DOF (thesis eq. 2).
 
@@ -321,19 +296,24 @@ def _validated_damping(d: np.ndarray, err: ErrorFactory) -> np.ndarray:
     return d
 
 
-def load_vessel(path: str | Path = DEFAULT_VESSEL_FILE) -> VesselParams:
+def load_vessel(path: str | Path | None = None) -> VesselParams:
     """Load vessel parameters from a YAML file with a top-level ``vessel:`` mapping.
 
     Parameters
     ----------
-    path : str or Path
-        YAML file; default ``config/vessel/supply.yaml``.
+    path : str or Path, optional
+        YAML file; default ``vessel/supply.yaml`` of the configuration
+        (:func:`dp_core.paths.config_dir`).
 
     Raises
     ------
     ConfigError
         If the file is missing, malformed or invalid (message names file and key).
     """
+    if path is None:
+        from dp_core.paths import config_path
+
+        path = config_path("vessel/supply.yaml")
     top = load_yaml(path)
     top.reject_unknown(["vessel"])
     return VesselParams.from_section(top.section("vessel"))

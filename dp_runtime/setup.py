@@ -1,0 +1,20 @@
+from setuptools import find_packages, setup
+
+package_name = "dp_runtime"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="DP simulator maintainers",
+    maintainer_email="maintainers@example.com",
+    description="Runtime of the DP simulator nodes: parameters, diagnostics, main loop, process starter.",
+    license="MIT",
+    entry_points={"console_scripts": []},
+)

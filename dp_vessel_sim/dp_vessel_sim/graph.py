@@ -1,0 +1,457 @@
+"""Run the whole node graph, one OS process per node, as a user would.
+
+No launch system: each node is started with :mod:`dp_runtime.process`
+(exactly the executable ``ros2 run`` runs) with ``-p`` overrides taken from a
+scenario file, the recorder first, the plant (owner of ``/clock``) last once
+every node is visible in the ROS graph.  This process joins the graph with a
+small monitor node that publishes the scenario's set point (transient-local)
+and prints progress (sim time, position and heading error).  When the plant
+reaches the duration it exits; then every node is stopped by its process
+group, last started first, and the recorder closes the bag.
+
+Used by ``make demo``, the graph test and ``bench/graph_rtf.py``::
+
+    python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \\
+        --duration 600 --rtf 10 --out runs/demo
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import random
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dp_core.frames import wrap_angle
+from dp_core.paths import config_path
+from dp_core.simulate import Scenario
+from dp_runtime.process import NodeGroup, ros_env
+
+__all__ = ["GraphRun", "run_graph"]
+
+# Only the recorder is niced: a niced GPS delivered its fixes 0.2 s of sim time late at
+# rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine.
+RECORDER_NICENESS = 5
+NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "anemometer", "disturbances")
+
+
+@dataclass
+class GraphRun:
+    """What a graph run produced."""
+
+    out_dir: Path
+    bag: Path
+    duration: float
+    rtf: float
+    wall_seconds: float
+    exit_codes: dict[str, int] = field(default_factory=dict)
+    final_sim_time: float = 0.0
+    errors: list[tuple[float, float, float]] = field(default_factory=list)  # (t, horizontal m, heading rad)
+    poses: list[tuple[float, float, float, float]] = field(default_factory=list)  # (t, north, east, psi)
+    diagnostics: dict[str, dict[str, str]] = field(default_factory=dict)  # latest values per status name
+    pids: dict[str, int] = field(default_factory=dict)  # exe -> pid (= process group id)
+    # Wall-clock receive times (s, monotonic) at the monitor, keyed by header stamp (ns):
+    # a gyro sample and the command computed from it carry the same stamp.
+    gyro_wall: dict[int, float] = field(default_factory=dict)
+    command_wall: dict[int, float] = field(default_factory=dict)
+    odom_wall: list[tuple[float, float]] = field(default_factory=list)  # (sim t, wall t)
+
+    def latencies_ms(self) -> np.ndarray:
+        """Gyro publication -> command latency (ms) for every command with a matching gyro stamp."""
+        common = sorted(set(self.gyro_wall) & set(self.command_wall))
+        return np.array([1e3 * (self.command_wall[k] - self.gyro_wall[k]) for k in common])
+
+    def achieved_rtf(self) -> float:
+        """Sim seconds per wall second over the run, from the ground-truth odometry."""
+        if len(self.odom_wall) < 2:
+            return math.nan
+        (t0, w0), (t1, w1) = self.odom_wall[0], self.odom_wall[-1]
+        return (t1 - t0) / max(1e-9, w1 - w0)
+
+
+def _p(name: str, value: object) -> list[str]:
+    if isinstance(value, bool):
+        value = "true" if value else "false"
+    return ["-p", f"{name}:={value}"]
+
+
+def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str, str, list[str]]]:
+    """``{exe: (package, executable, ros_args)}`` for every node of a scenario's graph."""
+    f = {k: str(v) for k, v in sc.files.items()}
+    ctrl_exe = f"{controller}_controller"
+    ctrl_args = [
+        *_p("vessel_file", f["vessel"]),
+        *_p("thrusters_file", f["thrusters"]),
+        *_p("sensors_file", f["sensors"]),
+    ]
+    if controller == "lqg":
+        ctrl_args += _p("controller_file", f["controller"])
+        if sc.integral is not None:
+            ctrl_args += _p("integral", sc.integral)
+    else:
+        ctrl_args += _p("controller_file", str(Path(f["controller"]).with_name("pid.yaml")))
+    return {
+        "gps": (
+            "dp_sensors",
+            "gps",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 11),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "gyro": (
+            "dp_sensors",
+            "gyro",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 12),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "anemometer": (
+            "dp_sensors",
+            "anemometer",
+            [
+                *_p("sensors_file", f["sensors"]),
+                *_p("seed", sc.seed * 1000 + 13),
+                *_p("noise_enabled", sc.sensor_noise),
+            ],
+        ),
+        "disturbances": ("dp_vessel_sim", "disturbances", _p("scenario_file", str(sc.path.resolve()))),
+        ctrl_exe: ("dp_controller", ctrl_exe, ctrl_args),
+    }
+
+
+def run_graph(
+    scenario_path: str | Path,
+    out_dir: str | Path,
+    duration: float | None = None,
+    rtf: float = 10.0,
+    domain_id: int | None = None,
+    controller: str = "lqg",
+    progress: Callable[[str], None] | None = print,
+    progress_period: float = 2.0,
+    startup_timeout: float = 30.0,
+    measure_latency: bool = False,
+    inject: Callable[[object, float], None] | None = None,
+) -> GraphRun:
+    """Run the scenario's graph until the plant has simulated ``duration`` s.
+
+    Parameters
+    ----------
+    scenario_path : path
+        A ``config/scenarios/*.yaml`` file.
+    out_dir : path
+        Receives ``bag/`` (rosbag2 MCAP) and ``logs/<exe>.log``.
+    duration : float, optional
+        Sim seconds (default: the scenario's).
+    rtf : float
+        Real-time factor of the plant.
+    domain_id : int, optional
+        ROS_DOMAIN_ID (default: a random one in 1..101).
+    controller : {"lqg", "pid"}
+        Which controller node to run.
+    progress : callable, optional
+        Receives one progress line every ``progress_period`` wall seconds.
+    measure_latency : bool
+        Also record wall-clock receive times of gyro samples and commands
+        (:meth:`GraphRun.latencies_ms`).
+    inject : callable, optional
+        Called as ``inject(monitor_node, sim_time)`` about every 0.1 s of wall time
+        while the plant runs (tests use it to publish garbage into the graph).
+    """
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Imu, JointState
+
+    from dp_interfaces import convert, validate
+    from dp_interfaces.topics import TOPICS
+    from dp_runtime.node import make_executor
+
+    sc = Scenario.load(scenario_path)
+    T = sc.duration if duration is None else float(duration)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    bag = out / "bag"
+    domain = random.randint(1, 101) if domain_id is None else domain_id
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env = ros_env(domain_id=domain)
+    run = GraphRun(out_dir=out, bag=bag, duration=T, rtf=rtf, wall_seconds=0.0)
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    # rclpy's own handlers only shut the monitor's context down; a SIGTERM or SIGHUP
+    # (timeout(1), a closed terminal, CI) must unwind through the ``finally`` below so
+    # that every node process is stopped, never orphaned.
+    previous = _raise_on_signals()
+    node = rclpy.create_node("dp_graph_monitor", context=context)
+    executor = make_executor(context)
+    executor.add_node(node)
+    setpoint_pub = node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
+    state: dict[str, object] = {"t": 0.0}
+
+    def on_odom(msg: Odometry) -> None:
+        if validate.validate_odometry(msg) is not None:
+            return  # somebody else's garbage on the topic: not the plant's ground truth
+        eta, _ = convert.parse_odometry(msg)
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        e = eta - sc.setpoint
+        state["t"] = t
+        run.errors.append((t, math.hypot(e[0], e[1]), float(wrap_angle(e[2]))))
+        run.poses.append((t, float(eta[0]), float(eta[1]), float(eta[2])))
+        run.odom_wall.append((t, time.monotonic()))
+
+    def stamp_ns(msg: object) -> int:
+        st = msg.header.stamp  # type: ignore[attr-defined]
+        return st.sec * 1_000_000_000 + st.nanosec
+
+    def on_gyro(msg: Imu) -> None:
+        run.gyro_wall[stamp_ns(msg)] = time.monotonic()
+
+    def on_command(msg: JointState) -> None:
+        run.command_wall[stamp_ns(msg)] = time.monotonic()
+
+    def on_diag(msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            run.diagnostics[st.name] = {kv.key: kv.value for kv in st.values} | {"_message": st.message}
+
+    node.create_subscription(Odometry, "/dp/vessel/odom", on_odom, TOPICS["/dp/vessel/odom"].qos)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, TOPICS["/diagnostics"].qos)
+    if measure_latency:
+        node.create_subscription(Imu, "/dp/sensors/gyro/imu", on_gyro, TOPICS["/dp/sensors/gyro/imu"].qos)
+        node.create_subscription(
+            JointState, "/dp/thrusters/command", on_command, TOPICS["/dp/thrusters/command"].qos
+        )
+
+    def spin_for(seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+
+    wall0 = time.monotonic()
+    group = NodeGroup(env=env, log_dir=out / "logs", stop_timeout=10.0)
+    try:
+        group.start(
+            "dp_vessel_sim",
+            "bag_recorder",
+            ros_args=[*_p("output", str(bag)), *_p("use_sim_time", False)],
+            # The recorder's reliable queues let it lag; the control loop must not.
+            niceness=RECORDER_NICENESS,
+        )
+        args = node_arguments(sc, controller)
+        for pkg, exe, ros_args in args.values():
+            group.start(pkg, exe, ros_args=ros_args)
+        wanted = {*NODES_REQUIRED, f"{controller}_controller"}
+        deadline = time.monotonic() + startup_timeout
+        while True:
+            names = set(node.get_node_names())
+            dead = [p.exe for p in group.processes if not p.alive]
+            if dead:
+                raise RuntimeError(
+                    f"node(s) exited during start-up: {', '.join(dead)} (logs in {out / 'logs'})"
+                )
+            # Node names appear as soon as a node exists; its publishers and subscriptions
+            # only once its constructor has run (the controller designs its gains first).
+            # Start the plant when every endpoint of the graph (except the plant's own) is
+            # there, or the first samples go unheard.
+            if wanted <= names and not _missing_endpoints(node, controller):
+                break
+            if time.monotonic() > deadline:
+                missing = sorted(wanted - names) or _missing_endpoints(node, controller)
+                raise RuntimeError(f"nodes not up after {startup_timeout:g} s: {missing}")
+            spin_for(0.2)
+        setpoint_pub.publish(convert.pose_msg(sc.setpoint, 0.0))
+        spin_for(1.0)  # let the recorder and controller match every publisher
+        plant = group.start(
+            "dp_vessel_sim",
+            "vessel_plant",
+            ros_args=[
+                *_p("scenario_file", str(sc.path.resolve())),
+                *_p("rtf", float(rtf)),
+                *_p("duration_s", float(T)),
+                # Its subscribers in the topic table, and this monitor.
+                *_p("wait_for_odom_subscribers", len(TOPICS["/dp/vessel/odom"].subscribers) + 1),
+            ],
+        )
+        budget = 60.0 + 3.0 * T / rtf
+        next_report = time.monotonic() + progress_period
+        while plant.alive:
+            spin_for(0.1)
+            if inject is not None:
+                inject(node, float(state["t"]))  # type: ignore[arg-type]
+            if progress is not None and time.monotonic() >= next_report:
+                next_report += progress_period
+                if run.errors:
+                    t, eh, ep = run.errors[-1]
+                    elapsed = time.monotonic() - wall0
+                    progress(
+                        f"  sim {t:7.1f} / {T:.0f} s   position error {eh:5.2f} m   "
+                        f"heading error {math.degrees(ep):+5.2f} deg   (wall {elapsed:5.1f} s)"
+                    )
+            if time.monotonic() - wall0 > budget:
+                raise RuntimeError(f"graph run exceeded its wall-clock budget of {budget:.0f} s")
+        if plant.returncode not in (0, None):
+            raise RuntimeError(f"vessel_plant exited with status {plant.returncode} (see {out / 'logs'})")
+        spin_for(0.5)  # last messages reach the recorder
+        run.final_sim_time = float(state["t"])  # type: ignore[arg-type]
+    finally:
+        run.pids = {p.exe: p.pid for p in group.processes}
+        try:
+            run.exit_codes = group.stop_all()
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+            _restore_signals(previous)
+    run.wall_seconds = time.monotonic() - wall0
+    return run
+
+
+def _missing_endpoints(node: Any, controller: str) -> list[str]:
+    """Endpoints of the topic table not yet seen by ``node`` (the plant's excluded)."""
+    from dp_interfaces.topics import TOPICS
+
+    def actual(name: str) -> str:
+        return f"{controller}_controller" if name == "lqg_controller" else name
+
+    missing = []
+    for topic in TOPICS.values():
+        if topic.name in ("/clock", "/diagnostics"):
+            continue
+        pubs = {i.node_name for i in node.get_publishers_info_by_topic(topic.name)}
+        subs = {i.node_name for i in node.get_subscriptions_info_by_topic(topic.name)}
+        if topic.publisher not in ("vessel_plant", "user") and actual(topic.publisher) not in pubs:
+            missing.append(f"{actual(topic.publisher)} -> {topic.name}")
+        for sub in topic.subscribers:
+            if sub != "vessel_plant" and actual(sub) not in subs:
+                missing.append(f"{topic.name} -> {actual(sub)}")
+    return missing
+
+
+class GraphInterrupted(SystemExit):
+    """Raised in the main thread by SIGINT, SIGTERM or SIGHUP while the graph runs."""
+
+
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def _raise_on_signals() -> dict[int, Any]:
+    if threading.current_thread() is not threading.main_thread():
+        return {}  # signal handlers can only be set in the main thread; the caller owns them
+
+    raised = []
+
+    def handler(signum: int, frame: object) -> None:
+        if raised:
+            return  # already unwinding: let the clean-up (bounded by its timeouts) finish
+        raised.append(signum)
+        raise GraphInterrupted(128 + signum)
+
+    return {sig: signal.signal(sig, handler) for sig in _STOP_SIGNALS}
+
+
+def _restore_signals(previous: dict[int, Any]) -> None:
+    for sig, old in previous.items():
+        signal.signal(sig, old)
+
+
+def summarize(run: GraphRun, warmup: float) -> dict[str, float]:
+    """RMS/p95/max horizontal and heading error of the monitor's ground-truth samples."""
+    arr = np.array([e for e in run.errors if e[0] >= warmup])
+    if arr.size == 0:
+        return {}
+    h, p = arr[:, 1], np.abs(arr[:, 2])
+    return {
+        "horizontal_rms_m": float(np.sqrt(np.mean(h**2))),
+        "horizontal_p95_m": float(np.percentile(h, 95)),
+        "horizontal_max_m": float(h.max()),
+        "heading_rms_deg": float(np.degrees(np.sqrt(np.mean(p**2)))),
+        "heading_max_deg": float(np.degrees(p.max())),
+    }
+
+
+def analyze(run: GraphRun, sc: Scenario) -> int:
+    """Run ``dp-analyze`` on the run's bag into ``<out>/analysis``; print the headline numbers."""
+    import json
+
+    from dp_analysis import main as analyze_main
+
+    out = run.out_dir / "analysis"
+    code = analyze_main(
+        [
+            str(run.bag),
+            "--out",
+            str(out),
+            "--warmup",
+            str(min(sc.warmup, 0.5 * run.duration)),
+            "--thrusters",
+            str(sc.files["thrusters"]),
+            "--sensors",
+            str(sc.files["sensors"]),
+        ]
+    )
+    if code != 0:
+        return code
+    m = json.loads((out / "metrics.json").read_text())
+    print(f"report:  {out / 'report.md'}")
+    print(f"metrics: {out / 'metrics.json'}")
+    flat = {}
+    for k, v in m.items():
+        if isinstance(v, dict):
+            flat.update({f"{k}.{kk}": vv for kk, vv in v.items() if isinstance(vv, int | float)})
+        elif isinstance(v, int | float):
+            flat[k] = v
+    for k, v in flat.items():
+        if any(w in k for w in ("rms", "p95", "max", "peak")) and "rate" not in k:
+            print(f"  {k:>44}: {v:.3f}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m dp_vessel_sim.graph SCENARIO [--duration S] [--rtf X] [--out DIR] [--analyze]``."""
+    ap = argparse.ArgumentParser(description="Run the DP node graph (one process per node).")
+    ap.add_argument(
+        "scenario",
+        type=Path,
+        nargs="?",
+        default=None,
+        help="scenario YAML (default: scenarios/exp6_full_environment_noise.yaml of the configuration)",
+    )
+    ap.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
+    ap.add_argument("--rtf", type=float, default=10.0, help="real-time factor (default 10)")
+    ap.add_argument("--out", type=Path, default=None, help="output folder (default runs/<timestamp>)")
+    ap.add_argument("--controller", choices=("lqg", "pid"), default="lqg")
+    ap.add_argument("--analyze", action="store_true", help="run dp-analyze on the bag afterwards")
+    a = ap.parse_args(argv)
+    if a.scenario is None:
+        a.scenario = config_path("scenarios/exp6_full_environment_noise.yaml")
+    sc = Scenario.load(a.scenario)
+    out = a.out or Path("runs") / time.strftime("%Y%m%d-%H%M%S")
+    T = sc.duration if a.duration is None else a.duration
+    print(f"{sc.name}: {sc.description}; {T:g} s of sim time at rtf {a.rtf:g}, one process per node")
+    try:
+        run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+    except GraphInterrupted as exc:
+        print(f"interrupted: every node stopped; partial bag in {out / 'bag'}", flush=True)
+        return int(exc.code)
+    print(f"all nodes stopped (exit codes {run.exit_codes}); wall time {run.wall_seconds:.1f} s")
+    print(f"bag:     {run.bag}")
+    print(f"logs:    {out / 'logs'}")
+    return analyze(run, sc) if a.analyze else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

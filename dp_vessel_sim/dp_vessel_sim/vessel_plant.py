@@ -1,0 +1,429 @@
+"""``vessel_plant`` node: the simulated supply vessel, owner of sim time.
+
+Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
+(eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
+time, paced against the wall clock by ``rtf`` (1.0 = real time), plus the
+first-order wave-frequency motion superposed on it (:mod:`dp_core.wave_motion`,
+driven by ``/dp/disturbance/waves``), and
+publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 5 Hz: every
+sim-time node takes every clock message, and those deliveries, not the physics,
+bound the graph's real-time factor on a small machine; no node needs finer sim
+time, since sensors, disturbances and controller stamp their outputs with the
+stamps of the messages that trigger them).  Inputs are held between messages
+(zero-order hold): the newest thruster command and the newest wind, wave-drift,
+current and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
+thrusters to zero (at their rate limit) and raises a diagnostic; a stale
+disturbance wrench is replaced by zero.
+
+Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
+milliseconds of wall time, so a controller descheduled by other load on the machine
+would see its commands time out while it is only late (measured: a CPU hog beside an
+rtf-20 graph made the plant ramp the thrusters down four times in 1200 s, and a
+``make experiments MODE=graph`` run with other work on the machine drifted 90 m).
+The plant therefore holds sim time while the newest command's stamp lags it by more
+than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
+counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
+command it stops waiting, sim time runs on and the command timeout applies, as for
+a controller that is gone.  Until the first command there is
+nothing to wait for.  The default, 0.15 s (one and a half control periods), keeps
+the loop the batch simulator's: with 0.8 s the plant ran up to 0.8 s ahead of the
+controller at rtf 20 on two cores, and exp6 (2100 s) gave 2.64 m RMS / 9.6 m max
+instead of 2.37 / 8.96 (batch 2.33 / 8.84); the price is the achieved rtf under
+load (bench/graph_rtf.py: rtf 30 passes, rtf 40 achieves 32).
+
+Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
+``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
+the wave-frequency motion: the disturbances node evaluates the wave and current
+loads on it, as the batch simulator does) and ``/dp/thrusters/state`` (actual
+angle and thrust) at the same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
+come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
+
+Run::
+
+    ros2 run dp_vessel_sim vessel_plant --ros-args --params-file config/nodes/vessel_plant.yaml
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
+from dp_core.config import ConfigError
+from dp_core.environment import Environment
+from dp_core.simulate import PLANTS, Scenario, make_wave_motion
+from dp_core.thrusters import AzimuthThrusters, load_thrusters
+from dp_core.vessel import load_vessel
+from dp_interfaces import convert, validate
+from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
+from dp_interfaces.topics import TOPICS
+from dp_runtime.node import (
+    Diagnostics,
+    ParamSpec,
+    StartupError,
+    check_file,
+    declare_parameters,
+    installed_config,
+    register_update_checks,
+    run_node,
+    validated_subscription,
+)
+
+__all__ = ["VesselPlant", "main"]
+
+PACKAGE = "dp_vessel_sim"
+DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
+#: Wrenches on the low-frequency model (eq. 20).
+DISTURBANCES = ("wind", "wave_drift", "current")
+#: Wrench driving the wave-frequency motion.
+WAVES = "waves"
+DEFAULT_CLOCK_RATE_HZ = 5.0
+# Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
+# the plant re-anchors (the achieved rtf drops).
+MAX_CATCH_UP_STEPS = 50
+_ZERO3 = np.zeros(3)
+
+
+def _specs() -> list[ParamSpec]:
+    return [
+        ParamSpec(
+            "scenario_file",
+            installed_config(DEFAULT_SCENARIO),
+            "scenario YAML: vessel and thruster files, plant model, dt, initial pose",
+            read_only=True,
+            check=check_file,
+        ),
+        ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
+        ParamSpec(
+            "clock_rate_hz",
+            DEFAULT_CLOCK_RATE_HZ,
+            "/clock publishing rate (sim Hz): the resolution of every node's sim time; at most 1/dt",
+            range=(0.1, 1000.0),
+            read_only=True,
+        ),
+        ParamSpec(
+            "odom_rate_hz", 10.0, "ground-truth odometry and thruster state rate (sim Hz)", range=(0.1, 200.0)
+        ),
+        ParamSpec(
+            "command_timeout_s",
+            1.0,
+            "thrusters ramp to zero when the newest command is older than this (sim s)",
+            range=(0.05, 3600.0),
+        ),
+        ParamSpec(
+            "max_command_lag_s",
+            0.15,
+            "hold sim time while the newest command's stamp is older than this (sim s; 0 = never "
+            "wait): a controller slowed by the machine's load is waited for, not timed out; keep it "
+            "below command_timeout_s minus the loop's latency (about 0.1 s)",
+            range=(0.0, 3600.0),
+        ),
+        ParamSpec(
+            "command_wait_timeout_s",
+            2.0,
+            "longest such wait (wall s); then sim time runs on and command_timeout_s applies",
+            range=(0.0, 3600.0),
+        ),
+        ParamSpec(
+            "disturbance_timeout_s",
+            1.0,
+            "a wind/wave/current wrench older than this (sim s) is replaced by zero",
+            range=(0.05, 3600.0),
+        ),
+        ParamSpec(
+            "wait_for_odom_subscribers",
+            0,
+            "before the first step, wait (up to start_timeout_s of wall time) until /dp/vessel/odom "
+            "has this many matched subscriptions and the command and wrench topics a publisher each",
+            range=(0, 1000),
+            read_only=True,
+        ),
+        ParamSpec(
+            "start_timeout_s",
+            30.0,
+            "longest wait for wait_for_odom_subscribers (wall s); then start anyway, with a warning",
+            range=(0.0, 3600.0),
+            read_only=True,
+        ),
+        ParamSpec(
+            "duration_s",
+            0.0,
+            "stop after this much sim time and exit (0 = run until shut down)",
+            range=(0.0, 1.0e7),
+            read_only=True,
+        ),
+    ]
+
+
+class VesselPlant(Node):
+    """The plant node (name ``vessel_plant``); see the module docstring."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        # The plant generates sim time; it never listens to /clock itself.
+        overrides = list(node_kwargs.pop("parameter_overrides", []))
+        overrides.append(Parameter("use_sim_time", value=False))
+        super().__init__("vessel_plant", parameter_overrides=overrides, **node_kwargs)
+        self._specs = _specs()
+        p = declare_parameters(self, self._specs)
+        try:
+            sc = Scenario.load(p["scenario_file"])
+            vp = load_vessel(sc.files["vessel"])
+            tp = load_thrusters(sc.files["thrusters"])
+            wave_params = Environment.wave_params(sc.environment)
+            wave_motion = make_wave_motion(wave_params, vp, sc.dt, sc.files["vessel"])
+        except ConfigError as exc:
+            raise StartupError(f"{self.get_name()}: {exc}") from None
+        self.scenario = sc
+        self.vessel = PLANTS[sc.plant](vp)
+        self.wave_motion = wave_motion  # None: the scenario has no first-order waves
+        self.thrusters = AzimuthThrusters(tp)
+        self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
+        self.dt = sc.dt
+        self.rtf = p["rtf"]
+        self.command_timeout = p["command_timeout_s"]
+        self.disturbance_timeout = p["disturbance_timeout_s"]
+        self.duration = p["duration_s"]
+        self.wait_for_subscribers = p["wait_for_odom_subscribers"]
+        self.start_timeout = p["start_timeout_s"]
+        self.started = self.wait_for_subscribers == 0
+        self.odom_every = max(1, round(1.0 / (p["odom_rate_hz"] * self.dt)))
+        # Every node processes every /clock message: publish it no faster than needed.
+        self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
+
+        # Low-frequency state (eq. 20); eta, nu (published) add the wave-frequency motion.
+        self.eta_lf = sc.initial_eta.copy()
+        self.nu_lf = sc.initial_nu.copy()
+        self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
+        self.k = 0  # steps done; sim time = k * dt
+        self.cmd_fraction = [0.0, 0.0]
+        self.cmd_angle = [float(a) for a in self.thrusters.angle]
+        self.cmd_time = -math.inf
+        self.cmd_stamp = -math.inf  # header stamp of the newest command (sim s)
+        self.max_command_lag = p["max_command_lag_s"]
+        self.command_wait_timeout = p["command_wait_timeout_s"]
+        self._waiting_since: float | None = None  # wall time the current wait began
+        self.command_waits = 0
+        self.clipped = 0
+        self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
+        self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
+
+        self.diagnostics = Diagnostics(self, "plant")
+        self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
+        self.pub_odom = self.create_publisher(Odometry, "/dp/vessel/odom", TOPICS["/dp/vessel/odom"].qos)
+        self.pub_odom_lf = self.create_publisher(
+            Odometry, "/dp/vessel/odom_lf", TOPICS["/dp/vessel/odom_lf"].qos
+        )
+        self.pub_state = self.create_publisher(
+            JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
+        )
+        validated_subscription(
+            self,
+            JointState,
+            "/dp/thrusters/command",
+            validate.validate_joint_state,
+            self._on_command,
+            self.diagnostics,
+        )
+        for name in (*DISTURBANCES, WAVES):
+            validated_subscription(
+                self,
+                WrenchStamped,
+                f"/dp/disturbance/{name}",
+                validate.validate_wrench,
+                lambda msg, name=name: self._on_wrench(name, msg),
+                self.diagnostics,
+            )
+        register_update_checks(self, self._specs, self._on_update)
+
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._anchor_wall = time.monotonic()
+        self._anchor_k = 0
+        self._tick_period = max(0.001, min(0.02, self.dt / self.rtf))
+        self._timer = self.create_timer(self._tick_period, self._on_tick, clock=self._wall)
+        if self.started:
+            self._publish_clock()
+            self._publish_state()
+        self.finished = False
+        self.get_logger().info(
+            f"plant '{sc.plant}' from {p['scenario_file']}: dt {self.dt:g} s, rtf {self.rtf:g}"
+        )
+
+    # -- inputs ------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Sim time (s)."""
+        return self.k * self.dt
+
+    def _on_command(self, msg: JointState) -> None:
+        angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
+        if np.any(thrust < 0.0):
+            # Azimuth thrust is one-directional: a negative effort is a malformed command.
+            self.diagnostics.drop("negative thrust", "/dp/thrusters/command")
+            return
+        fraction = thrust / self.max_thrust
+        if np.any(fraction > 1.0 + 1e-9):
+            self.clipped += 1
+            self.diagnostics.set_value("commands clipped to max thrust", self.clipped)
+        self.cmd_fraction = [min(1.0, max(0.0, float(f))) for f in fraction]
+        self.cmd_angle = [float(a) for a in angle]
+        self.cmd_time = self.t
+        self.cmd_stamp = stamp_to_sec(msg.header.stamp)
+
+    def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
+        w = convert.parse_wrench(msg)
+        if name == WAVES and self.wave_motion is None:
+            if np.any(w != 0.0):  # the disturbances node sends zeros in a calm scenario
+                self.diagnostics.drop(
+                    "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"
+                )
+            return
+        self.wrench[name] = w
+        self.wrench_time[name] = self.t
+
+    def _on_update(self, changed: dict[str, Any]) -> None:
+        if "rtf" in changed:
+            self.rtf = changed["rtf"]
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+        if "command_timeout_s" in changed:
+            self.command_timeout = changed["command_timeout_s"]
+        if "disturbance_timeout_s" in changed:
+            self.disturbance_timeout = changed["disturbance_timeout_s"]
+        if "max_command_lag_s" in changed:
+            self.max_command_lag = changed["max_command_lag_s"]
+        if "command_wait_timeout_s" in changed:
+            self.command_wait_timeout = changed["command_wait_timeout_s"]
+        if "odom_rate_hz" in changed:
+            self.odom_every = max(1, round(1.0 / (changed["odom_rate_hz"] * self.dt)))
+
+    # -- stepping ----------------------------------------------------------------
+    def _graph_ready(self) -> bool:
+        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in (*DISTURBANCES, WAVES))]
+        return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
+            self.count_publishers(topic) > 0 for topic in inputs
+        )
+
+    def _wait_for_command(self) -> bool:
+        """True while sim time must be held for a late controller (see the module docstring)."""
+        if self.max_command_lag == 0.0 or self.cmd_stamp == -math.inf:
+            return False
+        if self.t - self.cmd_stamp <= self.max_command_lag + 1e-9:
+            self._waiting_since = None
+            return False
+        now = time.monotonic()
+        if self._waiting_since is None:
+            self._waiting_since = now
+            self.command_waits += 1
+            self.diagnostics.set_value("waits for a late command", self.command_waits)
+        return now - self._waiting_since <= self.command_wait_timeout
+
+    def _on_tick(self) -> None:
+        if self.finished:
+            return
+        if not self.started:
+            # Discovery of a new publisher takes a while (about a second of wall time on a
+            # loaded machine); stepping before the subscribers have matched would run the
+            # first seconds of sim time unobserved and uncontrolled.
+            waited = time.monotonic() - self._anchor_wall
+            if not self._graph_ready() and waited < self.start_timeout:
+                return
+            if waited >= self.start_timeout:
+                self.get_logger().warning(
+                    f"starting after {waited:.1f} s although the graph is incomplete: "
+                    f"{self.pub_odom.get_subscription_count()} of {self.wait_for_subscribers} odometry "
+                    "subscribers, or no publisher on a command or wrench topic"
+                )
+            self.started = True
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+            self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
+            self._publish_state()
+        due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
+        n = due - self.k
+        if n > MAX_CATCH_UP_STEPS:
+            # Cannot keep up: run what we can and re-anchor (achieved rtf is reported).
+            n = MAX_CATCH_UP_STEPS
+            self._anchor_wall, self._anchor_k = time.monotonic(), self.k + n
+            self.diagnostics.set_value("behind rtf (re-anchored)", "yes")
+        for _ in range(max(0, n)):
+            if self._wait_for_command():
+                # Hold sim time; pace from here once the command is in (the achieved rtf drops).
+                self._anchor_wall, self._anchor_k = time.monotonic(), self.k
+                break
+            self._step()
+            if self.duration > 0.0 and self.t >= self.duration - 1e-9:
+                self.finished = True
+                self.get_logger().info(f"duration {self.duration:g} s reached: exiting")
+                self._publish_state()
+                # spin() then leaves with ExternalShutdownException; run_node cleans up.
+                rclpy.try_shutdown(context=self.context)
+                break
+
+    def _step(self) -> None:
+        t = self.t
+        if t - self.cmd_time > self.command_timeout:
+            cmd_f = (0.0, 0.0)
+            self.diagnostics.warn(
+                "no thruster command"
+                if self.cmd_time == -math.inf
+                else "thruster command timed out: ramping to zero"
+            )
+        else:
+            cmd_f = self.cmd_fraction
+            self.diagnostics.ok("running")
+        tau = list(self.thrusters.step(cmd_f, self.cmd_angle, self.dt))
+        for name in DISTURBANCES:
+            if t - self.wrench_time[name] <= self.disturbance_timeout:
+                w = self.wrench[name]
+                tau[0] += w[0]
+                tau[1] += w[1]
+                tau[2] += w[2]
+        # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
+        self.eta_lf, self.nu_lf = self.vessel.step(self.eta_lf, self.nu_lf, tau, self.dt)
+        wm = self.wave_motion
+        if wm is None:
+            self.eta, self.nu = self.eta_lf, self.nu_lf
+        else:
+            fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+            wm.step(self.wrench[WAVES] if fresh else _ZERO3)
+            self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
+        self.k += 1
+        if self.k % self.clock_every == 0:
+            self._publish_clock()
+        if self.k % self.odom_every == 0:
+            self._publish_state()
+
+    def _publish_clock(self) -> None:
+        msg = ClockMsg()
+        msg.clock = convert.time_msg(self.t)
+        self.pub_clock.publish(msg)
+
+    def _publish_state(self) -> None:
+        t = self.t
+        # low-frequency state first: the disturbances node computes on the odometry's arrival
+        self.pub_odom_lf.publish(convert.odometry_msg(self.eta_lf, self.nu_lf, t))
+        self.pub_odom.publish(convert.odometry_msg(self.eta, self.nu, t))
+        thrust = np.asarray(self.thrusters.fraction) * self.max_thrust
+        self.pub_state.publish(convert.joint_state_msg(THRUSTER_NAMES, self.thrusters.angle, thrust, t))
+        self.diagnostics.set_value("sim_time_s", f"{t:.2f}")
+        self.diagnostics.set_value(
+            "achieved_rtf",
+            f"{(self.k - self._anchor_k) * self.dt / max(1e-9, time.monotonic() - self._anchor_wall):.2f}",
+        )
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run dp_vessel_sim vessel_plant``."""
+    return run_node(VesselPlant, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
