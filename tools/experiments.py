@@ -1,6 +1,6 @@
 """The thesis experiments in one command: ``make experiments [MODE=graph]``.
 
-Runs the six experiments of DESIGN.md section 7 plus thesis Table 1, in the
+Runs the six thesis experiments plus thesis Table 1, in the
 batch simulator (default) or as the ROS node graph (``--mode graph``: one OS
 process per node, recorded to a bag, the bag analysed), and writes
 

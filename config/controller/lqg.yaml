@@ -13,7 +13,7 @@
 dt:
   value: 0.1
   unit: s
-  source: "thesis experiments and DESIGN.md section 6: fixed 10 Hz control rate, same as the gyro"
+  source: "thesis experiments: fixed 10 Hz control rate, the gyro rate"
 integral: true       # eq. 35-38; false reproduces thesis fig. 17 (offset in a current)
 anti_windup: true    # conditional integration while the allocation saturates
 

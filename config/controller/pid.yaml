@@ -15,7 +15,7 @@
 dt:
   value: 0.1
   unit: s
-  source: "thesis experiments and DESIGN.md section 6: fixed 10 Hz control rate, same as the LQG"
+  source: "thesis experiments: fixed 10 Hz control rate, the same as the LQG"
 integral: true
 anti_windup: true    # conditional integration while the allocation saturates
 

@@ -1,4 +1,4 @@
-# Default vessel: the MSS "GNC Supply1" offshore supply vessel (DESIGN.md section 5), 3 DOF.
+# Default vessel: the MSS "GNC Supply1" offshore supply vessel, 3 DOF.
 #
 # Hydrodynamic data: Marine Systems Simulator (MSS, T. I. Fossen and T. Perez, MIT licence),
 # HYDRO/vessels_shipx/supply/supply.mat, computed with ShipX (Veres).  The 3-DOF matrices are
@@ -34,7 +34,7 @@ vessel:
     unit: m
     source: >-
       estimate: Lpp plus bow overhang (raked stem, ~3 m) and stern aft of the aft perpendicular
-      (~2 m), Loa/Lpp = 1.063; DESIGN.md section 5 describes the vessel as ~88 m
+      (~2 m), Loa/Lpp = 1.063; the thesis describes its vessel as ~90 m
   beam: {value: 19.2, unit: m, source: "MSS supply.mat vessel.main.B"}
   draft: {value: 6.0, unit: m, source: "MSS supply.mat vessel.main.T"}
   mass: {value: 6362208.5, unit: kg, source: "MSS supply.mat vessel.main.m (= rho * nabla = 1025 * 6207.03 m^3)"}

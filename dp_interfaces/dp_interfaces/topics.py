@@ -1,7 +1,7 @@
 """The graph's contract: topic names, message types, QoS profiles and frame ids.
 
 Every node takes its topic names and QoS from here, so publisher and
-subscriber of a topic always agree (DESIGN.md section 4).  The table is
+subscriber of a topic always agree.  The table is
 also the recorder's default topic list and README's topic table.
 """
 

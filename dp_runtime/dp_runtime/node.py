@@ -292,7 +292,7 @@ def installed_config(relpath: str) -> str:
 def prefer_sim_time(node: Node, default: bool = True) -> None:
     """Make ``use_sim_time`` default to ``default`` unless the user set it (``-p`` or params file).
 
-    The graph runs on the plant's ``/clock`` (DESIGN.md section 4), so its
+    The graph runs on the plant's ``/clock``, so its
     nodes default to sim time; rclpy itself defaults to wall time.
     """
     overrides = getattr(node, "_parameter_overrides", {})

@@ -1,6 +1,6 @@
 """Start the project's nodes as OS processes, the way ``ros2 run`` would.
 
-There is no ros2cli in a PyPI-wheel ROS (DESIGN.md section 2), so this
+There is no ros2cli in a PyPI-wheel ROS, so this
 module finds the same file ``ros2 run <pkg> <exe>`` runs,
 ``<prefix of pkg in the ament index>/lib/<pkg>/<exe>``, and starts it with
 an environment equivalent to ``source install/setup.bash``:

@@ -1,4 +1,4 @@
-"""Record the graph's topics into a rosbag2 MCAP bag (DESIGN.md section 8).
+"""Record the graph's topics into a rosbag2 MCAP bag.
 
 The ``bag_recorder`` node subscribes to every topic of
 :data:`dp_interfaces.topics.TOPICS` (or the list in its ``topics`` parameter)

@@ -1,4 +1,4 @@
-"""The six thesis experiments (DESIGN.md section 7) in the batch simulator.
+"""The six thesis experiments in the batch simulator.
 
 Each scenario runs once (cached per test module) with the shipped parameter
 files; the assertions are the claims of the thesis made into numbers by the

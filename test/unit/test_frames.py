@@ -1,4 +1,4 @@
-"""Frame conventions (DESIGN.md section 3), message builders and validators of dp_interfaces.
+"""Frame conventions, message builders and validators of dp_interfaces.
 
 NED/FRD inside, ENU/FLU (REP-103/105) on the wire.  The sign tests do not
 compare against the same formulas the code uses: they check physical

@@ -1,6 +1,6 @@
 """Read a rosbag2 bag (MCAP) into NED time series, with rosbags (no rclpy).
 
-Every standard topic of the graph (DESIGN.md section 4) is read into a
+Every standard topic of the graph is read into a
 :class:`Series`: time (s, from each message's ``header.stamp``, relative to
 the first ground-truth stamp) and a value matrix in dp_core's conventions
 (NED, body FRD, FRD azimuth angles), converted on the way in by

@@ -1,6 +1,6 @@
 """3-DOF surface-vessel model (thesis chapter 2, eq. 1-21 and 28-29).
 
-State and inputs (Fossen notation, DESIGN.md section 3):
+State and inputs (Fossen notation):
 
 * ``eta = [x, y, psi]``: north (m), east (m), heading (rad, clockwise from
   north), NED.
