@@ -34,6 +34,7 @@ import numpy as np  # noqa: E402
 from dp_core.cli import plot_batch  # noqa: E402
 from dp_core.lqg import table1_eigenvalues  # noqa: E402
 from dp_core.simulate import Scenario, SimResult, evaluate, simulate  # noqa: E402
+from dp_core.vessel import Vessel  # noqa: E402
 
 SCENARIOS = ROOT / "config" / "scenarios"
 RESULTS = ROOT / "results"
@@ -141,7 +142,7 @@ CLAIMS = [
 
 def table1(sc: Scenario) -> tuple[dict, str, bool]:
     """Thesis Table 1: with Q = R = Qn = Rn = I the closed-loop eigenvalues equal the plant's."""
-    vessel = sc.parts["vessel"]
+    vessel = Vessel(sc.params["vessel"])
     ev = table1_eigenvalues(vessel.M, vessel.D)
     plant = np.sort_complex(ev["plant"])
     diffs = {k: float(np.max(np.abs(np.sort_complex(ev[k]) - plant))) for k in ("regulator", "estimator")}
@@ -207,7 +208,7 @@ def run_experiment(sc: Scenario, mode: str, fig_dir: Path, rtf: float) -> tuple[
 
         with tempfile.TemporaryDirectory() as tmp:
             run = run_graph(sc.path, tmp, rtf=rtf, progress=None)
-            res = result_from_bag(run.bag, sc, np.asarray(sc.parts["thrusters"].params.max_thrust))
+            res = result_from_bag(run.bag, sc, np.asarray(sc.params["thrusters"].max_thrust))
             res.wall_seconds = run.wall_seconds
     plot_batch(res, fig)
     return evaluate(res), fig

@@ -7,6 +7,7 @@ vessel_plant:
   ros__parameters:
     # The plant owns sim time: it publishes /clock and never listens to it.
     use_sim_time: false
+    seed: -1                   # current realisation: -1 = the scenario's seed (as disturbances)
     rtf: 1.0                   # sim seconds per wall second (run-time changeable)
     clock_rate_hz: 5.0         # /clock rate: every sim-time node processes every clock message
     odom_rate_hz: 10.0         # ground truth and thruster state

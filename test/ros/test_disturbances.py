@@ -43,23 +43,21 @@ def test_no_loads_without_the_low_frequency_state(node):
     assert "odom_lf" in node.diagnostics._message
 
 
-def test_current_and_waves_act_on_the_low_frequency_state(node):
-    """Same total odometry, two low-frequency states: the current load follows the
-    low-frequency velocity (as in the batch simulator), not the total one."""
-    vessel = node.vessel
+def test_waves_act_on_the_low_frequency_state_and_no_current_wrench(node):
+    """Same total odometry, another low-frequency state: the wave loads follow the
+    low-frequency pose (as in the batch simulator); the current is the plant's own."""
+    assert "current" not in node.pubs
+    assert node.environment.current is None  # built without it: the plant applies the current
     t = 200.0  # after the 120 s ramp
     eta, nu = [1.0, 2.0, 0.1], [0.6, -0.4, 0.01]  # total: low-frequency + wave-frequency
     eta_lf, nu_lf = [0.9, 2.1, 0.09], [0.1, 0.05, 0.0]
     node._on_odom_lf(convert.odometry_msg(eta_lf, nu_lf, t))
     node._on_odom(convert.odometry_msg(eta, nu, t))
-    got = convert.parse_wrench(node.sent["current"][-1])
-    current = node.environment.forces(t, np.array(eta), np.array(nu)).current_ned
-    want = vessel.current_load(np.array(eta_lf), np.array(nu_lf), current)
-    np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-3)
-    assert not np.allclose(want, vessel.current_load(np.array(eta), np.array(nu), current), rtol=0.05)
     waves = convert.parse_wrench(node.sent["waves"][-1])
     f = node.environment.forces(t, np.array(eta), np.array(nu), wave_eta=np.array(eta_lf))
     np.testing.assert_allclose(waves, f.waves_first, rtol=1e-6, atol=1e-3)
+    at_total = node.environment.forces(t, np.array(eta), np.array(nu)).waves_first
+    assert not np.allclose(waves, at_total, rtol=1e-3)
     # a low-frequency state older than odom_timeout_s stops the output again
     n_before = len(node.sent["waves"])
     node._on_odom(convert.odometry_msg(eta, nu, t + 5.0))

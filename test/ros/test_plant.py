@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 
+from dp_core.plant import make_plant
+from dp_core.simulate import Scenario, build
 from dp_interfaces import convert
 from dp_interfaces.frames import THRUSTER_NAMES
 from dp_vessel_sim.vessel_plant import VesselPlant
@@ -16,6 +18,7 @@ from dp_vessel_sim.vessel_plant import VesselPlant
 pytestmark = pytest.mark.ros
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+EXP4 = SCENARIO.with_name("exp4_current_integral.yaml")  # a 2 kn current, no wind or waves
 
 
 @pytest.fixture
@@ -82,4 +85,33 @@ def test_waiting_can_be_switched_off(plant):
     assert not plant._wait_for_command()
     res = plant.set_parameters([Parameter("max_command_lag_s", value=-1.0)])[0]
     assert not res.successful and "max_command_lag_s" in res.reason
-    assert math.isfinite(plant.t)
+
+
+def test_node_steps_the_core_plant_with_the_current_inside(context):
+    """The node's step is dp_core.plant.Plant.step with the scenario's current applied
+    through the relative velocity, and its published current load is the plant's."""
+    node = VesselPlant(context=context, parameter_overrides=[Parameter("scenario_file", value=str(EXP4))])
+    try:
+        sent = []
+        node.pub_current.publish = sent.append
+        sc = Scenario.load(EXP4)
+        parts = build(sc)
+        core = parts["plant"]
+        for _ in range(1500):  # 150 s of commands at 10 Hz: past the 120 s ramp of the current
+            _command(node, 0.1, node.t)
+            for _ in range(round(0.1 / node.dt)):
+                node._step()
+                core.step([0.1, 0.1], [0.0, 0.0])
+        assert node.t == pytest.approx(150.0)
+        np.testing.assert_array_equal(node.plant.eta, core.eta)
+        np.testing.assert_array_equal(node.plant.nu, core.nu)
+        # the current moves the vessel: without it the same thrust gives another velocity
+        still = make_plant(sc.plant, sc.params["vessel"], sc.params["thrusters"], sc.dt)
+        for _ in range(node.k):
+            still.step([0.1, 0.1], [0.0, 0.0])
+        assert np.hypot(*(still.eta[:2] - core.eta[:2])) > 10.0
+        load = convert.parse_wrench(sent[-1])
+        np.testing.assert_allclose(load, core.current_load(), rtol=1e-6, atol=1e-3)
+        assert np.linalg.norm(load) > 1e3
+    finally:
+        node.destroy_node()

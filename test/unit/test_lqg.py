@@ -13,17 +13,9 @@ import pytest
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
-from dp_core.lqg import (
-    EstimatorParams,
-    KalmanEstimator,
-    LQGController,
-    LQGParams,
-    bryson,
-    conditional_integration,
-    linear_model,
-    load_lqg,
-    table1_eigenvalues,
-)
+from dp_core.estimator import EstimatorParams, KalmanEstimator, linear_model
+from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg, table1_eigenvalues
+from dp_core.observer import conditional_integration
 
 REPO = Path(__file__).resolve().parents[2]
 LQG_YAML = REPO / "config" / "controller" / "lqg.yaml"

@@ -1,4 +1,4 @@
-"""Wave-frequency (WF) states of the Kalman estimator (dp_core.lqg.WaveModelParams)."""
+"""Wave-frequency (WF) states of the Kalman estimator (dp_core.estimator.WaveModelParams)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ from scipy.integrate import quad
 from scipy.linalg import solve_continuous_lyapunov
 
 from dp_core.config import ConfigError
-from dp_core.lqg import EstimatorParams, KalmanEstimator, WaveModelParams, load_lqg
+from dp_core.estimator import EstimatorParams, KalmanEstimator, WaveModelParams
+from dp_core.lqg import load_lqg
 
 REPO = Path(__file__).resolve().parents[2]
 LQG_YAML = REPO / "config" / "controller" / "lqg.yaml"

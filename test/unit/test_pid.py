@@ -12,7 +12,7 @@ import pytest
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
-from dp_core.lqg import KalmanEstimator, linear_model
+from dp_core.estimator import KalmanEstimator, linear_model
 from dp_core.pid import (
     PIDController,
     PIDParams,

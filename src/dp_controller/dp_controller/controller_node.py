@@ -5,7 +5,7 @@ sensors file's datum), gyrocompass (``/dp/sensors/gyro/imu``), anemometer
 (``/dp/sensors/anemometer/wind``, apparent wind for a controller with a wind
 feed-forward; its newest reading goes into the next cycle) and the set point
 (``/dp/setpoint``, transient-local; until one arrives the vessel holds the
-position and heading of its first fix).  Publishes the azimuth commands
+pose of its first estimate, the rule of :mod:`dp_core.control_cycle`).  Publishes the azimuth commands
 (``/dp/thrusters/command``: angle and thrust in N), the Kalman estimate
 (``/dp/controller/estimate``) and the demanded force (``/dp/controller/tau``).
 
@@ -17,10 +17,11 @@ does not come, two periods late in sim time and at least 0.1 s of wall time
 later (so a busy CPU delaying delivery is not mistaken for a dropout), from a
 sim-time timer (counted as a late cycle, /diagnostics).  With
 ``wait_for_gps_fix`` an instant of the GPS grid also waits for the fix of that
-instant, at most until the next gyro sample.  Each cycle: dp_core controller
-step with the newest GPS and gyro readings since the previous cycle, thrust
-allocation, anti-windup report, publish; commands are stamped with the
-control instant.
+instant, at most until the next gyro sample.  Each cycle is
+:meth:`dp_core.control_cycle.ControlCycle.run` (controller step with the newest
+GPS and gyro readings since the previous cycle, thrust allocation, anti-windup
+report), the batch simulator's cycle; the node publishes its result, stamped
+with the control instant.
 
 Invalid inputs (NaN, wrong frame, no fix, bad quaternion) are dropped, counted
 and reported; the controller never publishes a non-finite command.
@@ -44,6 +45,7 @@ from sensor_msgs.msg import Imu, JointState, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
+from dp_core.control_cycle import ControlCycle
 from dp_core.feedforward import WindFeedForwardParams
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
@@ -218,6 +220,7 @@ class ControllerNode(Node, ABC):
         except (ValueError, ArithmeticError) as exc:
             raise StartupError(f"{self.get_name()}: controller design failed: {exc}") from None
         self.params = params
+        self.cycle = ControlCycle(self.controller, self.allocator)
 
         self.diagnostics = Diagnostics(self, "controller")
         self._gps_new: _Gps | None = None
@@ -226,10 +229,8 @@ class ControllerNode(Node, ABC):
         self.wind_readings = 0
         self._gps_time = -math.inf
         self._gyro_time = -math.inf
-        self.setpoint: np.ndarray | None = None
         self.next_tick: float | None = None
         self._overdue_since: float | None = None
-        self.last_angle = np.zeros(2)
         self.cycles = 0
         self.late_cycles = 0
         self.skipped_cycles = 0  # computed when a later gyro sample came first (one lost)
@@ -380,8 +381,13 @@ class ControllerNode(Node, ABC):
             self._waiting_gps = False
             self._cycle(tk, late=skipped)
 
+    @property
+    def setpoint(self) -> np.ndarray | None:
+        """The set point in force (None before the first estimate when none was given)."""
+        return self.cycle.setpoint
+
     def _on_setpoint(self, msg: PoseStamped) -> None:
-        self.setpoint = convert.parse_pose(msg)
+        self.cycle.set_setpoint(convert.parse_pose(msg))
         self.get_logger().info(
             f"new set point: north {self.setpoint[0]:.2f} m, east {self.setpoint[1]:.2f} m, "
             f"heading {math.degrees(self.setpoint[2]) % 360.0:.1f} deg"
@@ -417,34 +423,22 @@ class ControllerNode(Node, ABC):
         w0 = time.perf_counter()
         gps, gyro, wind = self._gps_new, self._gyro_new, self._wind_new
         self._gps_new = self._gyro_new = self._wind_new = None
-        ctrl = self.controller
-        if self.setpoint is None and ctrl.initialised:
-            eta0, _ = ctrl.estimate
-            self.setpoint = np.array(eta0)
-        sp = self.setpoint if self.setpoint is not None else np.zeros(3)
         try:
-            tau_d = ctrl.step(gps, gyro, sp, wind)
+            out = self.cycle.run(gps, gyro, wind)
         except (ValueError, FloatingPointError) as exc:
             self.diagnostics.error(f"controller step failed: {exc}")
             return
-        if not ctrl.initialised:
+        if out is None:  # the estimator has not started: no command
             return
-        if self.setpoint is None:
-            eta0, _ = ctrl.estimate
-            self.setpoint = np.array(eta0)
-        alloc = self.allocator.allocate(tau_d, self.last_angle)
-        ctrl.report_applied(alloc.tau, bool(alloc.saturated))
-        self.last_angle = np.asarray(alloc.angle, dtype=float)
-        thrust = np.asarray(alloc.fraction, dtype=float) * self.max_thrust
         # The command first: it is what the plant waits for; the rest is for recording.
-        self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, alloc.angle, thrust, t))
+        self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, out.angle, out.thrust, t))
         self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
-        eta_hat, nu_hat = ctrl.estimate
+        eta_hat, nu_hat = self.controller.estimate
         self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t))
-        self.pub_tau.publish(convert.wrench_msg(tau_d, t))
+        self.pub_tau.publish(convert.wrench_msg(out.tau_demand, t))
         self.cycles += 1
         self.late_cycles += int(late)
-        self.saturated_cycles += int(bool(alloc.saturated))
+        self.saturated_cycles += int(out.saturated)
         age = t - max(self._gyro_time, -1e9)
         self.max_age = max(self.max_age, age)
         if gps is not None:
@@ -462,4 +456,4 @@ class ControllerNode(Node, ABC):
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")
         d.set_value("wind_readings", self.wind_readings)
         if not late:
-            d.ok("holding" if not alloc.saturated else "holding, thrusters saturated")
+            d.ok("holding" if not out.saturated else "holding, thrusters saturated")

@@ -3,8 +3,9 @@
 The comparison the thesis proposes as further work (chapter 4).  Same interface
 as :class:`dp_core.lqg.LQGController`: ``step(gps, gyro, setpoint) -> tau_d``,
 ``report_applied(tau_achieved, saturated)``, ``.estimate``, ``redesign(params)``,
-and the same Kalman estimator (:class:`dp_core.lqg.KalmanEstimator`) for the
-velocities, so the two controllers differ only in the control law.
+and the same loop (:class:`dp_core.observer.ObserverController`: Kalman estimator,
+reference filter, optional command low-pass, wind feed-forward, anti-windup), so
+the two controllers differ only in the control law.
 
 Control law (nonlinear MIMO PID, error in NED)::
 
@@ -42,17 +43,16 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
+from dp_core.estimator import EstimatorParams, _check_plant, _dof_quantities, _positive
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
-from dp_core.lqg import (
-    EstimatorParams,
+from dp_core.observer import (
     ObserverController,
-    _check_plant,
-    _dof_quantities,
-    _positive,
+    command_filter_section,
+    command_filter_times,
     conditional_integration,
     reference_filter_section,
 )
-from dp_core.reference import ReferenceFilter, reference_filter
+from dp_core.reference import reference_filter
 
 __all__ = [
     "PIDController",
@@ -140,6 +140,9 @@ class PIDParams:
         Conditional integration while the thrusters saturate.
     wind_feedforward : WindFeedForwardParams or None
         The same wind feed-forward as the LQG's (:mod:`dp_core.feedforward`); None = off.
+    command_filter_time : numpy.ndarray, shape (3,)
+        Time constants (s) of the command low-pass on [X, Y, N], 0 = off
+        (:mod:`dp_core.observer`).
     """
 
     bandwidth: np.ndarray
@@ -152,6 +155,7 @@ class PIDParams:
     dt: float = 0.1
     anti_windup: bool = True
     wind_feedforward: WindFeedForwardParams | None = None
+    command_filter_time: Any = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
@@ -166,6 +170,7 @@ class PIDParams:
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be finite and > 0 s, got {self.dt}")
         object.__setattr__(self, "dt", dt)
+        object.__setattr__(self, "command_filter_time", command_filter_times(self.command_filter_time))
         for name in ("integral", "anti_windup"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -179,7 +184,16 @@ class PIDParams:
     def from_section(cls, sec: Section) -> PIDParams:
         """Read the PID mapping (layout of ``config/controller/pid.yaml``)."""
         sec.reject_unknown(
-            {"dt", "integral", "anti_windup", "pid", "reference_filter", "estimator", "wind_feedforward"}
+            {
+                "dt",
+                "integral",
+                "anti_windup",
+                "pid",
+                "reference_filter",
+                "command_filter",
+                "estimator",
+                "wind_feedforward",
+            }
         )
         pid = sec.section("pid")
         pid.reject_unknown({"bandwidth", "zeta", "integral_time"})
@@ -197,6 +211,7 @@ class PIDParams:
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
                 anti_windup=sec.boolean("anti_windup", True),
                 wind_feedforward=wind_feedforward_section(sec),
+                command_filter_time=command_filter_section(sec),
             )
         except ConfigError:
             raise
@@ -235,50 +250,24 @@ class PIDController(ObserverController):
         required when ``params.wind_feedforward`` is set.
     """
 
+    PARAMS = PIDParams
+
     def __init__(self, M: Any, D: Any, params: PIDParams, windage: Any = None) -> None:
-        if not isinstance(params, PIDParams):
-            raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
-        super().__init__(M, D, params.estimator, params.dt, params.wind_feedforward, windage)
-        self._z = np.zeros(3)  # integral of the NED error (m*s, m*s, rad*s)
         self._e = np.zeros(3)  # NED error of the last period
-        self._reference = ReferenceFilter(params.ref_omega, params.ref_zeta, params.dt)
         self._x = np.zeros(9)  # [e_b, e_b_dot, R^T z] control-law input
-        self._design(params)
+        super().__init__(M, D, params, windage)  # self._z: integral of the NED error
 
     def _design(self, params: PIDParams) -> None:
         wn = params.omega_n
         Kp, Kd, Ki = pid_gains(self._M, self._D, wn, params.zeta, params.integral_time)
         self.params = params
         self._gains = PIDGains(Kp=Kp, Kd=Kd, Ki=Ki, omega_n=wn)
-        self._reference.redesign(params.ref_omega, params.ref_zeta, params.dt)
+        self._set_reference(params.ref_omega, params.ref_zeta, params.dt)
+        self._set_command_filter(params.command_filter_time, params.dt)
         self._K = np.hstack([Kp, Kd, Ki])
 
-    def redesign(self, params: PIDParams) -> None:
-        """New tuning; estimate, integral and reference-filter state are kept."""
-        if not isinstance(params, PIDParams):
-            raise ValueError(f"params must be PIDParams, got {type(params).__name__}")
-        self._redesign_observer(params.estimator, params.wind_feedforward, params.dt)
-        self._design(params)
-
-    @property
-    def gains(self) -> PIDGains:
-        """The current body-frame gains."""
-        return self._gains
-
-    @property
-    def integral_state(self) -> np.ndarray:
-        """Integral of the NED error (m*s, m*s, rad*s)."""
-        return self._z.copy()
-
-    @property
-    def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Reference-filter output ``(eta_d, eta_d_dot, eta_d_ddot)`` in NED, heading wrapped."""
-        return self._reference.output
-
-    def _law(self, nd: float, ed: float, psid: float) -> np.ndarray:
+    def _law(self, xd: float, yd: float, pd: float, vxd: float, vyd: float, rd: float) -> np.ndarray:
         est = self.estimator
-        ref = self._reference.step((est._n, est._e, est._psi), (nd, ed, psid))
-        xd, yd, pd, vxd, vyd, rd = ref[0:6].tolist()
         en, ee, epsi = self._error_ned(xd, yd, pd)
         self._e[:] = (en, ee, epsi)
         c, s = math.cos(est._psi), math.sin(est._psi)

@@ -50,12 +50,44 @@ __all__ = [
     "SensorParams",
     "WindReading",
     "load_sensors",
+    "sensor_seed",
 ]
 
 # SeedSequence spawn keys per sensor kind: (kind, stream), stream 0 = noise, 1 = dropouts.
 _GPS_KEY = 1
 _GYRO_KEY = 2
 _ANEMOMETER_KEY = 3
+
+
+#: Offsets of :func:`sensor_seed` per sensor (they define the realisations: never change them).
+_SENSOR_SEED_OFFSET = {"gps": 11, "gyro": 12, "anemometer": 13}
+
+
+def sensor_seed(scenario_seed: int, sensor: str) -> int:
+    """Seed of a sensor's noise streams for a scenario seed (batch simulator and graph alike).
+
+    Parameters
+    ----------
+    scenario_seed : int
+        The scenario's seed (>= 0).
+    sensor : {"gps", "gyro", "anemometer"}
+        Which sensor.
+
+    Returns
+    -------
+    int
+        ``scenario_seed * 1000 + offset`` (offsets 11, 12, 13): distinct per sensor and
+        per scenario seed below 1000 apart.
+    """
+    if sensor not in _SENSOR_SEED_OFFSET:
+        raise ValueError(f"sensor must be one of {sorted(_SENSOR_SEED_OFFSET)}, got {sensor!r}")
+    if (
+        isinstance(scenario_seed, bool)
+        or not isinstance(scenario_seed, int | np.integer)
+        or scenario_seed < 0
+    ):
+        raise ValueError(f"scenario_seed must be a non-negative integer, got {scenario_seed!r}")
+    return int(scenario_seed) * 1000 + _SENSOR_SEED_OFFSET[sensor]
 
 
 def _finite(value: Any, what: str) -> float:

@@ -21,10 +21,13 @@ A scenario file (``config/scenarios/*.yaml``) names the parameter files it uses
       environment: {current: ..., wind: ..., waves: ...}
       evaluation: {warmup: {value: 300.0, unit: s}}
 
-Timing: the plant steps at ``dt``; GPS and gyro sample at their own periods;
-the controller runs every ``controller.dt`` with the newest readings that
-arrived since its previous call, exactly as the ROS controller node does with
-its subscriptions.
+This module only schedules: the plant step is :class:`dp_core.plant.Plant`
+and the control cycle :class:`dp_core.control_cycle.ControlCycle`, the same
+objects the ``vessel_plant`` and controller nodes call.  Timing: the plant
+steps at ``dt`` with the environment evaluated at every step; GPS, gyro and
+anemometer sample at their own periods; the control cycle runs every
+``controller.dt`` with the newest readings that arrived since its previous
+call, as the controller node does with its subscriptions.
 """
 
 from __future__ import annotations
@@ -39,29 +42,37 @@ import numpy as np
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.environment import Environment, WaveParams
-from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors
-from dp_core.thrusters import AzimuthThrusters, load_thrusters
-from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
-from dp_core.wave_motion import WaveFrequencyMotion
+from dp_core.control_cycle import ControlCycle
+from dp_core.environment import Environment
+from dp_core.plant import PLANTS, PlantLoads, make_plant, make_wave_motion
+from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors, sensor_seed
+from dp_core.thrusters import load_thrusters
+from dp_core.vessel import load_vessel, wrap_angle
 
-__all__ = ["Scenario", "SimResult", "evaluate", "high_frequency_rms", "simulate"]
+__all__ = [
+    "PLANTS",
+    "Scenario",
+    "SimResult",
+    "build",
+    "evaluate",
+    "high_frequency_rms",
+    "make_wave_motion",
+    "simulate",
+]
 
 CONFIG_DIR = Path(__file__).resolve().parents[3] / "config"
 
 
-def _controller_table() -> dict[str, tuple[Any, Any]]:
+def controller_table() -> dict[str, tuple[Any, Any]]:
     # Imported lazily: a scenario names one controller, the other may be absent.
     from dp_core import lqg, pid
 
-    # (loader, factory(M, D, params, vessel_params)); the vessel's windage for the wind feed-forward
+    """``{type: (loader, factory(M, D, params, vessel_params))}``: the vessel's windage for the wind
+    feed-forward."""
     return {
         "lqg": (lqg.load_lqg, lambda M, D, p, vp: lqg.LQGController(M, D, p, windage=vp)),
         "pid": (pid.load_pid, lambda M, D, p, vp: pid.PIDController(M, D, p, windage=vp)),
     }
-
-
-PLANTS = {"nonlinear": Vessel, "linear": LinearVessel}
 
 
 @dataclass
@@ -86,7 +97,9 @@ class Scenario:
     environment: Section
     warmup: float
     checks: dict[str, float] = field(default_factory=dict)
-    parts: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: Validated parameters of the referenced files ("vessel", "thrusters", "sensors",
+    #: "controller"): parsed at load, nothing designed or built (:func:`build` does that).
+    params: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
@@ -154,9 +167,11 @@ class Scenario:
             warmup=warmup,
             checks=checks,
         )
-        # Fail at load, not minutes into a run: every referenced file and the
-        # environment section are parsed and validated now.
-        sc.parts = build(sc)
+        # Fail at load, not minutes into a run: every referenced file and the environment
+        # section are parsed and validated now; nothing is designed (a node that needs only
+        # the plant or the environment does not pay for a controller design).
+        sc.params = _load_params(sc)
+        Environment.from_section(sc.environment, sc.params["vessel"], sc.seed, parts=())
         return sc
 
 
@@ -208,58 +223,59 @@ class SimResult:
         return e
 
 
-def make_wave_motion(
-    wave_params: WaveParams | None, vessel_params: Any, dt: float, vessel_file: Any = "vessel"
-) -> WaveFrequencyMotion | None:
-    """The first-order wave-motion model of a run, or None when it has no first-order waves.
-
-    ``wave_params`` is the run's sea state (``Environment.wave_params`` of its scenario).
-
-    Raises
-    ------
-    ConfigError
-        If there are first-order waves but the vessel lacks ``wave_frequency``.
-    """
-    if wave_params is None or not wave_params.include_first_order:
-        return None
-    if vessel_params.wave_frequency is None:
-        raise ConfigError(
-            f"{vessel_file}: vessel.wave_frequency: missing; the scenario has first-order waves, "
-            "whose motion needs the added mass and damping at a wave frequency"
-        )
-    return WaveFrequencyMotion(vessel_params.M_RB, vessel_params.wave_frequency, dt)
-
-
-def build(scenario: Scenario) -> dict[str, Any]:
-    """Construct every piece of the loop for ``scenario`` (used by nodes' tests too)."""
-    vp = load_vessel(scenario.files["vessel"])
-    tp = load_thrusters(scenario.files["thrusters"])
-    sp = load_sensors(scenario.files["sensors"])
-    load_ctrl, ctrl_cls = _controller_table()[scenario.controller_type]
+def _load_params(scenario: Scenario) -> dict[str, Any]:
+    load_ctrl, _ = controller_table()[scenario.controller_type]
     cp = load_ctrl(scenario.files["controller"])
     if scenario.integral is not None and hasattr(cp, "integral"):
         cp = dataclasses.replace(cp, integral=scenario.integral)
+    return {
+        "vessel": load_vessel(scenario.files["vessel"]),
+        "thrusters": load_thrusters(scenario.files["thrusters"]),
+        "sensors": load_sensors(scenario.files["sensors"]),
+        "controller": cp,
+    }
+
+
+def build(scenario: Scenario) -> dict[str, Any]:
+    """Construct every piece of the loop for ``scenario``, fresh (used by nodes' tests too).
+
+    Keys: ``plant`` (:class:`dp_core.plant.Plant`), ``environment``, ``gps``, ``gyro``,
+    ``anemometer``, ``controller``, ``cycle`` (:class:`dp_core.control_cycle.ControlCycle`
+    holding the scenario's set point) and the parameters ``vessel_params``,
+    ``controller_params``.
+    """
+    # from the files again: a scenario changed with dataclasses.replace (files, controller
+    # type, integral) must not run on the parameters it was loaded with
+    params = _load_params(scenario)
+    vp, tp, sp, cp = params["vessel"], params["thrusters"], params["sensors"], params["controller"]
     if not scenario.sensor_noise:
         sp = sp.without_noise()
-    vessel = PLANTS[scenario.plant](vp)
     seed = scenario.seed
     environment = Environment.from_section(scenario.environment, vp, seed)
     waves = environment.waves
-    wave_motion = make_wave_motion(
-        None if waves is None else waves.params, vp, scenario.dt, scenario.files["vessel"]
+    plant = make_plant(
+        scenario.plant,
+        vp,
+        tp,
+        scenario.dt,
+        wave_params=None if waves is None else waves.params,
+        current_ned=environment.current_ned,
+        eta0=scenario.initial_eta,
+        nu0=scenario.initial_nu,
+        vessel_file=scenario.files["vessel"],
     )
+    _, make_controller = controller_table()[scenario.controller_type]
+    controller = make_controller(plant.vessel.M, plant.vessel.D, cp, vp)
     return {
         "vessel_params": vp,
-        "vessel": vessel,
-        "thrusters": AzimuthThrusters(tp),
-        "allocator": Allocator(tp),
+        "plant": plant,
         "environment": environment,
-        "wave_motion": wave_motion,
-        "gps": Gps(sp.gps, seed * 1000 + 11),
-        "gyro": Gyro(sp.gyro, seed * 1000 + 12),
-        "anemometer": Anemometer(sp.anemometer, seed * 1000 + 13),
-        "controller": ctrl_cls(vessel.M, vessel.D, cp, vp),
+        "gps": Gps(sp.gps, sensor_seed(seed, "gps")),
+        "gyro": Gyro(sp.gyro, sensor_seed(seed, "gyro")),
+        "anemometer": Anemometer(sp.anemometer, sensor_seed(seed, "anemometer")),
+        "controller": controller,
         "controller_params": cp,
+        "cycle": ControlCycle(controller, Allocator(tp), setpoint=scenario.setpoint),
     }
 
 
@@ -277,8 +293,9 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
 
     # Fresh objects for every run (controller, thruster and sensor state).
     parts = build(scenario)
-    vessel, thr, alloc = parts["vessel"], parts["thrusters"], parts["allocator"]
-    env, gps, gyro, ctrl = parts["environment"], parts["gps"], parts["gyro"], parts["controller"]
+    plant, cycle, ctrl = parts["plant"], parts["cycle"], parts["controller"]
+    env, gps, gyro = parts["environment"], parts["gps"], parts["gyro"]
+    thr = plant.thrusters
     dt = scenario.dt
     T = scenario.duration if duration is None else float(duration)
     n_steps = round(T / dt)
@@ -320,24 +337,20 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
     }
     saturated = np.zeros(n_rec, dtype=bool)
 
-    wf = parts["wave_motion"]
-    # Low-frequency state (eq. 20); the true pose adds the wave-frequency motion.
-    eta_lf = scenario.initial_eta.astype(float).copy()
-    nu_lf = scenario.initial_nu.astype(float).copy()
-    eta, nu = eta_lf.copy(), nu_lf.copy()
     setpoint = scenario.setpoint.astype(float).copy()
-    cmd_f = [0.0, 0.0]
-    cmd_a = [float(a) for a in thr.angle]
+    # no command before the estimator has started: thrusters at zero, as in the graph
+    cmd_f = np.zeros(2)
+    cmd_a = thr.angle
+    zero3 = np.zeros(3)
     gps_new = gyro_new = None
     wind_new: WindReading | None = None
     last_gps = (math.nan, math.nan)
     last_gyro = math.nan
-    tau_d = np.zeros(3)
-    sat = False
     j = 0
     wall0 = _time.perf_counter()
     for k in range(n_steps + 1):
         t = k * dt
+        eta, nu = plant.eta, plant.nu
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
             if r is not None:
@@ -350,26 +363,27 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
                 last_gyro = r.psi
         # Waves at the low-frequency pose: RAOs are about the mean position, and evaluating the
         # field at the moving one would add a spurious second-order force (k . xi ~ 0.02 rad).
-        env_f = env.forces(t, eta, nu, wave_eta=eta_lf)
+        env_f = env.forces(t, eta, nu, wave_eta=plant.eta_lf)
         if use_wind and k % wind_every == 0:
             speed, angle = env.apparent_wind(t, eta, nu)
             r = anemometer.measure(t, speed, angle)
             if r is not None:
                 wind_new = r
         if k % every == 0:
-            tau_d = ctrl.step(gps_new, gyro_new, setpoint, wind_new)
+            out = cycle.run(gps_new, gyro_new, wind_new)
             gps_new = gyro_new = wind_new = None
-            a = alloc.allocate(tau_d, thr.angle)
-            ctrl.report_applied(a.tau, a.saturated)
-            cmd_f, cmd_a, sat = a.fraction, a.angle, a.saturated
-            rec_t = rec["t"]
-            rec_t[j] = t
+            rec["t"][j] = t
             rec["eta"][j] = eta
             rec["nu"][j] = nu
             rec["eta_hat"][j] = ctrl.estimate[0]
             rec["gps"][j] = last_gps
             rec["gyro"][j] = last_gyro
-            rec["tau_demand"][j] = tau_d
+            if out is not None:
+                cmd_f, cmd_a = out.fraction, out.angle
+                rec["tau_demand"][j] = out.tau_demand
+                saturated[j] = out.saturated
+            else:
+                rec["tau_demand"][j] = zero3
             rec["cmd_fraction"][j] = cmd_f
             rec["cmd_angle"][j] = cmd_a
             rec["fraction"][j] = thr.fraction
@@ -377,36 +391,27 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
             rec["tau_wind"][j] = env_f.wind
             rec["tau_waves"][j] = env_f.waves_first
             rec["tau_wave_drift"][j] = env_f.waves_second
-            rec["eta_wave"][j] = (eta[0] - eta_lf[0], eta[1] - eta_lf[1], wrap_angle(eta[2] - eta_lf[2]))
-            saturated[j] = sat
+            rec["eta_wave"][j] = plant.wave_offset
         if k == n_steps:
             break
-        tau_thr = thr.step(cmd_f, cmd_a, dt)
+        if k % every == 0:
+            rec["tau_current"][j] = plant.current_load()
+        w, w2 = env_f.wind, env_f.waves_second
+        tau_thr = plant.step(
+            cmd_f, cmd_a, PlantLoads((w[0] + w2[0], w[1] + w2[1], w[2] + w2[2]), env_f.waves_first)
+        )
         if k % every == 0:
             rec["tau_thrusters"][j] = tau_thr
-            rec["tau_current"][j] = vessel.current_load(eta_lf, nu_lf, env_f.current_ned)
             j += 1
-        w2 = env_f.waves_second
-        tau = (
-            tau_thr[0] + env_f.wind[0] + w2[0],
-            tau_thr[1] + env_f.wind[1] + w2[1],
-            tau_thr[2] + env_f.wind[2] + w2[2],
-        )
-        eta_lf, nu_lf = vessel.step(eta_lf, nu_lf, tau, dt, env_f.current_ned)
-        if wf is None:
-            eta, nu = eta_lf, nu_lf
-        else:
-            wf.step(env_f.waves_first)
-            eta, nu = wf.total(eta_lf, nu_lf)
     wall = _time.perf_counter() - wall0
     m = j if j < n_rec and not np.isfinite(rec["t"][j]) else n_rec
-    out = {k: v[:m] for k, v in rec.items()}
+    out_rec = {k: v[:m] for k, v in rec.items()}
     return SimResult(
         scenario=scenario,
         setpoint=np.tile(setpoint, (m, 1)),
         saturated=saturated[:m],
         wall_seconds=wall,
-        **out,
+        **out_rec,
     )
 
 

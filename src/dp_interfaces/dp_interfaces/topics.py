@@ -106,7 +106,7 @@ TOPICS: dict[str, Topic] = {
             "vessel_plant",
             ("disturbances", "bag_recorder"),
             "ground truth of the low-frequency motion alone (eq. 20 state, odom minus the "
-            "wave-frequency motion), map (ENU) / base_link (FLU): where the wave and current loads act",
+            "wave-frequency motion), map (ENU) / base_link (FLU): where the wave loads act",
         ),
         Topic(
             "/dp/thrusters/state",
@@ -143,10 +143,11 @@ TOPICS: dict[str, Topic] = {
         Topic(
             "/dp/disturbance/current",
             "geometry_msgs/msg/WrenchStamped",
-            QOS_COMMAND,
-            "disturbances",
-            ("vessel_plant",),
-            "base_link (FLU), load due to the relative velocity",
+            QOS_STATE,
+            "vessel_plant",
+            ("bag_recorder",),
+            "base_link (FLU), load the current causes (the plant applies the current itself, "
+            "through the relative velocity; published at the odometry rate for the record)",
         ),
         Topic(
             "/dp/environment/wind",

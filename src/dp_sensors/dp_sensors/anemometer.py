@@ -32,7 +32,7 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 
 from dp_core.environment.wind import Wind
-from dp_core.sensors import Anemometer, SensorParams
+from dp_core.sensors import Anemometer, SensorParams, sensor_seed
 from dp_interfaces import convert, frames, validate
 from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_MAP
 from dp_interfaces.node_util import ParamSpec, run_node, validated_subscription
@@ -49,7 +49,7 @@ class AnemometerNode(SensorNode):
     NODE_NAME = "anemometer"
     TOPIC = "/dp/sensors/anemometer/wind"
     MSG_TYPE = Vector3Stamped
-    DEFAULT_SEED = 13  # dp_core.simulate: seed * 1000 + 13
+    DEFAULT_SEED = sensor_seed(0, "anemometer")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_ANEMOMETER
     ODOM_TIMEOUT_S = 1.0
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from sensor_msgs.msg import NavSatFix
 
-from dp_core.sensors import Gps, SensorParams
+from dp_core.sensors import Gps, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_GPS
 from dp_interfaces.node_util import ParamSpec, run_node
@@ -40,7 +40,7 @@ class GpsNode(SensorNode):
     NODE_NAME = "gps"
     TOPIC = "/dp/sensors/gps/fix"
     MSG_TYPE = NavSatFix
-    DEFAULT_SEED = 11  # dp_core.simulate: seed * 1000 + 11
+    DEFAULT_SEED = sensor_seed(0, "gps")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_GPS
     ODOM_TIMEOUT_S = 1.0
 

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from sensor_msgs.msg import Imu
 
-from dp_core.sensors import Gyro, SensorParams
+from dp_core.sensors import Gyro, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_IMU
 from dp_interfaces.node_util import ParamSpec, run_node
@@ -44,7 +44,7 @@ class GyroNode(SensorNode):
     NODE_NAME = "gyro"
     TOPIC = "/dp/sensors/gyro/imu"
     MSG_TYPE = Imu
-    DEFAULT_SEED = 12  # dp_core.simulate: seed * 1000 + 12
+    DEFAULT_SEED = sensor_seed(0, "gyro")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_IMU
     ODOM_TIMEOUT_S = 0.5
 

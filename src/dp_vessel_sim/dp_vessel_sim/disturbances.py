@@ -2,7 +2,9 @@
 
 Builds the scenario's environment with dp_core (same seed, same realisation as
 the batch simulator) and publishes four body-frame wrenches computed from the
-newest ground-truth odometry, each at its own rate of sim time:
+newest ground-truth odometry, each at its own rate of sim time (the current is
+not among them: the plant applies it inside every step through the relative
+velocity, :mod:`dp_core.plant`):
 
 - ``/dp/disturbance/waves`` (``waves_rate_hz``, default 10 Hz): first-order wave
   force, which the plant turns into the wave-frequency motion
@@ -19,17 +21,11 @@ newest ground-truth odometry, each at its own rate of sim time:
   over ground, map ENU, ground truth for the ``anemometer`` sensor node; scaled by
   the square root of the start-up ramp, so that a load computed from it ramps
   like the wind load);
-- ``/dp/disturbance/current`` (``current_rate_hz``, default 2 Hz): the extra
-  damping and cross-flow drag due to the relative current (eq. 21),
-  ``Vessel.current_load`` at the low-frequency state (``/dp/vessel/odom_lf``), as
-  in the batch simulator: with the total velocity the quadratic drag also acts on
-  the wave-frequency velocity, whose damping is already in the wave-frequency model
-  (exp6 batch: RMS 2.33 -> 2.63 m, max 8.8 -> 10.7 m). The plant runs in still
-  water and holds each wrench until the next (zero-order hold).
+The plant holds each wrench until the next (zero-order hold).
 
-The slower wind, drift and current streams are a choice for the graph's speed: every
+The slower wind and drift streams are a choice for the graph's speed: every
 message costs each of its subscribers a DDS delivery, and those, not the
-physics, bound the real-time factor on a small machine. Set all four to the
+physics, bound the real-time factor on a small machine. Set all three to the
 odometry rate to come closest to the batch simulator, which evaluates the
 environment at every plant step.
 
@@ -64,8 +60,7 @@ from rclpy.node import Node
 
 from dp_core.config import ConfigError
 from dp_core.environment import Environment
-from dp_core.simulate import PLANTS, Scenario
-from dp_core.vessel import load_vessel
+from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import stamp_to_sec
 from dp_interfaces.node_util import (
@@ -125,7 +120,7 @@ def _specs() -> list[ParamSpec]:
 
 
 #: Default publishing rate of each wrench (sim Hz); see the module docstring.
-DEFAULT_RATES_HZ = {"waves": 10.0, "wave_drift": 2.0, "wind": 2.0, "current": 2.0}
+DEFAULT_RATES_HZ = {"waves": 10.0, "wave_drift": 2.0, "wind": 2.0}
 
 
 class DisturbanceNode(Node):
@@ -138,12 +133,12 @@ class DisturbanceNode(Node):
         p = declare_parameters(self, self._specs)
         try:
             sc = Scenario.load(p["scenario_file"])
-            vp = load_vessel(sc.files["vessel"])
             seed = sc.seed if p["seed"] < 0 else p["seed"]
-            self.environment = Environment.from_section(sc.environment, vp, seed)
+            self.environment = Environment.from_section(
+                sc.environment, sc.params["vessel"], seed, parts=("wind", "waves")
+            )
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
-        self.vessel = PLANTS[sc.plant](vp)
         self.odom_timeout = p["odom_timeout_s"]
         self._truth: tuple[float, np.ndarray, np.ndarray] | None = None
         self._lf: tuple[float, np.ndarray, np.ndarray] | None = None  # newest low-frequency state
@@ -216,8 +211,6 @@ class DisturbanceNode(Node):
     ) -> None:
         f = self.environment.forces(t, eta, nu, wave_eta=eta_lf)
         loads = {"wind": f.wind, "waves": f.waves_first, "wave_drift": f.waves_second}
-        if "current" in due:
-            loads["current"] = self.vessel.current_load(eta_lf, nu_lf, f.current_ned)
         for name in due:
             if not np.all(np.isfinite(loads[name])):
                 self.diagnostics.error(f"non-finite {name} load at t = {t:.2f} s: not published")

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from dp_core.sensors import sensor_seed
 from dp_core.simulate import Scenario
 from dp_core.vessel import wrap_angle
 from dp_interfaces.process import NodeGroup, ros_env
@@ -106,7 +107,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
             "gps",
             [
                 *_p("sensors_file", f["sensors"]),
-                *_p("seed", sc.seed * 1000 + 11),
+                *_p("seed", sensor_seed(sc.seed, "gps")),
                 *_p("noise_enabled", sc.sensor_noise),
             ],
         ),
@@ -115,7 +116,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
             "gyro",
             [
                 *_p("sensors_file", f["sensors"]),
-                *_p("seed", sc.seed * 1000 + 12),
+                *_p("seed", sensor_seed(sc.seed, "gyro")),
                 *_p("noise_enabled", sc.sensor_noise),
             ],
         ),
@@ -124,7 +125,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
             "anemometer",
             [
                 *_p("sensors_file", f["sensors"]),
-                *_p("seed", sc.seed * 1000 + 13),
+                *_p("seed", sensor_seed(sc.seed, "anemometer")),
                 *_p("noise_enabled", sc.sensor_noise),
             ],
         ),

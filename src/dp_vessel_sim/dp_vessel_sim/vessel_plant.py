@@ -1,35 +1,35 @@
 """``vessel_plant`` node: the simulated supply vessel, owner of sim time.
 
-Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
-(eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
-time, paced against the wall clock by ``rtf`` (1.0 = real time), plus the
-first-order wave-frequency motion superposed on it (:mod:`dp_core.wave_motion`,
-driven by ``/dp/disturbance/waves``), and
+Steps :class:`dp_core.plant.Plant` (the vessel model of thesis eq. 20, the two
+azimuths of eq. 26-27 with their rate limits, the first-order wave-frequency
+motion driven by ``/dp/disturbance/waves``), the same plant step the batch
+simulator calls, at a fixed ``dt`` of sim time, paced against the wall clock
+by ``rtf`` (1.0 = real time).  The current acts inside every step through the
+relative velocity, from the scenario's ``environment.current`` (realisation
+``seed``, as the disturbances node's), because its load depends on the plant's
+own velocity; the plant publishes the load it causes on
+``/dp/disturbance/current`` for the record.  It
 publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 5 Hz: every
 sim-time node takes every clock message, and those deliveries, not the physics,
 bound the graph's real-time factor on a small machine; no node needs finer sim
 time, since sensors, disturbances and controller stamp their outputs with the
 stamps of the messages that trigger them).  Inputs are held between messages
-(zero-order hold): the newest thruster command and the newest wind, wave-drift,
-current and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
+(zero-order hold): the newest thruster command and the newest wind, wave-drift
+and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
 disturbance wrench is replaced by zero.
 
 Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
 milliseconds of wall time, so a controller descheduled by other load on the machine
-would see its commands time out while it is only late (measured: a CPU hog beside an
-rtf-20 graph made the plant ramp the thrusters down four times in 1200 s, and a
-``make experiments MODE=graph`` run with other work on the machine drifted 90 m).
-The plant therefore holds sim time while the newest command's stamp lags it by more
+would see its commands time out while it is only late.  The plant therefore holds
+sim time while the newest command's stamp lags it by more
 than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
 counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
 command it stops waiting, sim time runs on and the command timeout applies, as for
 a controller that is gone.  Until the first command there is
 nothing to wait for.  The default, 0.15 s (one and a half control periods), keeps
-the loop the batch simulator's: with 0.8 s the plant ran up to 0.8 s ahead of the
-controller at rtf 20 on two cores, and exp6 (2100 s) gave 2.64 m RMS / 9.6 m max
-instead of 2.37 / 8.96 (batch 2.33 / 8.84); the price is the achieved rtf under
-load (bench/graph_rtf.py: rtf 30 passes, rtf 40 achieves 32).
+the loop the batch simulator's; the price is the achieved rtf under load
+(``docs/decisions.md``).
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
@@ -61,9 +61,8 @@ from sensor_msgs.msg import JointState
 
 from dp_core.config import ConfigError
 from dp_core.environment import Environment
-from dp_core.simulate import PLANTS, Scenario, make_wave_motion
-from dp_core.thrusters import AzimuthThrusters, load_thrusters
-from dp_core.vessel import load_vessel
+from dp_core.plant import PlantLoads, make_plant
+from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.node_util import (
@@ -83,8 +82,8 @@ __all__ = ["VesselPlant", "main"]
 
 PACKAGE = "dp_vessel_sim"
 DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
-#: Wrenches on the low-frequency model (eq. 20).
-DISTURBANCES = ("wind", "wave_drift", "current")
+#: Wrenches on the low-frequency model (eq. 20); the current acts inside the plant step.
+DISTURBANCES = ("wind", "wave_drift")
 #: Wrench driving the wave-frequency motion.
 WAVES = "waves"
 DEFAULT_CLOCK_RATE_HZ = 5.0
@@ -102,6 +101,13 @@ def _specs() -> list[ParamSpec]:
             "scenario YAML: vessel and thruster files, plant model, dt, initial pose",
             read_only=True,
             check=check_file,
+        ),
+        ParamSpec(
+            "seed",
+            -1,
+            "seed of the current's realisation (-1 = the scenario's seed; give the disturbances node's)",
+            range=(-1, 2**31 - 1),
+            read_only=True,
         ),
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
@@ -177,16 +183,24 @@ class VesselPlant(Node):
         p = declare_parameters(self, self._specs)
         try:
             sc = Scenario.load(p["scenario_file"])
-            vp = load_vessel(sc.files["vessel"])
-            tp = load_thrusters(sc.files["thrusters"])
-            wave_params = Environment.wave_params(sc.environment)
-            wave_motion = make_wave_motion(wave_params, vp, sc.dt, sc.files["vessel"])
+            vp, tp = sc.params["vessel"], sc.params["thrusters"]
+            seed = sc.seed if p["seed"] < 0 else p["seed"]
+            current = Environment.from_section(sc.environment, vp, seed, parts=("current",))
+            self.plant = make_plant(
+                sc.plant,
+                vp,
+                tp,
+                sc.dt,
+                wave_params=Environment.wave_params(sc.environment),
+                current_ned=current.current_ned,
+                eta0=sc.initial_eta,
+                nu0=sc.initial_nu,
+                vessel_file=sc.files["vessel"],
+            )
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.scenario = sc
-        self.vessel = PLANTS[sc.plant](vp)
-        self.wave_motion = wave_motion  # None: the scenario has no first-order waves
-        self.thrusters = AzimuthThrusters(tp)
+        self.thrusters = self.plant.thrusters
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
         self.dt = sc.dt
         self.rtf = p["rtf"]
@@ -200,11 +214,6 @@ class VesselPlant(Node):
         # Every node processes every /clock message: publish it no faster than needed.
         self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
 
-        # Low-frequency state (eq. 20); eta, nu (published) add the wave-frequency motion.
-        self.eta_lf = sc.initial_eta.copy()
-        self.nu_lf = sc.initial_nu.copy()
-        self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
-        self.k = 0  # steps done; sim time = k * dt
         self.cmd_fraction = [0.0, 0.0]
         self.cmd_angle = [float(a) for a in self.thrusters.angle]
         self.cmd_time = -math.inf
@@ -225,6 +234,9 @@ class VesselPlant(Node):
         )
         self.pub_state = self.create_publisher(
             JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
+        )
+        self.pub_current = self.create_publisher(
+            WrenchStamped, "/dp/disturbance/current", TOPICS["/dp/disturbance/current"].qos
         )
         validated_subscription(
             self,
@@ -262,7 +274,22 @@ class VesselPlant(Node):
     @property
     def t(self) -> float:
         """Sim time (s)."""
-        return self.k * self.dt
+        return self.plant.t
+
+    @property
+    def k(self) -> int:
+        """Plant steps done."""
+        return self.plant.k
+
+    @property
+    def eta(self) -> np.ndarray:
+        """True pose (low-frequency + wave-frequency), NED."""
+        return self.plant.eta
+
+    @property
+    def nu(self) -> np.ndarray:
+        """True velocity, body."""
+        return self.plant.nu
 
     def _on_command(self, msg: JointState) -> None:
         angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
@@ -281,7 +308,7 @@ class VesselPlant(Node):
 
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
-        if name == WAVES and self.wave_motion is None:
+        if name == WAVES and self.plant.wave_motion is None:
             if np.any(w != 0.0):  # the disturbances node sends zeros in a calm scenario
                 self.diagnostics.drop(
                     "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"
@@ -379,23 +406,15 @@ class VesselPlant(Node):
         else:
             cmd_f = self.cmd_fraction
             self.diagnostics.ok("running")
-        tau = list(self.thrusters.step(cmd_f, self.cmd_angle, self.dt))
-        for name in DISTURBANCES:
+        lf = [0.0, 0.0, 0.0]
+        for name in DISTURBANCES:  # a stale wrench is replaced by zero
             if t - self.wrench_time[name] <= self.disturbance_timeout:
                 w = self.wrench[name]
-                tau[0] += w[0]
-                tau[1] += w[1]
-                tau[2] += w[2]
-        # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
-        self.eta_lf, self.nu_lf = self.vessel.step(self.eta_lf, self.nu_lf, tau, self.dt)
-        wm = self.wave_motion
-        if wm is None:
-            self.eta, self.nu = self.eta_lf, self.nu_lf
-        else:
-            fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
-            wm.step(self.wrench[WAVES] if fresh else _ZERO3)
-            self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
-        self.k += 1
+                lf[0] += w[0]
+                lf[1] += w[1]
+                lf[2] += w[2]
+        fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+        self.plant.step(cmd_f, self.cmd_angle, PlantLoads(lf, self.wrench[WAVES] if fresh else _ZERO3))
         if self.k % self.clock_every == 0:
             self._publish_clock()
         if self.k % self.odom_every == 0:
@@ -408,9 +427,11 @@ class VesselPlant(Node):
 
     def _publish_state(self) -> None:
         t = self.t
+        plant = self.plant
         # low-frequency state first: the disturbances node computes on the odometry's arrival
-        self.pub_odom_lf.publish(convert.odometry_msg(self.eta_lf, self.nu_lf, t))
-        self.pub_odom.publish(convert.odometry_msg(self.eta, self.nu, t))
+        self.pub_odom_lf.publish(convert.odometry_msg(plant.eta_lf, plant.nu_lf, t))
+        self.pub_odom.publish(convert.odometry_msg(plant.eta, plant.nu, t))
+        self.pub_current.publish(convert.wrench_msg(plant.current_load(), t))
         thrust = np.asarray(self.thrusters.fraction) * self.max_thrust
         self.pub_state.publish(convert.joint_state_msg(THRUSTER_NAMES, self.thrusters.angle, thrust, t))
         self.diagnostics.set_value("sim_time_s", f"{t:.2f}")

@@ -50,6 +50,7 @@ switching one part off does not change the realisation of the others.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -186,6 +187,12 @@ class Environment:
         current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
 
+    def current_ned(self, t: float) -> np.ndarray:
+        """Current velocity over ground ``[V_n, V_e]`` (m/s) at ``t``, ramped as :meth:`forces`."""
+        if self.current is None:
+            return np.zeros(2)
+        return self.ramp(t) * self.current.velocity_ned(t)
+
     @staticmethod
     def wave_params(sec: Section) -> WaveParams | None:
         """The sea state of an ``environment:`` mapping, or None without (enabled) waves.
@@ -219,6 +226,7 @@ class Environment:
         vessel_params: Any,
         seed: int,
         wave_load_model: WaveLoadModel | None = None,
+        parts: Collection[str] = ("current", "wind", "waves"),
     ) -> Environment:
         """Build from a scenario's ``environment:`` mapping (see the module docstring).
 
@@ -233,17 +241,27 @@ class Environment:
             Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
         wave_load_model : WaveLoadModel, optional
             RAO source for the waves; default ``ParametricWaveLoads.from_vessel(vessel_params)``.
+        parts : collection of {"current", "wind", "waves"}
+            The parts to build (the others are off); the plant needs only the current.
+            The whole section is validated either way.
         """
+        unknown = set(parts) - set(_SEED_KEYS)
+        if unknown:
+            raise ValueError(f"parts must be among {sorted(_SEED_KEYS)}, got {sorted(unknown)}")
         sec.reject_unknown({"current", "wind", "waves", "ramp"})
         ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
         current_sec, wind_sec = _enabled_part(sec, "current"), _enabled_part(sec, "wind")
         current = wind = waves = None
         if current_sec is not None:
-            current = Current(CurrentParams.from_section(current_sec), sub_seed(seed, "current"))
+            cp = CurrentParams.from_section(current_sec)
+            if "current" in parts:
+                current = Current(cp, sub_seed(seed, "current"))
         if wind_sec is not None:
-            wind = Wind(WindParams.from_section(wind_sec), vessel_params, sub_seed(seed, "wind"))
+            wp = WindParams.from_section(wind_sec)
+            if "wind" in parts:
+                wind = Wind(wp, vessel_params, sub_seed(seed, "wind"))
         params = cls.wave_params(sec)
-        if params is not None:
+        if params is not None and "waves" in parts:
             model = (
                 wave_load_model
                 if wave_load_model is not None

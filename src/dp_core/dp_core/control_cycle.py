@@ -1,0 +1,132 @@
+"""One control cycle, called by the batch simulator and by the controller nodes alike.
+
+A cycle takes the newest readings since the previous cycle, runs the
+observer-controller (:class:`dp_core.observer.ObserverController`: Kalman
+prediction and correction, control law), allocates the demand to the azimuths
+(:class:`dp_core.allocation.Allocator`) and reports what the allocation
+achieved back to the controller (anti-windup, the estimator's input).
+
+Two rules live here and nowhere else:
+
+* **Set point.**  Until one is given (:meth:`ControlCycle.set_setpoint`), the
+  vessel holds the pose of its first estimate (the controller's start-up
+  estimate from its first GPS fixes).  The batch simulator gives the scenario's
+  set point at the start; the node gives the newest ``/dp/setpoint``.
+* **Azimuth angle of the allocation.**  A unit whose demand falls inside the
+  allocation's deadband keeps an angle instead of swinging round for a tiny
+  demand reversal; that angle is the unit's *last commanded* angle.  The point of
+  the deadband is a steady command, which holding the last command gives
+  exactly; and it needs no thruster feedback, whose arrival in the node graph
+  races the sensor sample of the same instant (``docs/decisions.md``,
+  2026-12-15).
+
+No command is produced before the estimator has started (:meth:`run` returns
+None): the plant's thrusters then stay at zero.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from dp_core.allocation import Allocator
+
+__all__ = ["ControlCycle", "CycleOutput"]
+
+
+class CycleOutput(NamedTuple):
+    """What one control cycle produced.
+
+    Attributes
+    ----------
+    tau_demand : (3,) array
+        Controller output [X, Y, N] (N, N, N*m), body frame.
+    fraction : (2,) array
+        Thrust command, fractions of each unit's maximum in [0, 1].
+    angle : (2,) array
+        Azimuth angle command (rad).
+    thrust : (2,) array
+        Thrust command (N).
+    tau_achieved : (3,) array
+        Force the commands produce (what the controller was told).
+    saturated : bool
+        The demand was infeasible and reduced.
+    """
+
+    tau_demand: np.ndarray
+    fraction: np.ndarray
+    angle: np.ndarray
+    thrust: np.ndarray
+    tau_achieved: np.ndarray
+    saturated: bool
+
+
+class ControlCycle:
+    """Controller + allocation at the control instants; see the module docstring.
+
+    Parameters
+    ----------
+    controller : ObserverController
+        LQG or PID (anything with ``step``, ``report_applied``, ``estimate``, ``initialised``).
+    allocator : Allocator
+        Thrust allocation of the vessel's azimuths.
+    setpoint : (3,) array_like, optional
+        eta_d = [north (m), east (m), heading (rad)]; None = hold the first estimate.
+    """
+
+    def __init__(self, controller: Any, allocator: Allocator, setpoint: Any = None) -> None:
+        self.controller = controller
+        self.allocator = allocator
+        self._max_thrust = np.asarray(allocator.params.max_thrust, dtype=float)
+        self._setpoint: np.ndarray | None = None
+        if setpoint is not None:
+            self.set_setpoint(setpoint)
+        self.last_angle = np.zeros(2)  # last commanded azimuth angles (rad)
+        self.cycles = 0
+
+    @property
+    def setpoint(self) -> np.ndarray | None:
+        """The set point in force: the given one, else the held first estimate (None before it)."""
+        if self._setpoint is not None:
+            return self._setpoint.copy()
+        return self.controller.held_setpoint
+
+    def set_setpoint(self, setpoint: Any) -> None:
+        """A new set point (3,) [north (m), east (m), heading (rad)], from the next cycle on."""
+        sp = np.array(setpoint, dtype=float)
+        if sp.shape != (3,) or not np.all(np.isfinite(sp)):
+            raise ValueError(f"setpoint must be 3 finite numbers, got {setpoint!r}")
+        self._setpoint = sp
+
+    def run(self, gps: Any, gyro: Any, wind: Any = None) -> CycleOutput | None:
+        """One cycle with the newest readings since the previous one (each may be None).
+
+        Returns
+        -------
+        CycleOutput or None
+            None until the estimator has started (no command then).
+
+        Raises
+        ------
+        ValueError, FloatingPointError
+            A malformed reading, or a non-finite controller output.
+        """
+        ctrl = self.controller
+        tau_d = ctrl.step(gps, gyro, self._setpoint, wind)
+        if not ctrl.initialised:
+            return None
+        alloc = self.allocator.allocate(tau_d, self.last_angle)
+        saturated = bool(alloc.saturated)
+        ctrl.report_applied(alloc.tau, saturated)
+        self.last_angle = np.asarray(alloc.angle, dtype=float)
+        self.cycles += 1
+        fraction = np.asarray(alloc.fraction, dtype=float)
+        return CycleOutput(
+            tau_demand=tau_d,
+            fraction=fraction,
+            angle=self.last_angle.copy(),
+            thrust=fraction * self._max_thrust,
+            tau_achieved=np.asarray(alloc.tau, dtype=float),
+            saturated=saturated,
+        )

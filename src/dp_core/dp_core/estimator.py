@@ -1,0 +1,574 @@
+"""Kalman estimator of the DP controllers (thesis eq. 29-32), shared by the LQG and the PID.
+
+* :func:`linear_model` -- the plant linearised at nu = 0 (eq. 28-29).
+* :class:`WaveModelParams` -- Fossen's linear wave-frequency motion model (wave filtering).
+* :class:`EstimatorParams` -- process and measurement noise (eq. 30, 32), bias states,
+  start-up, rate of turn; the ``estimator:`` section of the controller files.
+* :class:`KalmanEstimator` -- the discrete multi-rate filter.
+
+*Estimator with a bias state.*  The thesis integrates the measured error
+(eq. 35, ``e = ybar - y``).  With GPS at 1 Hz, gyro at 10 Hz and control at
+10 Hz there is no measurement at most control steps, so the integrator acts
+on the estimated error.  A Kalman filter of eq. 29 alone is biased under a
+constant environmental force (in continuous-time terms its steady-state position
+error is ``(D L_1 + M L_2)^-1 d``), and integral action on a biased estimate leaves
+the real vessel off its set point.  The estimator therefore carries three slowly
+varying force states (a random-walk "bias" as in DP observers, Fossen 2011 ch. 11),
+which makes the estimate unbiased under constant loads.
+
+*Multi-rate fusion.*  A covariance-propagating (time-varying) Kalman filter,
+started from the steady-state covariance that ``control.dlqe`` returns for the
+discretised model.  Fixed steady-state gains per measurement subset would each be
+designed as if that subset arrived at every control step, which gives the 1 Hz
+GPS too little weight; the optimal filter for 1 Hz GPS and 10 Hz gyro is
+periodic, and during a sensor dropout the uncertainty should grow so that the
+first fix afterwards is trusted more.  The propagating filter does both.
+
+*Any heading.*  Eq. 29 writes eta_dot = nu, which is the kinematics only at
+heading 0; the estimator propagates the NED position with ``R(psi_hat)`` times the
+body-frame displacement of the linear model, which is the exact linearisation at
+nu = 0 for every heading.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+from scipy.signal import cont2discrete
+
+from dp_core.config import Section
+from dp_core.vessel import wrap_angle as _wrap
+
+__all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "linear_model"]
+
+DOF = ("surge", "sway", "yaw")
+
+
+# ---------------------------------------------------------------------------
+# small helpers
+# ---------------------------------------------------------------------------
+def _matrix(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _check_plant(M: Any, D: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Validate the 3-DOF mass (M = M_RB + M_A) and linear damping matrices."""
+    M = _matrix("M", M, (3, 3))
+    D = _matrix("D", D, (3, 3))
+    if not np.allclose(M, M.T, rtol=1e-9, atol=0.0):
+        raise ValueError("M must be symmetric")
+    if np.min(np.linalg.eigvalsh(M)) <= 0.0:
+        raise ValueError("M must be positive definite")
+    return M, D
+
+
+def _finite(name: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {x}")
+    return x
+
+
+def _vector3(name: str, value: Any) -> tuple[float, float, float]:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,), got {arr.shape}")
+    a, b, c = arr.tolist()
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return a, b, c
+
+
+# ---------------------------------------------------------------------------
+# linear model
+# ---------------------------------------------------------------------------
+def linear_model(M: Any, D: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """State-space model linearised at nu = 0 (thesis eq. 28-29).
+
+    ``x = [eta, nu]``, ``u = tau``, ``y = eta``::
+
+        A = [[0, I], [0, -M^-1 D]],  B = [[0], [M^-1]],  C = [I, 0]
+
+    In vessel-parallel coordinates (eta rotated into the body frame) this is the
+    linearisation at nu = 0 for every heading.
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+        Mass matrix M_RB + M_A (kg, kg*m, kg*m^2), symmetric positive definite.
+    D : array_like, shape (3, 3)
+        Linear damping (N*s/m, N*s, N*m*s).
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (6, 6)
+    B : numpy.ndarray, shape (6, 3)
+    C : numpy.ndarray, shape (3, 6)
+    """
+    M, D = _check_plant(M, D)
+    Minv = np.linalg.inv(M)
+    Z, I = np.zeros((3, 3)), np.eye(3)
+    A = np.block([[Z, I], [Z, -Minv @ D]])
+    B = np.vstack([Z, Minv])
+    C = np.hstack([I, Z])
+    return A, B, C
+
+
+# ---------------------------------------------------------------------------
+# parameters
+# ---------------------------------------------------------------------------
+def _dof_quantities(sec: Section, key: str, dims: Sequence[str], names: Sequence[str] = DOF) -> np.ndarray:
+    """Read ``key: {surge: q, sway: q, yaw: q}`` (each > 0) into a (3,) SI array."""
+    sub = sec.section(key)
+    sub.reject_unknown(names)
+    return np.array([sub.quantity(n, d, gt=0.0) for n, d in zip(names, dims, strict=True)])
+
+
+def _positive(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+        raise ValueError(f"{name} must be finite and > 0, got {arr}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class WaveModelParams:
+    """Linear wave-frequency (WF) motion model of the estimator (Fossen 2011, sec. 11.2.2).
+
+    Per DOF the first-order wave-induced motion is modelled as white noise through
+    the second-order resonant filter (Fossen's linear wave model)::
+
+        xi1_dot = xi2
+        xi2_dot = -omega0^2 xi1 - 2 zeta omega0 xi2 + K_w w,     eta_w = xi2
+
+    i.e. ``eta_w(s) / w(s) = K_w s / (s^2 + 2 zeta omega0 s + omega0^2)``, and the
+    measurement is the low-frequency position plus ``eta_w``.  With unit-intensity
+    white noise ``w`` the stationary variance of ``eta_w`` is ``K_w^2 / (4 zeta omega0)``,
+    so the gain is written through the WF motion standard deviation:
+    ``K_w = motion_std * sqrt(4 zeta omega0)``.
+
+    Attributes
+    ----------
+    peak_frequency : float
+        omega0 (rad/s), the peak (modal) frequency of the wave-induced motion, > 0.
+    damping : float
+        Relative damping zeta of the filter, in (0, 1].
+    motion_std : numpy.ndarray, shape (3,)
+        Standard deviation of the WF motion [surge (m), sway (m), yaw (rad)], each > 0.
+    """
+
+    peak_frequency: float
+    damping: float
+    motion_std: np.ndarray
+
+    def __post_init__(self) -> None:
+        w0, z = float(self.peak_frequency), float(self.damping)
+        if not (math.isfinite(w0) and w0 > 0.0):
+            raise ValueError(f"peak_frequency must be finite and > 0 rad/s, got {self.peak_frequency}")
+        if not (math.isfinite(z) and 0.0 < z <= 1.0):
+            raise ValueError(f"damping must be in (0, 1], got {self.damping}")
+        object.__setattr__(self, "peak_frequency", w0)
+        object.__setattr__(self, "damping", z)
+        object.__setattr__(self, "motion_std", _positive("motion_std", self.motion_std, (3,)))
+
+    @property
+    def gain(self) -> np.ndarray:
+        """K_w (3,): noise gain giving the stationary standard deviation ``motion_std``."""
+        return self.motion_std * math.sqrt(4.0 * self.damping * self.peak_frequency)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Continuous state space of the WF model, states ``[xi1 (3), xi2 (3)]``.
+
+        Returns
+        -------
+        A_w : numpy.ndarray, shape (6, 6)
+        B_w : numpy.ndarray, shape (6, 3)
+            Input matrix of the unit-intensity white noise.
+        C_w : numpy.ndarray, shape (3, 6)
+            ``eta_w = C_w xi``.
+        """
+        w0, z = self.peak_frequency, self.damping
+        Z, I = np.zeros((3, 3)), np.eye(3)
+        A_w = np.block([[Z, I], [-(w0**2) * I, -2.0 * z * w0 * I]])
+        B_w = np.vstack([Z, np.diag(self.gain)])
+        C_w = np.hstack([Z, I])
+        return A_w, B_w, C_w
+
+    def transfer(self, omega: Any) -> np.ndarray:
+        """Frequency response ``eta_w / w`` at ``omega`` (rad/s), complex, shape ``(3, *omega.shape)``."""
+        s = 1j * np.asarray(omega, dtype=float)
+        w0, z = self.peak_frequency, self.damping
+        h = s / (s**2 + 2.0 * z * w0 * s + w0**2)
+        return self.gain.reshape((3,) + (1,) * h.ndim) * h
+
+    @classmethod
+    def from_section(cls, sec: Section) -> WaveModelParams:
+        """Read an ``estimator.wave_model`` mapping (see ``config/controller/lqg.yaml``)."""
+        sec.reject_unknown({"peak_frequency", "damping", "motion_std"})
+        return cls(
+            peak_frequency=sec.quantity("peak_frequency", "angular_rate", gt=0.0, le=10.0),
+            damping=sec.number("damping", gt=0.0, le=1.0),
+            motion_std=_dof_quantities(sec, "motion_std", ("length", "length", "angle")),
+        )
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """Noise model of the Kalman estimator (thesis eq. 30, 32).
+
+    Attributes
+    ----------
+    process_noise : numpy.ndarray, shape (3,)
+        Magnitude of B_w: white-noise force on [X, Y, N] (N, N, N*m per sqrt(Hz)),
+        entering like tau, so the continuous process noise is
+        ``B diag(process_noise**2) B'``.
+    bias_change : numpy.ndarray, shape (3,)
+        Standard deviation of the change of the slowly varying environmental force
+        [X, Y, N] (N, N, N*m) over ``bias_time`` (random-walk bias states).
+    bias_time : float
+        Time over which ``bias_change`` accumulates (s).
+    sigma : numpy.ndarray, shape (3,)
+        Measurement noise standard deviations [north (m), east (m), heading (rad)];
+        Rn = diag(sigma**2) per sample.
+    wave_model : WaveModelParams or None
+        Wave-frequency motion states (wave filtering); None = no WF states.
+    rate_sigma : float or None
+        Standard deviation (rad/s) of a rate-of-turn measurement per sample (the
+        heading sensor's yaw rate, which includes the wave-frequency yaw rate);
+        None = rates are not used.
+    initial_fixes : int
+        GPS fixes averaged before the estimate starts (>= 1), at the mean of those
+        fixes and of the headings received meanwhile: a single 3 m fix would start
+        the estimate, and a set-point reference filter with it, metres off.
+    """
+
+    process_noise: np.ndarray
+    bias_change: np.ndarray
+    bias_time: float
+    sigma: np.ndarray
+    wave_model: WaveModelParams | None = None
+    rate_sigma: float | None = None
+    initial_fixes: int = 1
+
+    def __post_init__(self) -> None:
+        if isinstance(self.initial_fixes, bool) or not isinstance(self.initial_fixes, int | np.integer):
+            raise ValueError(f"initial_fixes must be an integer >= 1, got {self.initial_fixes!r}")
+        if self.initial_fixes < 1:
+            raise ValueError(f"initial_fixes must be >= 1, got {self.initial_fixes}")
+        object.__setattr__(self, "process_noise", _positive("process_noise", self.process_noise, (3,)))
+        object.__setattr__(self, "bias_change", _positive("bias_change", self.bias_change, (3,)))
+        object.__setattr__(self, "sigma", _positive("sigma", self.sigma, (3,)))
+        t = float(self.bias_time)
+        if not (math.isfinite(t) and t > 0.0):
+            raise ValueError(f"bias_time must be finite and > 0 s, got {self.bias_time}")
+        object.__setattr__(self, "bias_time", t)
+        if self.wave_model is not None and not isinstance(self.wave_model, WaveModelParams):
+            kind = type(self.wave_model).__name__
+            raise ValueError(f"wave_model must be WaveModelParams or None, got {kind}")
+        if self.rate_sigma is not None:
+            r = float(self.rate_sigma)
+            if not (math.isfinite(r) and r > 0.0):
+                raise ValueError(f"rate_sigma must be finite and > 0 rad/s, got {self.rate_sigma}")
+            object.__setattr__(self, "rate_sigma", r)
+
+    @classmethod
+    def from_section(cls, sec: Section) -> EstimatorParams:
+        """Read an ``estimator:`` mapping (see ``config/controller/lqg.yaml``)."""
+        sec.reject_unknown(
+            {
+                "process_noise",
+                "bias_change",
+                "bias_time",
+                "measurement_sigma",
+                "rate_of_turn_sigma",
+                "initial_fixes",
+                "wave_model",
+            }
+        )
+        force3 = ("force", "force", "moment")
+        wave = sec.section("wave_model") if "wave_model" in sec else None
+        return cls(
+            rate_sigma=sec.quantity("rate_of_turn_sigma", "angular_rate", None, gt=0.0),
+            initial_fixes=sec.integer("initial_fixes", 1, min=1, max=1000),
+            wave_model=None if wave is None else WaveModelParams.from_section(wave),
+            process_noise=_dof_quantities(sec, "process_noise", force3),
+            bias_change=_dof_quantities(sec, "bias_change", force3),
+            bias_time=sec.quantity("bias_time", "time", gt=0.0),
+            sigma=_dof_quantities(
+                sec, "measurement_sigma", ("length", "length", "angle"), ("north", "east", "heading")
+            ),
+        )
+
+
+# ---------------------------------------------------------------------------
+# estimator
+# ---------------------------------------------------------------------------
+class KalmanEstimator:
+    """Multi-rate Kalman filter for [eta, nu, force bias] in vessel-parallel coordinates.
+
+    Model (continuous, body-aligned at the estimated heading, linearised at nu = 0)::
+
+        p_dot = nu
+        nu_dot = -M^-1 D nu + M^-1 (tau + w) + a_b      (w: white force, eq. 30)
+        a_b_dot = w_b                                    (a_b = M^-1 b, random walk)
+
+    and, if ``params.wave_model`` is set, six wave-frequency states ``xi``
+    (:class:`WaveModelParams`, Fossen 2011 sec. 11.2) with the measurement
+    ``y = p + eta_w``: the estimate of eta and nu is then the low-frequency
+    (wave-filtered) motion, which is what the regulator must act on.
+
+    discretised with a zero-order hold (``scipy.signal.cont2discrete``).  The bias
+    is carried as the acceleration ``a_b = M^-1 b`` so that the covariance is
+    well scaled.  The covariance starts from the steady-state solution of
+    ``control.dlqe`` (all three measurements every step) and is then propagated
+    each period; GPS and gyro corrections are applied whenever they arrive
+    (sequentially; their noises are independent), heading innovations wrapped.
+
+    Parameters
+    ----------
+    M, D : array_like, shape (3, 3)
+        Mass and linear damping matrices.
+    params : EstimatorParams
+        Noise model.
+    dt : float
+        Prediction period (s).
+    """
+
+    def __init__(self, M: Any, D: Any, params: EstimatorParams, dt: float) -> None:
+        self._M, self._D = _check_plant(M, D)
+        self._design(params, dt)
+        self._P = self.P_steady.copy()
+        self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
+        self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
+        # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
+        self._pending = np.zeros(6)
+        self.initialised = False
+
+    # -- design ----------------------------------------------------------------
+    def _design(self, params: EstimatorParams, dt: float) -> None:
+        if not isinstance(params, EstimatorParams):
+            raise ValueError(f"params must be EstimatorParams, got {type(params).__name__}")
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt must be finite and > 0 s, got {dt}")
+        A6, B6, _ = linear_model(self._M, self._D)
+        Minv = np.linalg.inv(self._M)
+        wave = params.wave_model
+        nw = 0 if wave is None else 6
+        n = 9 + nw
+        if getattr(self, "_n_states", n) != n:
+            raise ValueError("redesign cannot switch the wave model on or off (state dimension changes)")
+        A = np.zeros((n, n))
+        A[:6, :6] = A6
+        A[3:6, 6:9] = np.eye(3)
+        B = np.zeros((n, 6))  # [tau (3), unit white noise of the wave model (3)]
+        B[:6, :3] = B6
+        C = np.zeros((3, n))
+        C[:, :3] = np.eye(3)
+        if wave is not None:
+            A_w, B_w, C_w = wave.matrices()
+            A[9:, 9:] = A_w
+            B[9:, 3:] = B_w
+            C[:, 9:] = C_w
+        Phi, Gam_all, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 6))), dt, method="zoh")
+        Gam = Gam_all[:, :3]
+        # Discrete noise: white noise held over the step has variance (intensity)/dt and
+        # enters through its ZOH input matrix; the bias random walk adds W_b*dt per step.
+        W = params.process_noise**2  # N^2*s (intensity)
+        Wb = (Minv @ np.diag(params.bias_change**2 / params.bias_time) @ Minv.T).diagonal()
+        E_b = np.zeros((n, 3))
+        E_b[6:9] = np.eye(3)
+        G_parts, q_parts = [Gam, E_b], [W / dt, Wb * dt]
+        if wave is not None:
+            G_parts.append(Gam_all[:, 3:])
+            q_parts.append(np.full(3, 1.0 / dt))
+        G = np.hstack(G_parts)
+        Qn = np.diag(np.concatenate(q_parts))
+        Rn = np.diag(params.sigma**2)
+        L, P, _ = control.dlqe(Phi, G, C, Qn, Rn)
+        self.params = params
+        self.dt = dt
+        self._n_states = n
+        self._nw = nw
+        self.Phi, self.Gamma = Phi, Gam
+        self.C = C
+        self.Qd = G @ Qn @ G.T
+        self.L_steady = np.asarray(L)  # predictor-form gain (x[n+1] = ... + L (y - C x))
+        self.P_steady = np.asarray(P)  # a-priori steady-state covariance
+        self._Fs = np.hstack([Phi[:, 3:n], Gam])  # acts on [nu, a_b, xi, tau]
+        self._F = Phi.copy()
+        self._F[:3, :3] = np.eye(3)
+        self._Ft = self._F.T.copy()
+        self._sig2 = (float(params.sigma[0]) ** 2, float(params.sigma[1]) ** 2, float(params.sigma[2]) ** 2)
+        # rate of turn: r plus the WF yaw rate d/dt xi2 = -w0^2 xi1 - 2 zeta w0 xi2 (noise-free part)
+        h = np.zeros(n)
+        h[5] = 1.0
+        if wave is not None:
+            h[9:] = A_w[5]
+        self._rate_idx = np.flatnonzero(h)  # 1 or 3 states: index the few columns, not all of P
+        self._rate_sidx = self._rate_idx - 3  # the same states in s (x = [p (3), s])
+        self._rate_hv = h[self._rate_idx]
+        self._frame = 0.0
+
+    def redesign(self, params: EstimatorParams, dt: float | None = None) -> None:
+        """New noise model (and period); the estimate and covariance are kept."""
+        self._design(params, self.dt if dt is None else dt)
+
+    # -- state -------------------------------------------------------------------
+    @property
+    def estimate(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(eta_hat (3,), nu_hat (3,))``: NED position/heading and body velocity."""
+        return np.array([self._n, self._e, self._psi]), self._s[0:3].copy()
+
+    @property
+    def bias(self) -> np.ndarray:
+        """Estimated slowly varying environmental force [X, Y, N] (N, N, N*m), body frame."""
+        return self._M @ self._s[3:6]
+
+    @property
+    def wave_motion(self) -> np.ndarray:
+        """Estimated wave-frequency motion eta_w (3,) (m, m, rad, heading-aligned).
+
+        Zeros without WF states.
+        """
+        if self._nw == 0:
+            return np.zeros(3)
+        return self._s[9:12].copy()
+
+    @property
+    def n_states(self) -> int:
+        """Dimension of the filter state: 9 ([p, nu, a_b]) or 15 (with the WF states xi)."""
+        return self._n_states
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """Error covariance (n, n) of [p, nu, a_b, xi], position axes aligned with the heading."""
+        return self._P.copy()
+
+    def reset(self) -> None:
+        """Forget the estimate; the next fixes re-initialise it."""
+        self.initialised = False
+        self._pending[:] = 0.0
+        self._s[:] = 0.0
+        self._P = self.P_steady.copy()
+
+    # -- filter --------------------------------------------------------------------
+    def predict(self, tau: np.ndarray) -> None:
+        """Propagate one period with the force ``tau`` (3,) applied over it (ZOH)."""
+        if not self.initialised:
+            return
+        s = self._s
+        n = self._n_states
+        s[n - 3 :] = tau
+        new = self._Fs @ s  # body-aligned displacement, new nu, new a_b, new xi
+        dn, de, dpsi = new[0:3].tolist()
+        # frame rotation of the covariance since the last step folded into F = Phi J
+        c, sn = math.cos(self._psi - self._frame), math.sin(self._psi - self._frame)
+        F, Ft = self._F, self._Ft
+        F[0, 0] = F[1, 1] = Ft[0, 0] = Ft[1, 1] = c
+        F[0, 1] = Ft[1, 0] = sn
+        F[1, 0] = Ft[0, 1] = -sn
+        P = F @ self._P @ Ft
+        P += self.Qd
+        self._P = P
+        self._frame = self._psi
+        # position in NED with the heading at mid-step
+        pm = self._psi + 0.5 * dpsi
+        cm, sm = math.cos(pm), math.sin(pm)
+        self._n += cm * dn - sm * de
+        self._e += sm * dn + cm * de
+        self._psi = _wrap(self._psi + dpsi)
+        s[0 : n - 3] = new[3:n]
+
+    def correct(self, xy: tuple[float, float] | None, psi: float | None, rate: float | None = None) -> None:
+        """Apply a GPS fix ``(north, east)`` (m), a heading ``psi`` (rad) and/or a yaw rate (rad/s).
+
+        Before the estimator is initialised the fixes are collected until
+        ``params.initial_fixes`` positions and at least one heading have arrived;
+        the estimate then starts at their means (circular for the heading) with zero
+        velocity and bias.  A rate is used only when the noise model has
+        a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
+        """
+        if not self.initialised:
+            acc = self._pending
+            if xy is not None:
+                acc[0:3] += (xy[0], xy[1], 1.0)
+            if psi is not None:
+                acc[3:6] += (math.cos(psi), math.sin(psi), 1.0)
+            if acc[2] >= self.params.initial_fixes and acc[5] > 0.0:
+                self._n, self._e = float(acc[0] / acc[2]), float(acc[1] / acc[2])
+                self._psi = _wrap(math.atan2(acc[4], acc[3]))
+                self._frame = self._psi
+                self._s[:] = 0.0
+                self._P = self.P_steady.copy()
+                self.initialised = True
+            return
+        if xy is None and psi is None and rate is None:
+            return
+        P = self._P
+        if xy is not None:
+            c, sn = math.cos(self._frame), math.sin(self._frame)
+            inn_n, inn_e = xy[0] - self._n, xy[1] - self._e
+            i0, i1 = c * inn_n + sn * inn_e, -sn * inn_n + c * inn_e
+            if self._nw:
+                # y = p + eta_w: H has ones at p and at the WF position state xi2
+                i0 -= self._s[9]
+                i1 -= self._s[10]
+                PHt = P[:, 0:2] + P[:, 12:14]
+                HPHt = PHt[0:2] + PHt[12:14]
+            else:
+                PHt = P[:, 0:2]
+                HPHt = PHt[0:2]
+            s2n, s2e, _ = self._sig2
+            r00 = c * c * s2n + sn * sn * s2e
+            r11 = sn * sn * s2n + c * c * s2e
+            r01 = c * sn * (s2e - s2n)
+            a, b, d = HPHt[0, 0] + r00, HPHt[0, 1] + r01, HPHt[1, 1] + r11
+            det = a * d - b * b
+            Sinv = np.array([[d, -b], [-b, a]]) / det
+            K = PHt @ Sinv
+            dx = K @ np.array([i0, i1])
+            P = P - K @ PHt.T
+            self._apply(dx, c, sn)
+        if psi is not None:
+            if self._nw:
+                inn = _wrap(psi - self._psi - self._s[11])
+                Ph = P[:, 2] + P[:, 14]
+                K = Ph / (Ph[2] + Ph[14] + self._sig2[2])
+            else:
+                inn = _wrap(psi - self._psi)
+                Ph = P[:, 2]
+                K = Ph / (Ph[2] + self._sig2[2])
+            P = P - np.outer(K, Ph)
+            self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
+        if rate is not None and self.params.rate_sigma is not None:
+            idx, hv = self._rate_idx, self._rate_hv
+            inn = rate - float(hv @ self._s[self._rate_sidx])
+            Ph = P[:, idx] @ hv
+            K = Ph / (hv @ Ph[idx] + self.params.rate_sigma**2)
+            P = P - np.outer(K, Ph)
+            self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
+        self._P = 0.5 * (P + P.T)
+
+    def _apply(self, dx: np.ndarray, c: float, sn: float) -> None:
+        d0, d1, d2 = dx[0:3].tolist()
+        self._n += c * d0 - sn * d1
+        self._e += sn * d0 + c * d1
+        self._psi = _wrap(self._psi + d2)
+        self._s[0 : self._n_states - 3] += dx[3:]
