@@ -18,7 +18,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src" / "dp_core"))
 
-from dp_core.simulate import Scenario, evaluate, simulate  # noqa: E402
+from dp_core.metrics import evaluate  # noqa: E402
+from dp_core.simulate import Scenario, simulate  # noqa: E402
 
 
 def main() -> int:

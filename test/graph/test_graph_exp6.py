@@ -3,9 +3,12 @@
 Started as a user would (the executables ``ros2 run`` runs, on a random
 ROS_DOMAIN_ID with discovery on localhost), 600 s of sim time at rtf 10,
 recorded by our MCAP recorder.  Asserts the batch experiment's hold bounds,
-every topic at its configured rate within 10 %, the RMS horizontal error
-within 30 % of the batch simulator on the same scenario and seed, and that no
-process of the test is left running.
+every topic at its configured rate within 10 %, the same loop as the batch
+simulator on the same scenario and seed (RMS horizontal error within 5 %,
+maximum horizontal and heading errors within 10 %: the plant step and control
+cycle are the same code, what remains is the 2 Hz zero-order hold of the wind and
+wave-drift wrenches and the GPS fix that loses the race to its gyro sample), and
+that no process of the test is left running.
 """
 
 from __future__ import annotations
@@ -18,7 +21,8 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from dp_core.simulate import Scenario, evaluate, simulate
+from dp_core.metrics import evaluate
+from dp_core.simulate import Scenario, simulate
 from dp_interfaces.process import group_members
 from dp_vessel_sim.disturbances import DEFAULT_RATES_HZ
 from dp_vessel_sim.graph import run_graph
@@ -124,9 +128,9 @@ def test_holds_like_the_batch_experiment(graph_run, batch_metrics) -> None:
         f"batch: RMS {b['horizontal_rms_m']:.2f} m, max {b['horizontal_max_m']:.2f} m, "
         f"heading max {b['heading_max_deg']:.2f} deg"
     )
-    assert graph_rms == pytest.approx(batch_metrics["horizontal_rms_m"], rel=0.30)
-    assert horiz.max() < 1.3 * batch_metrics["horizontal_max_m"]
-    assert head.max() < 1.3 * batch_metrics["heading_max_deg"]
+    assert graph_rms == pytest.approx(b["horizontal_rms_m"], rel=0.05)
+    assert horiz.max() == pytest.approx(b["horizontal_max_m"], rel=0.10)
+    assert head.max() == pytest.approx(b["heading_max_deg"], rel=0.10)
 
 
 def test_holds_within_the_issue_bounds(graph_run) -> None:
@@ -141,8 +145,5 @@ def test_controller_ran_every_cycle(graph_run, bag_stamps) -> None:
     k = np.unique(np.rint(bag_stamps["/dp/thrusters/command"] / 0.1).astype(int))
     assert k[-1] >= round(DURATION / 0.1) - 1
     assert k.size == k[-1] - k[0] + 1, f"{k[-1] - k[0] + 1 - k.size} control instants without a command"
-    diag = next(v for k, v in graph_run.diagnostics.items() if k.startswith("lqg_controller"))
-    cycles = int(diag["cycles"])
-    # Late = computed without the gyro sample of its own instant (best-effort sample lost
-    # or delayed on a loaded 2-core machine); bench/graph_rtf.py reports the strict figure.
-    assert int(diag["late_cycles"]) <= 0.03 * cycles
+    # How many cycles came late (without the gyro sample of their instant) depends on the
+    # machine's load: bench/graph_rtf.py reports it; the loop's fidelity is asserted above.

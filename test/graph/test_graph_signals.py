@@ -68,9 +68,14 @@ def test_signal_to_the_runner_stops_every_node(tmp_path: Path, sig: signal.Signa
             assert time.monotonic() < deadline, "graph did not start"
             nodes |= set(_children(runner.pid))
             time.sleep(0.2)
-        time.sleep(3.0)
-        nodes |= set(_children(runner.pid))
-        assert len(nodes) >= 6, f"expected every node as a child of the runner, got {sorted(nodes)}"
+        # every node is a child of the runner: wait for all of them (a condition, not a time)
+        while len(nodes) < 6:
+            assert runner.poll() is None, runner.stdout.read()
+            assert time.monotonic() < deadline, (
+                f"expected every node as a child of the runner, got {sorted(nodes)}"
+            )
+            nodes |= set(_children(runner.pid))
+            time.sleep(0.2)
         os.kill(runner.pid, sig)
         code = runner.wait(timeout=60.0)
         output = runner.stdout.read()

@@ -4,11 +4,7 @@ All executables are started at once (module fixture) to keep the file fast;
 each test then checks its own: the ament index gives the package prefix,
 ``lib/<pkg>/<exe>`` is an executable file, the node appears in the ROS graph
 seen from an in-test rclpy node, and stopping its process group leaves no
-process and no node behind.
-
-An executable whose module is not on disk yet is an expected failure
-(``xfail(strict=False)``), decided when the tests are collected: once the
-module exists, the test is an ordinary, strict one.
+process and no node behind.  A missing executable or node module fails.
 """
 
 from __future__ import annotations
@@ -55,18 +51,8 @@ START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-
 GONE_TIMEOUT_S = 25.0
 
 
-def _module_file(pkg: str, exe: str) -> Path:
-    return REPO / "src" / pkg / pkg / f"{exe}.py"
-
-
 def _cases() -> list:
-    cases = []
-    for pkg, exe in EXECUTABLES:
-        marks = []
-        if not _module_file(pkg, exe).is_file():
-            marks.append(pytest.mark.xfail(strict=False, reason="module not yet written"))
-        cases.append(pytest.param(pkg, exe, id=f"{pkg}/{exe}", marks=marks))
-    return cases
+    return [pytest.param(pkg, exe, id=f"{pkg}/{exe}") for pkg, exe in EXECUTABLES]
 
 
 def _params_file(install_base: Path, pkg: str, exe: str) -> Path | None:

@@ -455,22 +455,15 @@ def test_analysis_imports_no_rclpy():
     assert subprocess.run([sys.executable, "-c", code], env=env, timeout=60).returncode == 0
 
 
-def test_experiments_tool_turns_a_graph_bag_into_a_result(tmp_path):
-    """tools/experiments.py (make experiments MODE=graph) reads a bag into a SimResult."""
-    import importlib.util
+def test_bag_hold_metrics_are_the_batch_figures(tmp_path):
+    """A graph run's bag gives the batch simulator's figures (dp_core.metrics.hold_metrics)."""
+    from dp_core.analysis.metrics import bag_hold_metrics
 
-    from dp_core.simulate import Scenario, evaluate
-
-    spec = importlib.util.spec_from_file_location("experiments_tool", REPO / "tools" / "experiments.py")
-    tool = importlib.util.module_from_spec(spec)
-    sys.modules["experiments_tool"] = tool  # its dataclasses look their module up
-    try:
-        spec.loader.exec_module(tool)
-    finally:
-        sys.modules.pop("experiments_tool", None)
-    bag = write_bag(tmp_path / "run", run_messages())
-    sc = Scenario.load(REPO / "config" / "scenarios" / "exp6_full_environment_noise.yaml")
-    res = tool.result_from_bag(bag, sc, MAX_THRUST)
-    assert res.t.size > 10 and np.all(np.isfinite(res.eta))
-    m = evaluate(res, warmup=0.0)
-    assert math.isfinite(m["horizontal_rms_m"]) and math.isfinite(m["peak_fraction"])
+    data = load_bag(write_bag(tmp_path / "run", run_messages()))
+    m = bag_hold_metrics(data, 0.0, MAX_THRUST)
+    full = compute_metrics(data, 0.0, max_thrust=MAX_THRUST, frame=FRAME)
+    peak = max(v["command_peak"] for k, v in full["thrusters"].items() if k in ("azimuth_aft", "azimuth_fwd"))
+    assert m["peak_fraction"] == pytest.approx(peak)
+    # on the command grid the error cannot exceed the largest error at the odometry samples
+    assert 0.0 < m["horizontal_max_m"] <= full["position_error_m"]["max"] + 1e-9
+    assert math.isfinite(m["horizontal_rms_m"]) and math.isfinite(m["mean_fraction"])

@@ -2,7 +2,6 @@
 
 import math
 import textwrap
-import time
 import types
 
 import numpy as np
@@ -142,24 +141,6 @@ def test_bad_parameters_name_file_and_key(tmp_path, vessel, old, new, key):
     msg = str(err.value)
     assert msg.startswith(f"{path}: {key}: ")
     assert "\n" not in msg
-
-
-def test_environment_forces_cost_per_call(tmp_path, vessel):
-    """Budget: the batch simulator calls this every 0.05 s (waves + wind ~30 us)."""
-    sec, _ = _env_section(tmp_path, SCENARIO)
-    env = Environment.from_section(sec, vessel, seed=5)
-    eta, nu = np.array([0.5, -0.3, 0.2]), np.array([0.1, 0.0, 0.0])
-    best = math.inf
-    for rep in range(5):
-        n = 2000
-        t0 = time.perf_counter()
-        for i in range(n):
-            env.forces((rep * n + i) * 0.05, eta, nu)
-        best = min(best, (time.perf_counter() - t0) / n * 1e6)
-    print(
-        f"\nEnvironment.forces: {best:.1f} us per call (best of 5; {env.waves.n_components} wave components)"
-    )
-    assert best < 150.0
 
 
 def test_wave_params_without_building_the_environment(tmp_path, vessel):

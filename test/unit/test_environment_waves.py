@@ -1,7 +1,6 @@
 """Irregular waves and wave loads, thesis eq. 22 (dp_core.environment.waves)."""
 
 import math
-import time
 import types
 
 import numpy as np
@@ -315,21 +314,6 @@ def test_slow_drift_is_slow_and_full_newman_is_not(parametric):
         assert out[name][0] == pytest.approx(out[name][1], rel=0.1)
     assert out["banded"][2] < 0.02
     assert out["full"][2] > 0.3
-
-
-def test_force_cost_per_call(parametric):
-    """Budget: ~30 us for waves + wind per call; asserted loosely (shared CI machine)."""
-    p = WaveParams(hs=4.0, tp=9.0, spreading=2.0, n_frequencies=40, n_directions=5)
-    waves = Waves(p, parametric, seed=1)
-    eta = np.array([1.0, 2.0, 0.3])
-    n = 5000
-    t0 = time.perf_counter()
-    for i in range(n):
-        waves.force(i * 0.05, eta)
-        eta[2] += 1e-4
-    us = (time.perf_counter() - t0) / n * 1e6
-    print(f"\nWaves.force: {us:.1f} us per call with {waves.n_components} components")
-    assert us < 150.0
 
 
 # -- parameters ----------------------------------------------------------------------

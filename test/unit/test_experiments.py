@@ -1,115 +1,83 @@
-"""The six thesis experiments (DESIGN.md section 7) in the batch simulator.
+"""The six thesis experiments in the batch simulator, judged by the claims of tools/experiments.py.
 
-Each scenario runs once (cached per test module) with the shipped parameter
-files; the assertions are the claims of the thesis made into numbers by the
-issue.  95th-percentile figures are printed for the record.
+The pass bounds are written once, in ``tools/experiments.py`` (``CLAIMS``), which
+``make experiments`` also uses; each scenario runs once here (cached).
 """
 
 from __future__ import annotations
 
 import functools
+import importlib.util
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from dp_core.config import ConfigError
-from dp_core.simulate import Scenario, evaluate, high_frequency_rms, simulate
+from dp_core.metrics import high_frequency_rms
+from dp_core.simulate import Scenario
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "config" / "scenarios"
+REPO = Path(__file__).resolve().parents[2]
+SCENARIOS = REPO / "config" / "scenarios"
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("experiments_tool", REPO / "tools" / "experiments.py")
+    tool = importlib.util.module_from_spec(spec)
+    sys.modules["experiments_tool"] = tool  # its dataclasses look their module up
+    spec.loader.exec_module(tool)
+    return tool
+
+
+TOOL = _tool()
 
 
 @functools.cache
 def run(name: str) -> tuple:
-    sc = Scenario.load(SCENARIOS / f"{name}.yaml")
-    res = simulate(sc)
-    m = evaluate(res)
+    m, res = TOOL.batch_metrics(Scenario.load(SCENARIOS / f"{name}.yaml"))
     print(f"\n{name}: " + ", ".join(f"{k}={v:.3g}" for k, v in sorted(m.items())))
     return res, m
 
 
-def test_exp1_linear_model_returns_to_zero() -> None:
-    res, m = run("exp1_linear_offset")
-    assert res.scenario.plant == "linear"
-    assert m["final_horizontal_m"] < 0.5
-    assert m["final_heading_deg"] < 0.5
+@pytest.mark.parametrize("claim", TOOL.CLAIMS, ids=[c.scenario for c in TOOL.CLAIMS])
+def test_thesis_claim_holds(claim) -> None:
+    _, m = run(claim.scenario)
+    text, ok = claim.check(m)
+    print(f"{claim.experiment}: {text}")
+    assert ok, text
 
 
-def test_exp2_nonlinear_overshoot_and_settling() -> None:
-    _, m = run("exp2_nonlinear_offset")
-    assert m["overshoot_m"] < 5.0
-    assert m["overshoot_deg"] < 5.0
-    assert m["settle_time_s"] <= 300.0, "within 1 m and 1 deg by 300 s"
-
-
-def test_exp3_current_without_integral_leaves_an_offset() -> None:
-    _, m = run("exp3_current_no_integral")
-    assert m["steady_offset_m"] > 1.0
-
-
-def test_exp4_current_with_integral_returns_to_set_point() -> None:
-    res, m = run("exp4_current_integral")
-    assert res.scenario.warmup == 900.0
-    assert m["horizontal_max_m"] < 0.2, "error after 900 s"
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        "exp5_full_environment",
-        "exp6_full_environment_noise",
-    ],
-)
-def test_full_environment_holds_position(name: str) -> None:
-    res, m = run(name)
-    assert res.t[-1] - res.scenario.warmup >= 1800.0 - 1e-6
-    print(f"{name}: p95 horizontal {m['horizontal_p95_m']:.2f} m, p95 heading {m['heading_p95_deg']:.2f} deg")
-    assert m["horizontal_max_m"] < 10.0
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        "exp5_full_environment",
-        "exp6_full_environment_noise",
-    ],
-)
-def test_full_environment_holds_heading(name: str) -> None:
-    _, m = run(name)
-    assert m["heading_max_deg"] < 5.0
-
-
-@pytest.mark.parametrize("name", ["exp5_full_environment", "exp6_full_environment_noise"])
-def test_full_environment_p95_within_bounds(name: str) -> None:
-    # Not the issue's bound (that is the max, above), a weaker one that holds: 95 % of the time.
-    _, m = run(name)
-    assert m["horizontal_p95_m"] < 12.0
-    assert m["heading_p95_deg"] < 5.0
-
-
-def test_exp5_thrusters_near_maximum() -> None:
-    _, m = run("exp5_full_environment")
-    assert 0.8 <= m["peak_fraction"] <= 1.0
-
-
-def test_exp6_thrust_commands_smooth() -> None:
-    _, m = run("exp6_full_environment_noise")
-    assert m["hf_fraction_rms"] < 0.02
-
-
-def test_exp6_angle_commands_smooth() -> None:
-    # 0.88 deg with the thruster bias (config/thrusters/azimuths.yaml), 1.5-1.8 deg without.
-    _, m = run("exp6_full_environment_noise")
-    assert m["hf_angle_rms_deg"] < 1.0
+def test_full_environment_runs_1800_s_after_the_warmup() -> None:
+    for name in ("exp5_full_environment", "exp6_full_environment_noise"):
+        res, _ = run(name)
+        assert res.t[-1] - res.scenario.warmup >= 1800.0 - 1e-6
 
 
 def test_exp6_noise_reaches_the_controller() -> None:
     # The claim "commands are smooth" means something only if the measurements are noisy.
-    res, _ = run("exp6_full_environment_noise")
+    res, m = run("exp6_full_environment_noise")
     sel = res.t > res.scenario.warmup
     gps_err = res.gps[sel] - res.eta[sel, :2]
     assert 2.0 < float(np.std(gps_err[:, 0])) < 4.0
+    assert "noise_ratio_max" in m
+
+
+def test_noise_ratio_is_one_for_unfiltered_proportional_feedback() -> None:
+    """dp_core.metrics.noise_command_ratio: a demand that is the raw-noise feedback gives 1."""
+    from dp_core.metrics import noise_command_ratio
+
+    rng = np.random.default_rng(1)
+    t = np.arange(0.0, 600.0, 0.1)
+    err = np.column_stack([rng.normal(0, 3, t.size), rng.normal(0, 3, t.size), rng.normal(0, 0.03, t.size)])
+    psi = 0.3 + 0.1 * np.sin(0.01 * t)
+    K = np.diag([1e5, 2e5, 3e7])
+    c, s = np.cos(psi), np.sin(psi)
+    body = np.column_stack([c * err[:, 0] + s * err[:, 1], -s * err[:, 0] + c * err[:, 1], err[:, 2]])
+    np.testing.assert_allclose(noise_command_ratio(t, -(body @ K.T), err, psi, K, warmup=0.0), 1.0)
+    smooth = np.column_stack([np.sin(0.05 * t)] * 3) * 1e5  # no content above 0.2 Hz
+    assert np.all(noise_command_ratio(t, smooth, err, psi, K, warmup=0.0) < 0.02)  # FFT leakage only
 
 
 def test_high_frequency_rms_of_a_sine() -> None:

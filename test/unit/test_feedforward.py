@@ -17,7 +17,8 @@ from dp_core.environment.wind import Wind, WindParams
 from dp_core.feedforward import WindFeedForward, WindFeedForwardParams
 from dp_core.lqg import LQGController, load_lqg
 from dp_core.sensors import Anemometer, AnemometerParams, WindReading, load_sensors
-from dp_core.simulate import Scenario, evaluate, simulate
+from dp_core.metrics import evaluate
+from dp_core.simulate import Scenario, simulate
 from dp_core.vessel import Vessel, load_vessel
 
 REPO = Path(__file__).resolve().parents[2]

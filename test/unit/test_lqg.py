@@ -16,6 +16,7 @@ from dp_core.config import ConfigError
 from dp_core.estimator import EstimatorParams, KalmanEstimator, linear_model
 from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg, table1_eigenvalues
 from dp_core.observer import conditional_integration
+from dp_core.vessel import Vessel, load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 LQG_YAML = REPO / "config" / "controller" / "lqg.yaml"
@@ -105,8 +106,7 @@ def run_closed_loop(params, eta0, setpoint, seconds, d_body=(0.0, 0.0, 0.0), gps
 # ---------------------------------------------------------------------------
 def test_linear_model_is_jacobian_of_nonlinear_vessel_at_rest():
     """A, B = finite-difference Jacobian of Vessel.nu_dot and R(psi) nu at nu = 0, psi = 0."""
-    vessel_mod = pytest.importorskip("dp_core.vessel")
-    vessel = vessel_mod.Vessel(vessel_mod.load_vessel(VESSEL_YAML))
+    vessel = Vessel(load_vessel(VESSEL_YAML))
     A, B, C = linear_model(vessel.M, vessel.D)
 
     def f(x, tau):
@@ -510,8 +510,7 @@ def test_redesign_keeps_estimate_and_integral(shipped):
 
 def test_nonlinear_vessel_offset_start(shipped):
     """Thesis fig. 16 on dp_core.vessel's nonlinear model (no thrust limits): back on station."""
-    vessel_mod = pytest.importorskip("dp_core.vessel")
-    vessel = vessel_mod.Vessel(vessel_mod.load_vessel(VESSEL_YAML))
+    vessel = Vessel(load_vessel(VESSEL_YAML))
     ctl = LQGController(vessel.M, vessel.D, shipped)
     eta, nu = np.array([10.0, 10.0, 10 * DEG]), np.zeros(3)
     track = []

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from dp_core.config import ConfigError
-from dp_core.simulate import Scenario, SimResult, evaluate, simulate
+from dp_core.metrics import evaluate
+from dp_core.simulate import Scenario, SimResult, simulate
 from dp_core.vessel import wrap_angle
 
 REPO = Path(__file__).resolve().parents[3]

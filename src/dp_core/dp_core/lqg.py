@@ -361,6 +361,11 @@ class LQGController(ObserverController):
         self._Iz = np.hstack([Ad_aug[6:9, 0:6], Bd_aug[6:9, :]])  # z[k+1] - z[k] from [x, tau]
         self._WG = self._Minv @ (-K_e)
 
+    @property
+    def position_gain(self) -> np.ndarray:
+        """``K_x[:, :3]``: the regulator's feedback on the body-frame pose error."""
+        return self._gains.K_x[:, :3].copy()
+
     def _law(self, nd: float, ed: float, psid: float, vn: float, ve: float, rd: float) -> np.ndarray:
         est = self.estimator
         c, s = math.cos(est._psi), math.sin(est._psi)

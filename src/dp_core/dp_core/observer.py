@@ -205,6 +205,11 @@ class ObserverController:
         return self._gains
 
     @property
+    def position_gain(self) -> np.ndarray:
+        """Feedback (3, 3) of the law on the body-frame pose error (N/m, N/m, N*m/rad)."""
+        raise NotImplementedError
+
+    @property
     def integral_state(self) -> np.ndarray:
         """The integral state (3,) (m*s, m*s, rad*s; body frame for the LQG, NED for the PID)."""
         return self._z.copy()

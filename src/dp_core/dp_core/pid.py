@@ -266,6 +266,11 @@ class PIDController(ObserverController):
         self._set_command_filter(params.command_filter_time, params.dt)
         self._K = np.hstack([Kp, Kd, Ki])
 
+    @property
+    def position_gain(self) -> np.ndarray:
+        """``Kp``: the proportional feedback on the body-frame pose error."""
+        return self._gains.Kp.copy()
+
     def _law(self, xd: float, yd: float, pd: float, vxd: float, vyd: float, rd: float) -> np.ndarray:
         est = self.estimator
         en, ee, epsi = self._error_ned(xd, yd, pd)

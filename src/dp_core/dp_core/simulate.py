@@ -54,8 +54,6 @@ __all__ = [
     "Scenario",
     "SimResult",
     "build",
-    "evaluate",
-    "high_frequency_rms",
     "make_wave_motion",
     "simulate",
 ]
@@ -413,85 +411,3 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         wall_seconds=wall,
         **out_rec,
     )
-
-
-def high_frequency_rms(x: np.ndarray, fs: float, f_cut: float) -> float:
-    """RMS of the part of ``x`` above ``f_cut`` Hz (ideal FFT high-pass).
-
-    Parameters
-    ----------
-    x : (n,) array
-        Uniformly sampled signal.
-    fs : float
-        Sampling rate (Hz).
-    f_cut : float
-        Cut-off frequency (Hz).
-    """
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size < 4:
-        raise ValueError(f"x must be a 1-D signal of at least 4 samples, got shape {x.shape}")
-    X = np.fft.rfft(x - x.mean())
-    f = np.fft.rfftfreq(x.size, 1.0 / fs)
-    X[f <= f_cut] = 0.0
-    return float(np.sqrt(np.mean(np.fft.irfft(X, n=x.size) ** 2)))
-
-
-def evaluate(result: SimResult, warmup: float | None = None) -> dict[str, float]:
-    """Hold-performance figures of a run (after ``warmup`` s).
-
-    Returns horizontal/heading error RMS, 95th percentile and maximum, overshoot
-    figures, final offsets, thrust utilisation and high-frequency command content.
-    """
-    sc = result.scenario
-    w = sc.warmup if warmup is None else warmup
-    t = result.t
-    e = result.error_ned
-    horiz = np.hypot(e[:, 0], e[:, 1])
-    head = np.abs(e[:, 2])
-    sel = t >= w
-    fs = 1.0 / float(np.median(np.diff(t)))
-    out: dict[str, float] = {
-        "duration_s": float(t[-1]),
-        "horizontal_rms_m": float(np.sqrt(np.mean(horiz[sel] ** 2))),
-        "horizontal_p95_m": float(np.percentile(horiz[sel], 95)),
-        "horizontal_max_m": float(horiz[sel].max()),
-        "heading_rms_deg": float(np.degrees(np.sqrt(np.mean(head[sel] ** 2)))),
-        "heading_p95_deg": float(np.degrees(np.percentile(head[sel], 95))),
-        "heading_max_deg": float(np.degrees(head[sel].max())),
-        "final_horizontal_m": float(horiz[-1]),
-        "final_heading_deg": float(np.degrees(head[-1])),
-        "mean_fraction": float(result.fraction[sel].mean()),
-        "peak_fraction": float(result.cmd_fraction[sel].max()),
-        "saturated_fraction_of_time": float(result.saturated[sel].mean()),
-        "wall_seconds": result.wall_seconds,
-        "realtime_factor": float(t[-1] / result.wall_seconds) if result.wall_seconds > 0 else math.nan,
-    }
-    # Overshoot past the set point along the initial offset direction (exp. 1-2).
-    e0 = e[0]
-    d0 = math.hypot(e0[0], e0[1])
-    if d0 > 1e-6:
-        along = (e[:, 0] * e0[0] + e[:, 1] * e0[1]) / d0
-        out["overshoot_m"] = float(max(0.0, -along.min()))
-    if abs(e0[2]) > 1e-6:
-        out["overshoot_deg"] = float(np.degrees(max(0.0, -(e[:, 2] * math.copysign(1.0, e0[2])).min())))
-    # Mean offset over the last 10 % of the run (steady state).
-    last = t >= t[-1] - 0.1 * t[-1]
-    out["steady_offset_m"] = float(np.hypot(e[last, 0].mean(), e[last, 1].mean()))
-    out["steady_offset_deg"] = float(np.degrees(abs(e[last, 2].mean())))
-    # Time after which the vessel stays within 1 m and 1 deg.
-    inside = (horiz < 1.0) & (head < math.radians(1.0))
-    outside_idx = np.flatnonzero(~inside)
-    if outside_idx.size == 0:
-        out["settle_time_s"] = 0.0
-    elif outside_idx[-1] < len(t) - 1:
-        out["settle_time_s"] = float(t[outside_idx[-1] + 1])
-    else:
-        out["settle_time_s"] = math.inf
-    cf = result.cmd_fraction[sel]
-    ca = np.unwrap(result.cmd_angle[sel], axis=0)
-    if cf.shape[0] >= 16:
-        out["hf_fraction_rms"] = max(high_frequency_rms(cf[:, i], fs, 0.2) for i in range(2))
-        out["hf_angle_rms_deg"] = max(math.degrees(high_frequency_rms(ca[:, i], fs, 0.2)) for i in range(2))
-        out["fraction_rate_rms_per_s"] = float(np.sqrt(np.mean((np.diff(cf, axis=0) * fs) ** 2)))
-        out["angle_rate_rms_deg_s"] = float(np.degrees(np.sqrt(np.mean((np.diff(ca, axis=0) * fs) ** 2))))
-    return out

@@ -26,12 +26,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from dp_core.analysis.bag import BagData, Series
+from dp_core.metrics import SATURATION_FRACTION, hold_metrics, rms_rate, saturation_time, stats
 from dp_core.sensors import LocalFrame
-from dp_interfaces.frames import THRUSTER_NAMES, wrap_angle
+from dp_core.thrusters import THRUSTER_NAMES
+from dp_core.vessel import wrap_angle
 
 __all__ = [
     "SATURATION_FRACTION",
     "ErrorSeries",
+    "bag_hold_metrics",
     "compute_metrics",
     "gps_error",
     "gyro_error",
@@ -40,9 +43,6 @@ __all__ = [
     "stats",
     "thrust_values",
 ]
-
-#: A command at or above this fraction of the maximum thrust counts as saturated.
-SATURATION_FRACTION = 0.999
 
 
 @dataclass(frozen=True)
@@ -149,17 +149,6 @@ def _angles(series: Series) -> np.ndarray:
     return series.cols(*(f"angle_{n}" for n in THRUSTER_NAMES))
 
 
-def stats(x: np.ndarray) -> dict[str, float | int]:
-    """RMS, 95th percentile (linear interpolation) and maximum of ``|x|``, and the sample count."""
-    a = np.abs(np.asarray(x, dtype=float))
-    return {
-        "rms": float(np.sqrt(np.mean(a**2))),
-        "p95": float(np.percentile(a, 95.0)),
-        "max": float(np.max(a)),
-        "samples": int(a.size),
-    }
-
-
 def _after(t: np.ndarray, warmup_s: float) -> np.ndarray:
     return t >= warmup_s
 
@@ -172,31 +161,6 @@ def _error_stats(err: ErrorSeries | None, attr: str, warmup_s: float, scale: flo
         return None
     out = stats(getattr(err, attr)[keep] * scale)
     return out
-
-
-def _rms_rate(t: np.ndarray, x: np.ndarray, wrap: bool = False) -> float | None:
-    """RMS of the finite-difference rate of ``x`` (unit/s); None below two samples."""
-    if t.size < 2:
-        return None
-    dt = np.diff(t)
-    dx = np.diff(x)
-    if wrap:
-        dx = wrap_angle(dx)
-    ok = dt > 0
-    if not np.any(ok):
-        return None
-    return float(np.sqrt(np.mean((dx[ok] / dt[ok]) ** 2)))
-
-
-def _saturation(t: np.ndarray, fraction: np.ndarray) -> tuple[float, float] | None:
-    """Seconds and share of time (zero-order hold) with any fraction >= SATURATION_FRACTION."""
-    if t.size < 2:
-        return None
-    dt = np.diff(t)
-    sat = np.any(fraction[:-1] >= SATURATION_FRACTION, axis=1)
-    span = float(t[-1] - t[0])
-    seconds = float(np.sum(dt[sat]))
-    return seconds, (seconds / span if span > 0 else 0.0)
 
 
 def _thruster_metrics(data: BagData, warmup_s: float, max_thrust: np.ndarray | None) -> dict:
@@ -222,11 +186,11 @@ def _thruster_metrics(data: BagData, warmup_s: float, max_thrust: np.ndarray | N
             per[n][f"{key}_mean"] = float(np.mean(thrust[:, i]))
             per[n][f"{key}_peak"] = float(np.max(thrust[:, i]))
             if key == "command":
-                per[n][f"command_rate_rms_{unit}_per_s"] = _rms_rate(t, thrust[:, i])
-                rate = _rms_rate(t, angle[:, i], wrap=True)
+                per[n][f"command_rate_rms_{unit}_per_s"] = rms_rate(t, thrust[:, i])
+                rate = rms_rate(t, angle[:, i], wrap=True)
                 per[n]["command_angle_rate_rms_deg_per_s"] = None if rate is None else math.degrees(rate)
         if key == "command":
-            sat = _saturation(t, thrust) if max_thrust is not None else None
+            sat = saturation_time(t, thrust) if max_thrust is not None else None
             out["time_saturated_s"] = None if sat is None else sat[0]
             out["time_saturated_fraction"] = None if sat is None else sat[1]
     out.update(per)
@@ -307,3 +271,40 @@ def compute_metrics(
         "missing_topics": list(data.missing),
         "notes": notes,
     }
+
+
+def bag_hold_metrics(data: BagData, warmup_s: float, max_thrust: np.ndarray) -> dict[str, float]:
+    """:func:`dp_core.metrics.hold_metrics` of a recorded run, the batch simulator's figures.
+
+    The ground truth and the actual thrust are resampled (linear; heading unwrapped) on
+    the command stamps, which are the control instants; times are from the start of
+    the bag.
+
+    Raises
+    ------
+    ValueError
+        Without ground truth or thruster commands in the bag.
+    """
+    odom, cmd, state = data.get("odom"), data.get("command"), data.get("state")
+    if odom is None or cmd is None:
+        raise ValueError(f"{data.path}: no ground truth or no thruster commands in the bag")
+    t = cmd.t
+    pose = odom.cols("north", "east", "psi").copy()
+    pose[:, 2] = np.unwrap(pose[:, 2])
+    eta = np.column_stack([np.interp(t, odom.t, pose[:, i]) for i in range(3)])
+    eta[:, 2] = wrap_angle(eta[:, 2])
+    max_thrust = np.asarray(max_thrust, dtype=float)
+    cmd_fraction = thrust_values(cmd, max_thrust)
+    fraction = None
+    if state is not None:
+        actual = thrust_values(state, max_thrust)
+        fraction = np.column_stack([np.interp(t, state.t, actual[:, i]) for i in range(2)])
+    return hold_metrics(
+        t,
+        eta,
+        setpoint_at(data, t),
+        cmd_fraction,
+        _angles(cmd),
+        warmup=warmup_s,
+        fraction=fraction,
+    )
