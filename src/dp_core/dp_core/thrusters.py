@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import Section, load_yaml
+from dp_core.vessel import wrap_angle
 
 __all__ = [
     "THRUSTER_NAMES",
@@ -52,17 +53,6 @@ _TWO_PI = 2.0 * math.pi
 # Relative tolerance for the |l_x1| != |l_x2| check (lever arms equal to within
 # 1 mm on a ~30 m arm count as equal).
 _LEVER_ARM_EQUAL_TOL = 1e-3
-
-
-def _wrap(a: float) -> float:
-    """Wrap one angle (float, rad) to (-pi, pi].
-
-    Same convention as ``dp_core.vessel.wrap_angle``, but float-only (hot path) and
-    exact (``math.remainder`` adds no rounding), so an in-range command is reached
-    exactly and a held angle never drifts.
-    """
-    r = math.remainder(a, _TWO_PI)
-    return math.pi if r == -math.pi else r
 
 
 def _pair(x: Any, what: str) -> tuple[float, float]:
@@ -267,7 +257,7 @@ class AzimuthThrusters:
         if not (0.0 <= f1 <= 1.0 and 0.0 <= f2 <= 1.0):
             raise ValueError(f"fraction must be in [0, 1], got [{f1}, {f2}]")
         self._f1, self._f2 = f1, f2
-        self._a1, self._a2 = _wrap(a1), _wrap(a2)
+        self._a1, self._a2 = wrap_angle(a1), wrap_angle(a2)
 
     def configuration_matrix(self) -> np.ndarray:
         """``T_a`` (3, 4) of thesis eq. 27."""
@@ -371,9 +361,9 @@ def _toward(x: float, target: float, max_step: float) -> float:
 
 def _slew(angle: float, target: float, max_step: float) -> float:
     """Turn ``angle`` towards ``target`` the shortest way by at most ``max_step`` (rad)."""
-    d = _wrap(target - angle)
+    d = wrap_angle(target - angle)
     if d > max_step:
-        return _wrap(angle + max_step)
+        return wrap_angle(angle + max_step)
     if d < -max_step:
-        return _wrap(angle - max_step)
-    return _wrap(target)
+        return wrap_angle(angle - max_step)
+    return wrap_angle(target)

@@ -73,11 +73,13 @@ def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
     Returns
     -------
     float or numpy.ndarray
-        The same angle(s) in (-pi, pi]; a float for scalar input.
+        The same angle(s) in (-pi, pi]; a float for scalar input.  The scalar path is
+        exact (``math.remainder`` adds no rounding): an angle already in range comes back
+        unchanged, so a held thruster angle never drifts.  The one wrap of the project.
     """
     if isinstance(a, float | int) and not isinstance(a, bool):
-        w = math.pi - (math.pi - a) % _TWO_PI
-        return math.pi if w <= -math.pi else w
+        r = math.remainder(a, _TWO_PI)
+        return math.pi if r == -math.pi else r
     arr = np.asarray(a, dtype=float)
     w = np.pi - np.mod(np.pi - arr, _TWO_PI)
     w = np.where(w <= -np.pi, np.pi, w)

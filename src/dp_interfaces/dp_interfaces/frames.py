@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from dp_core.vessel import wrap_angle  # the one wrap of the project, re-exported here
+
 __all__ = [
     "FRAME_ANEMOMETER",
     "FRAME_BASE",
@@ -95,24 +97,6 @@ _FLIP_BODY = np.diag([1.0, -1.0, -1.0])
 
 
 # -- scalars and vectors --------------------------------------------------------
-
-
-def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle (rad) to (-pi, pi].
-
-    Parameters
-    ----------
-    a : float or numpy.ndarray
-        Angle(s) in radians.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        Same shape as ``a``, each value in (-pi, pi].
-    """
-    w = np.asarray(a, dtype=float)
-    w = w - 2.0 * np.pi * np.ceil((w - np.pi) / (2.0 * np.pi))
-    return float(w) if w.ndim == 0 else w
 
 
 def air_velocity_to_enu(v_ned: Sequence[float]) -> tuple[float, float]:
