@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 # Package metadata and the config files the packages install into share/.
 PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
-.PHONY: setup demo test bench experiments lint format clean
+.PHONY: setup demo test bench experiments tune lint format clean
 
 setup: $(VENV)/.deps-stamp install/.build-stamp
 
@@ -52,6 +52,10 @@ test: setup
 MODE ?= batch
 experiments: setup
 	$(WS) python tools/experiments.py --mode $(MODE)
+
+# LQG vs PID tuned alike on seeds 101-110, compared on held-out seeds 201-220 (2 workers).
+tune: setup
+	$(PY) tools/tune.py --workers 2
 
 bench: setup
 	$(PY) bench/batch_speed.py

@@ -1,14 +1,16 @@
 """The thesis experiments in one command: ``make experiments [MODE=graph]``.
 
-Runs the six experiments of DESIGN.md section 7 plus thesis Table 1, in the
+Runs the six thesis experiments plus thesis Table 1, in the
 batch simulator (default) or as the ROS node graph (``--mode graph``: one OS
 process per node, recorded to a bag, the bag analysed), and writes
 
 - ``results/experiments.json`` and ``results/experiments.md``: experiment,
   thesis claim, measured figure, pass or fail, figure file;
-- ``results/controllers.md`` / ``.json`` (batch): LQG against the PID baseline on
-  experiments 5 and 6 over several seeds;
 - the experiments table into README.md between its ``experiments`` markers.
+
+The pass bounds of every claim are written here once (``CLAIMS``); the unit tests
+(``test/unit/test_experiments.py``) judge the batch runs by the same claims.  The
+LQG/PID comparison is ``make tune`` (``tools/tune.py``).
 
 Exit status 0 even when a claim fails (the table says so); 2 on bad input.
 """
@@ -209,64 +211,6 @@ def run_experiment(sc: Scenario, mode: str, fig_dir: Path, rtf: float) -> tuple[
     return m, fig
 
 
-def controllers(seeds: list[int], out_md: Path, out_json: Path) -> None:
-    """LQG vs PID on experiments 5 and 6, same seeds, batch simulator."""
-    keys = [
-        ("horizontal_rms_m", "horizontal RMS (m)"),
-        ("horizontal_p95_m", "horizontal p95 (m)"),
-        ("horizontal_max_m", "horizontal max (m)"),
-        ("heading_rms_deg", "heading RMS (deg)"),
-        ("heading_p95_deg", "heading p95 (deg)"),
-        ("heading_max_deg", "heading max (deg)"),
-        ("mean_fraction", "mean thrust fraction"),
-        ("fraction_rate_rms_per_s", "thrust command rate RMS (1/s)"),
-        ("angle_rate_rms_deg_s", "angle command rate RMS (deg/s)"),
-    ]
-    table: dict[str, dict[str, dict[str, list[float]]]] = {}
-    for name in ("exp5_full_environment", "exp6_full_environment_noise"):
-        base = Scenario.load(SCENARIOS / f"{name}.yaml")
-        for ctrl in ("lqg", "pid"):
-            files = dict(base.files)
-            if ctrl == "pid":
-                files["controller"] = files["controller"].with_name("pid.yaml")
-            runs = table.setdefault(name, {}).setdefault(ctrl, {k: [] for k, _ in keys})
-            for seed in seeds:
-                sc = dataclasses.replace(base, seed=seed, controller_type=ctrl, files=files)
-                m = evaluate(simulate(sc))
-                for k, _ in keys:
-                    runs[k].append(m[k])
-                print(
-                    f"  {name} {ctrl} seed {seed}: horizontal RMS {m['horizontal_rms_m']:.2f} m", flush=True
-                )
-    out_json.write_text(json.dumps({"seeds": seeds, "results": table}, indent=2) + "\n")
-    lines = [
-        "# LQG vs PID (batch simulator)",
-        "",
-        f"Experiments 5 and 6, seeds {', '.join(map(str, seeds))} (the same seeds for both controllers),",
-        "1800 s after the 300 s warm-up each; mean over seeds, with the worst seed in brackets.",
-        "Controllers: config/controller/lqg.yaml and config/controller/pid.yaml (its bandwidth and",
-        "how it was chosen are written there). Written by `make experiments`.",
-        "",
-    ]
-    for name, by_ctrl in table.items():
-        lines += [f"## {name}", "", "| metric | LQG | PID |", "|---|---|---|"]
-        for k, label in keys:
-            cells = []
-            for ctrl in ("lqg", "pid"):
-                v = np.asarray(by_ctrl[ctrl][k])
-                cells.append(f"{v.mean():.3g} ({v.max():.3g})")
-            lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
-        lqg = np.mean(by_ctrl["lqg"]["horizontal_rms_m"])
-        pid = np.mean(by_ctrl["pid"]["horizontal_rms_m"])
-        better = "LQG" if lqg < pid else "PID"
-        lines += [
-            "",
-            f"Lower horizontal RMS: **{better}** ({min(lqg, pid):.2f} m vs {max(lqg, pid):.2f} m).",
-            "",
-        ]
-    out_md.write_text("\n".join(lines) + "\n")
-
-
 def write_readme_table(md_table: str) -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
@@ -281,8 +225,6 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Run the thesis experiments and write results/.")
     ap.add_argument("--mode", choices=("batch", "graph"), default="batch")
     ap.add_argument("--rtf", type=float, default=20.0, help="graph mode real-time factor")
-    ap.add_argument("--seeds", default="1,2,3,4,5", help="seeds of the LQG/PID comparison")
-    ap.add_argument("--no-controllers", action="store_true", help="skip the LQG/PID comparison")
     a = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
     fig_dir = RESULTS / "figures" / a.mode
@@ -343,10 +285,6 @@ def main(argv: list[str] | None = None) -> int:
     (RESULTS / name).write_text("# Thesis experiments\n\nWritten by `make experiments`.\n\n" + table + "\n")
     if a.mode == "batch":
         write_readme_table(table)
-        if not a.no_controllers:
-            controllers(
-                [int(s) for s in a.seeds.split(",")], RESULTS / "controllers.md", RESULTS / "controllers.json"
-            )
     print(f"wrote {RESULTS / name}")
     return 0
 

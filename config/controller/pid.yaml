@@ -87,24 +87,13 @@ reference_filter:
     sway: {value: 1.0, unit: "1", source: "choice: as surge"}
     yaw: {value: 1.0, unit: "1", source: "choice: as surge"}
 
-estimator:
-  # The same Kalman estimator and noise model as config/controller/lqg.yaml
-  # (dp_core.lqg.KalmanEstimator); see that file for the reasoning.
-  process_noise:
-    surge: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5 (as lqg.yaml)"}
-    sway: {value: 1.0e5, unit: N, source: "thesis 3.2.2: magnitude of B_w 1e5 (as lqg.yaml)"}
-    yaw: {value: 1.0e6, unit: N*m, source: "estimate: 1e5 N at 10 m from midships (as lqg.yaml)"}
-  bias_change:
-    surge: {value: 3.0e4, unit: N, source: "estimate: slowly varying load change per bias_time (as lqg.yaml)"}
-    sway: {value: 3.0e4, unit: N, source: "estimate: as surge (as lqg.yaml)"}
-    yaw: {value: 1.0e6, unit: N*m, source: "estimate: slowly varying yaw moment change (as lqg.yaml)"}
-  bias_time: {value: 600.0, unit: s, source: "estimate: 10 min mean wind/current time scale (as lqg.yaml)"}
-  measurement_sigma:
-    north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
-    east: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}
-    heading: {value: 2.0, unit: deg, source: "thesis 2.2.4: Airmar PB200 heading accuracy 2 deg, as 1-sigma"}
-  initial_fixes: 10   # as lqg.yaml: the estimate starts at the mean of the first 10 GPS fixes
-  rate_of_turn_sigma:
-    value: 0.1
-    unit: deg/s
-    source: "config/sensors/pb200.yaml: the PB200's rate of turn, fused as in lqg.yaml (same estimator)"
+# The same Kalman estimator as the LQG's, from one file: config/controller/estimator.yaml.
+estimator_file: estimator.yaml
+
+# The same command low-pass as the LQG's (config/controller/lqg.yaml: 1/(T s + 1) on
+# each DOF of tau_d), so that the two controllers differ only in their control law.
+command_filter:
+  time_constant:
+    surge: {value: 3.0, unit: s, source: "as config/controller/lqg.yaml (same filter for both laws)"}
+    sway: {value: 3.0, unit: s, source: "as config/controller/lqg.yaml"}
+    yaw: {value: 3.0, unit: s, source: "as config/controller/lqg.yaml"}

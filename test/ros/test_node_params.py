@@ -49,9 +49,11 @@ def _lqg_one_fix() -> str:
     """The shipped lqg.yaml with the estimate starting at the first fix (the file averages
     10; these tests step the node fix by fix)."""
     text = (CONFIG / "controller" / "lqg.yaml").read_text()
-    assert "initial_fixes: 10" in text
     path = Path(tempfile.mkdtemp()) / "lqg.yaml"
-    path.write_text(text.replace("initial_fixes: 10", "initial_fixes: 1"))
+    shared = (CONFIG / "controller" / "estimator.yaml").read_text()
+    assert "initial_fixes: 10" in shared
+    path.with_name("estimator.yaml").write_text(shared.replace("initial_fixes: 10", "initial_fixes: 1"))
+    path.write_text(text)
     return str(path)
 
 

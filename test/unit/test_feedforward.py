@@ -10,14 +10,15 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import yaml
+from controller_files import controller_text
 
 from dp_core.config import ConfigError, Section
 from dp_core.environment import Environment
 from dp_core.environment.wind import Wind, WindParams
 from dp_core.feedforward import WindFeedForward, WindFeedForwardParams
 from dp_core.lqg import LQGController, load_lqg
-from dp_core.sensors import Anemometer, AnemometerParams, WindReading, load_sensors
 from dp_core.metrics import evaluate
+from dp_core.sensors import Anemometer, AnemometerParams, WindReading, load_sensors
 from dp_core.simulate import Scenario, simulate
 from dp_core.vessel import Vessel, load_vessel
 
@@ -103,11 +104,7 @@ def test_bad_yaml_names_the_key(text, key):
 def test_shipped_controller_file_has_the_feedforward_and_enabled_false_turns_it_off(tmp_path):
     p = load_lqg(REPO / "config" / "controller" / "lqg.yaml")
     assert p.wind_feedforward is not None and p.wind_feedforward.gain == 1.0
-    text = (
-        (REPO / "config" / "controller" / "lqg.yaml")
-        .read_text()
-        .replace("  enabled: true", "  enabled: false")
-    )
+    text = controller_text("lqg.yaml").replace("  enabled: true", "  enabled: false")
     (tmp_path / "lqg.yaml").write_text(text)
     assert load_lqg(tmp_path / "lqg.yaml").wind_feedforward is None
     with pytest.raises(ValueError, match="windage"):
@@ -185,7 +182,7 @@ def test_feedforward_cuts_the_gust_driven_heading_error(tmp_path):
     """exp5 (storm, no sensor noise) with and without the feed-forward, batch, 900 s."""
     sc = Scenario.load(REPO / "config" / "scenarios" / "exp5_full_environment.yaml")
     on = evaluate(simulate(sc, duration=900.0), warmup=300.0)
-    text = Path(sc.files["controller"]).read_text().replace("  enabled: true", "  enabled: false")
+    text = controller_text("lqg.yaml").replace("  enabled: true", "  enabled: false")
     (tmp_path / "lqg.yaml").write_text(text)
     no_ff = dataclasses.replace(sc, files={**sc.files, "controller": tmp_path / "lqg.yaml"})
     off = evaluate(simulate(no_ff, duration=900.0), warmup=300.0)

@@ -10,6 +10,7 @@ from types import SimpleNamespace
 import control
 import numpy as np
 import pytest
+from controller_files import controller_text
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
@@ -176,7 +177,7 @@ def test_shipped_yaml_follows_brysons_rule(shipped):
 
 
 def _write_variant(tmp_path, old: str, new: str) -> Path:
-    text = LQG_YAML.read_text()
+    text = controller_text("lqg.yaml")
     assert old in text, old
     path = tmp_path / "lqg.yaml"
     path.write_text(text.replace(old, new, 1))

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from controller_files import controller_text
 
 from dp_core.config import ConfigError
 from dp_core.lqg import LQGController, LQGParams, load_lqg
@@ -113,7 +114,7 @@ def test_bad_time_constants_rejected(shipped, bad):
 
 
 def test_bad_yaml_time_constant_is_a_config_error(tmp_path):
-    text = LQG_YAML.read_text()
+    text = controller_text("lqg.yaml")
     old = "    sway:\n      value: 3.0\n      unit: s"
     assert old in text
     path = tmp_path / "lqg.yaml"

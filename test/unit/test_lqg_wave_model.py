@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from controller_files import controller_text
 from scipy.integrate import quad
 from scipy.linalg import solve_continuous_lyapunov
 
@@ -65,7 +66,7 @@ def test_bad_wave_model_rejected(kw: dict, match: str) -> None:
 def test_shipped_yaml_has_wave_model_and_bad_values_fail_at_load(tmp_path: Path) -> None:
     p = load_lqg(LQG_YAML)
     assert isinstance(p.estimator.wave_model, WaveModelParams)
-    text = LQG_YAML.read_text()
+    text = controller_text("lqg.yaml")
     bad = text.replace("value: 0.63\n      unit: rad/s", "value: 0.63\n      unit: m")
     assert bad != text
     f = tmp_path / "lqg.yaml"

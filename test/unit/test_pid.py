@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from controller_files import controller_text
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
@@ -184,7 +185,7 @@ def test_shares_the_lqg_estimator_and_validates_input(shipped):
     ],
 )
 def test_bad_yaml_raises_config_error(tmp_path, old, new, key):
-    text = PID_YAML.read_text()
+    text = controller_text("pid.yaml")
     assert old in text
     path = tmp_path / "pid.yaml"
     path.write_text(text.replace(old, new, 1))

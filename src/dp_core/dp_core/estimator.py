@@ -35,16 +35,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import control
 import numpy as np
 from scipy.signal import cont2discrete
 
-from dp_core.config import Section
+from dp_core.config import Section, load_yaml
 from dp_core.vessel import wrap_angle as _wrap
 
-__all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "linear_model"]
+__all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "estimator_section", "linear_model"]
 
 DOF = ("surge", "sway", "yaw")
 
@@ -318,6 +319,22 @@ class EstimatorParams:
 
 # ---------------------------------------------------------------------------
 # estimator
+def estimator_section(sec: Section) -> EstimatorParams:
+    """The estimator of a controller file: ``estimator_file: <path>`` (relative to that file;
+    its ``estimator:`` mapping) or an inline ``estimator:`` mapping, exactly one of them."""
+    if ("estimator_file" in sec) == ("estimator" in sec):
+        raise sec.error("estimator_file", "give exactly one of estimator_file and estimator")
+    if "estimator" in sec:
+        return EstimatorParams.from_section(sec.section("estimator"))
+    rel = sec.string("estimator_file")
+    path = Path(sec.file).parent / rel
+    if not path.is_file():
+        raise sec.error("estimator_file", f"file not found: {rel}")
+    top = load_yaml(path)
+    top.reject_unknown({"estimator"})
+    return EstimatorParams.from_section(top.section("estimator"))
+
+
 # ---------------------------------------------------------------------------
 class KalmanEstimator:
     """Multi-rate Kalman filter for [eta, nu, force bias] in vessel-parallel coordinates.

@@ -41,7 +41,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, linear_model
+from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, estimator_section, linear_model
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.observer import (
     ObserverController,
@@ -208,6 +208,7 @@ class LQGParams:
                 "reference_filter",
                 "regulator",
                 "estimator",
+                "estimator_file",
                 "wind_feedforward",
             }
         )
@@ -230,7 +231,7 @@ class LQGParams:
                 Q=bryson(np.concatenate([max_error, max_velocity])),
                 R=bryson(max_force),
                 Qi=bryson(max_error * integral_time),
-                estimator=EstimatorParams.from_section(sec.section("estimator")),
+                estimator=estimator_section(sec),
                 integral=sec.boolean("integral", True),
                 dt=dt,
                 anti_windup=sec.boolean("anti_windup", True),

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.estimator import EstimatorParams, _check_plant, _dof_quantities, _positive
+from dp_core.estimator import EstimatorParams, _check_plant, _dof_quantities, _positive, estimator_section
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.observer import (
     ObserverController,
@@ -192,6 +192,7 @@ class PIDParams:
                 "reference_filter",
                 "command_filter",
                 "estimator",
+                "estimator_file",
                 "wind_feedforward",
             }
         )
@@ -206,7 +207,7 @@ class PIDParams:
                 integral_time=_dof_quantities(pid, "integral_time", ("time",) * 3),
                 ref_omega=ref_omega,
                 ref_zeta=ref_zeta,
-                estimator=EstimatorParams.from_section(sec.section("estimator")),
+                estimator=estimator_section(sec),
                 integral=sec.boolean("integral", True),
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
                 anti_windup=sec.boolean("anti_windup", True),

@@ -234,18 +234,22 @@ def _load_params(scenario: Scenario) -> dict[str, Any]:
     }
 
 
-def build(scenario: Scenario) -> dict[str, Any]:
+def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
     """Construct every piece of the loop for ``scenario``, fresh (used by nodes' tests too).
 
     Keys: ``plant`` (:class:`dp_core.plant.Plant`), ``environment``, ``gps``, ``gyro``,
     ``anemometer``, ``controller``, ``cycle`` (:class:`dp_core.control_cycle.ControlCycle`
     holding the scenario's set point) and the parameters ``vessel_params``,
-    ``controller_params``.
+    ``controller_params``.  ``controller_params`` replaces the controller file's (for
+    tuning sweeps; a :class:`dp_core.lqg.LQGParams` or :class:`dp_core.pid.PIDParams`
+    matching ``scenario.controller_type``).
     """
     # from the files again: a scenario changed with dataclasses.replace (files, controller
     # type, integral) must not run on the parameters it was loaded with
     params = _load_params(scenario)
     vp, tp, sp, cp = params["vessel"], params["thrusters"], params["sensors"], params["controller"]
+    if controller_params is not None:
+        cp = controller_params
     if not scenario.sensor_noise:
         sp = sp.without_noise()
     seed = scenario.seed
@@ -277,7 +281,7 @@ def build(scenario: Scenario) -> dict[str, Any]:
     }
 
 
-def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
+def simulate(scenario: Scenario, duration: float | None = None, controller_params: Any = None) -> SimResult:
     """Run ``scenario`` in process and return its time series.
 
     Parameters
@@ -286,11 +290,13 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         The experiment.
     duration : float, optional
         Override the scenario's duration (s).
+    controller_params : optional
+        Replace the controller file's parameters (see :func:`build`).
     """
     import time as _time
 
     # Fresh objects for every run (controller, thruster and sensor state).
-    parts = build(scenario)
+    parts = build(scenario, controller_params)
     plant, cycle, ctrl = parts["plant"], parts["cycle"], parts["controller"]
     env, gps, gyro = parts["environment"], parts["gps"], parts["gyro"]
     thr = plant.thrusters
