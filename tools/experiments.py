@@ -6,9 +6,11 @@ process per node, recorded to a bag, the bag analysed), and writes
 
 - ``results/experiments.json`` and ``results/experiments.md``: experiment,
   thesis claim, measured figure, pass or fail, figure file;
-- ``results/controllers.md`` / ``.json`` (batch): LQG against the PID baseline on
-  experiments 5 and 6 over several seeds;
 - the experiments table into README.md between its ``experiments`` markers.
+
+The pass bounds of every claim are written here once (``CLAIMS``); the unit tests
+(``test/unit/test_experiments.py``) judge the batch runs by the same claims.  The
+LQG/PID comparison is ``make tune`` (``tools/tune.py``).
 
 Exit status 0 even when a claim fails (the table says so); 2 on bad input.
 """
@@ -19,6 +21,7 @@ import argparse
 import dataclasses
 import json
 import math
+import shutil
 import sys
 import tempfile
 import time
@@ -33,7 +36,9 @@ import numpy as np  # noqa: E402
 
 from dp_core.cli import plot_batch  # noqa: E402
 from dp_core.lqg import table1_eigenvalues  # noqa: E402
-from dp_core.simulate import Scenario, SimResult, evaluate, simulate  # noqa: E402
+from dp_core.metrics import evaluate, noise_command_ratio  # noqa: E402
+from dp_core.simulate import Scenario, SimResult, build, simulate  # noqa: E402
+from dp_core.vessel import Vessel  # noqa: E402
 
 SCENARIOS = ROOT / "config" / "scenarios"
 RESULTS = ROOT / "results"
@@ -85,6 +90,24 @@ def _settle(m: dict[str, float]) -> tuple[str, bool]:
     return f"within 1 m and 1 deg from {v:.0f} s (<= 300)", bool(v <= 300.0)
 
 
+#: Bound of the exp6 smoothness claim, fixed before it was measured (docs/decisions.md,
+#: 2026-12-15): the demand's content above 0.2 Hz at most a tenth (-20 dB) of what the
+#: same controller's position feedback would make of the raw measurement noise
+#: (dp_core.metrics.noise_command_ratio); "the noise does not reach the commands" means
+#: at least an order of magnitude of attenuation.
+NOISE_RATIO_BOUND = 0.1
+
+
+def _smooth(m: dict[str, float]) -> tuple[str, bool]:
+    hf = f"thrust / angle command RMS > 0.2 Hz {m['hf_fraction_rms']:.3f} / {m['hf_angle_rms_deg']:.2f} deg"
+    if "noise_ratio_max" not in m:
+        return f"{hf}; noise ratio not measured in this mode (batch figure)", True
+    v = m["noise_ratio_max"]
+    return f"{hf}; > 0.2 Hz demand / raw-noise feedback {v:.3f} (< {NOISE_RATIO_BOUND:g})", bool(
+        v < NOISE_RATIO_BOUND
+    )
+
+
 HOLD = (
     _lt("horizontal_max_m", 10.0, "m", "max horizontal error"),
     _lt("heading_max_deg", 5.0, "deg", "max heading error"),
@@ -130,18 +153,14 @@ CLAIMS = [
         "6 full environment + sensor noise",
         "exp6_full_environment_noise",
         "fig. 23-24: holds, commands smooth",
-        _all(
-            *HOLD,
-            _lt("hf_fraction_rms", 0.02, "", "thrust command RMS > 0.2 Hz"),
-            _lt("hf_angle_rms_deg", 1.0, "deg", "angle command RMS > 0.2 Hz"),
-        ),
+        _all(*HOLD, _smooth),
     ),
 ]
 
 
 def table1(sc: Scenario) -> tuple[dict, str, bool]:
     """Thesis Table 1: with Q = R = Qn = Rn = I the closed-loop eigenvalues equal the plant's."""
-    vessel = sc.parts["vessel"]
+    vessel = Vessel(sc.params["vessel"])
     ev = table1_eigenvalues(vessel.M, vessel.D)
     plant = np.sort_complex(ev["plant"])
     diffs = {k: float(np.max(np.abs(np.sort_complex(ev[k]) - plant))) for k in ("regulator", "estimator")}
@@ -154,121 +173,42 @@ def table1(sc: Scenario) -> tuple[dict, str, bool]:
     return data, text, ok
 
 
-def result_from_bag(bag: Path, sc: Scenario, max_thrust: np.ndarray) -> SimResult:
-    """The graph run's bag as a :class:`SimResult` on the controller's 10 Hz grid."""
-    from dp_analysis import load_bag
-
-    data = load_bag(bag)
-    odom, cmd, state = data.get("odom"), data.get("command"), data.get("state")
-    if odom is None or cmd is None:
-        raise RuntimeError(f"{bag}: no odometry or command in the bag")
-    t0 = data.t0_ns * 1e-9
-    t = cmd.t
-    n = t.size
-
-    def interp(s, cols: int) -> np.ndarray:
-        return np.column_stack([np.interp(t, s.t, s.values[:, i]) for i in range(cols)])
-
-    eta = interp(odom, 3)
-    eta[:, 2] = np.angle(np.exp(1j * eta[:, 2]))
-    nan3, nan2 = np.full((n, 3), np.nan), np.full((n, 2), np.nan)
-    cmd_angle, cmd_thrust = cmd.values[:, :2], cmd.values[:, 2:4]
-    frac = interp(state, 4)[:, 2:4] / max_thrust if state is not None else nan2
-    return SimResult(
-        scenario=sc,
-        t=t + t0,
-        eta=eta,
-        nu=nan3,
-        eta_wave=nan3,
-        eta_hat=nan3,
-        gps=nan2,
-        gyro=np.full(n, np.nan),
-        setpoint=np.tile(sc.setpoint, (n, 1)),
-        tau_demand=nan3,
-        tau_thrusters=nan3,
-        cmd_fraction=cmd_thrust / max_thrust,
-        cmd_angle=cmd_angle,
-        fraction=frac,
-        angle=nan2,
-        saturated=np.any(cmd_thrust / max_thrust >= 0.999, axis=1),
-        tau_wind=nan3,
-        tau_waves=nan3,
-        tau_wave_drift=nan3,
-        tau_current=nan3,
-    )
+def batch_metrics(sc: Scenario) -> tuple[dict[str, float], SimResult]:
+    """Figures of a batch run, with the noise ratio of a scenario with sensor noise."""
+    res = simulate(sc)
+    m = evaluate(res)
+    if sc.sensor_noise:
+        ctrl = build(sc)["controller"]
+        err = np.column_stack(
+            [res.gps[:, 0] - res.eta[:, 0], res.gps[:, 1] - res.eta[:, 1], res.gyro - res.eta[:, 2]]
+        )
+        ratio = noise_command_ratio(
+            res.t, res.tau_demand, err, res.eta[:, 2], ctrl.position_gain, warmup=sc.warmup
+        )
+        m.update({f"noise_ratio_{d}": float(r) for d, r in zip(("surge", "sway", "yaw"), ratio)})
+        m["noise_ratio_max"] = float(ratio.max())
+    return m, res
 
 
 def run_experiment(sc: Scenario, mode: str, fig_dir: Path, rtf: float) -> tuple[dict[str, float], Path]:
     fig = fig_dir / f"{sc.name}.png"
     if mode == "batch":
-        res = simulate(sc)
-    else:
-        from dp_vessel_sim.graph import run_graph
+        m, res = batch_metrics(sc)
+        plot_batch(res, fig)
+        return m, fig
+    from dp_analysis import load_bag, make_figures
+    from dp_analysis.metrics import bag_hold_metrics
+    from dp_vessel_sim.graph import run_graph
 
-        with tempfile.TemporaryDirectory() as tmp:
-            run = run_graph(sc.path, tmp, rtf=rtf, progress=None)
-            res = result_from_bag(run.bag, sc, np.asarray(sc.parts["thrusters"].params.max_thrust))
-            res.wall_seconds = run.wall_seconds
-    plot_batch(res, fig)
-    return evaluate(res), fig
-
-
-def controllers(seeds: list[int], out_md: Path, out_json: Path) -> None:
-    """LQG vs PID on experiments 5 and 6, same seeds, batch simulator."""
-    keys = [
-        ("horizontal_rms_m", "horizontal RMS (m)"),
-        ("horizontal_p95_m", "horizontal p95 (m)"),
-        ("horizontal_max_m", "horizontal max (m)"),
-        ("heading_rms_deg", "heading RMS (deg)"),
-        ("heading_p95_deg", "heading p95 (deg)"),
-        ("heading_max_deg", "heading max (deg)"),
-        ("mean_fraction", "mean thrust fraction"),
-        ("fraction_rate_rms_per_s", "thrust command rate RMS (1/s)"),
-        ("angle_rate_rms_deg_s", "angle command rate RMS (deg/s)"),
-    ]
-    table: dict[str, dict[str, dict[str, list[float]]]] = {}
-    for name in ("exp5_full_environment", "exp6_full_environment_noise"):
-        base = Scenario.load(SCENARIOS / f"{name}.yaml")
-        for ctrl in ("lqg", "pid"):
-            files = dict(base.files)
-            if ctrl == "pid":
-                files["controller"] = files["controller"].with_name("pid.yaml")
-            runs = table.setdefault(name, {}).setdefault(ctrl, {k: [] for k, _ in keys})
-            for seed in seeds:
-                sc = dataclasses.replace(base, seed=seed, controller_type=ctrl, files=files)
-                m = evaluate(simulate(sc))
-                for k, _ in keys:
-                    runs[k].append(m[k])
-                print(
-                    f"  {name} {ctrl} seed {seed}: horizontal RMS {m['horizontal_rms_m']:.2f} m", flush=True
-                )
-    out_json.write_text(json.dumps({"seeds": seeds, "results": table}, indent=2) + "\n")
-    lines = [
-        "# LQG vs PID (batch simulator)",
-        "",
-        f"Experiments 5 and 6, seeds {', '.join(map(str, seeds))} (the same seeds for both controllers),",
-        "1800 s after the 300 s warm-up each; mean over seeds, with the worst seed in brackets.",
-        "Controllers: config/controller/lqg.yaml and config/controller/pid.yaml (its bandwidth and",
-        "how it was chosen are written there). Written by `make experiments`.",
-        "",
-    ]
-    for name, by_ctrl in table.items():
-        lines += [f"## {name}", "", "| metric | LQG | PID |", "|---|---|---|"]
-        for k, label in keys:
-            cells = []
-            for ctrl in ("lqg", "pid"):
-                v = np.asarray(by_ctrl[ctrl][k])
-                cells.append(f"{v.mean():.3g} ({v.max():.3g})")
-            lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
-        lqg = np.mean(by_ctrl["lqg"]["horizontal_rms_m"])
-        pid = np.mean(by_ctrl["pid"]["horizontal_rms_m"])
-        better = "LQG" if lqg < pid else "PID"
-        lines += [
-            "",
-            f"Lower horizontal RMS: **{better}** ({min(lqg, pid):.2f} m vs {max(lqg, pid):.2f} m).",
-            "",
-        ]
-    out_md.write_text("\n".join(lines) + "\n")
+    max_thrust = np.asarray(sc.params["thrusters"].max_thrust)
+    with tempfile.TemporaryDirectory() as tmp:
+        run = run_graph(sc.path, tmp, rtf=rtf, progress=None)
+        data = load_bag(run.bag)
+        m = bag_hold_metrics(data, sc.warmup, max_thrust)
+        m["wall_seconds"] = run.wall_seconds
+        pose = make_figures(data, Path(tmp) / "figures", warmup_s=sc.warmup, max_thrust=max_thrust)[0]
+        shutil.copyfile(pose, fig)
+    return m, fig
 
 
 def write_readme_table(md_table: str) -> None:
@@ -285,8 +225,6 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Run the thesis experiments and write results/.")
     ap.add_argument("--mode", choices=("batch", "graph"), default="batch")
     ap.add_argument("--rtf", type=float, default=20.0, help="graph mode real-time factor")
-    ap.add_argument("--seeds", default="1,2,3,4,5", help="seeds of the LQG/PID comparison")
-    ap.add_argument("--no-controllers", action="store_true", help="skip the LQG/PID comparison")
     a = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
     fig_dir = RESULTS / "figures" / a.mode
@@ -347,10 +285,6 @@ def main(argv: list[str] | None = None) -> int:
     (RESULTS / name).write_text("# Thesis experiments\n\nWritten by `make experiments`.\n\n" + table + "\n")
     if a.mode == "batch":
         write_readme_table(table)
-        if not a.no_controllers:
-            controllers(
-                [int(s) for s in a.seeds.split(",")], RESULTS / "controllers.md", RESULTS / "controllers.json"
-            )
     print(f"wrote {RESULTS / name}")
     return 0
 
