@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -65,9 +66,17 @@ def plot_batch(result: SimResult, path: Path) -> Path:
     return path
 
 
-def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None) -> dict:
-    """Run one scenario, write metrics.json and overview.png into ``out_dir``."""
+def run_batch(
+    scenario_path: Path, out_dir: Path, duration: float | None = None, seed: int | None = None
+) -> dict:
+    """Run one scenario, write metrics.json and overview.png into ``out_dir``.
+
+    ``seed`` replaces the scenario's ``seed`` (the same realisation as a scenario file
+    with that seed: environment, sensors and every sub-seed derive from it).
+    """
     sc = Scenario.load(scenario_path)
+    if seed is not None:
+        sc = dataclasses.replace(sc, seed=seed)
     res = simulate(sc, duration=duration)
     metrics = evaluate(res)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -77,15 +86,18 @@ def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None)
 
 
 def batch_main(argv: list[str] | None = None) -> int:
-    """``dp-batch SCENARIO [--out DIR] [--duration S]``."""
+    """``dp-batch SCENARIO [--out DIR] [--duration S] [--seed N]``."""
     p = argparse.ArgumentParser(prog="dp-batch", description="Run a scenario in the batch simulator.")
     p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO)
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/<time>-<name>)")
     p.add_argument("--duration", type=float, default=None, help="override the duration [s]")
+    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed (>= 0)")
     a = p.parse_args(argv)
+    if a.seed is not None and a.seed < 0:
+        p.error(f"--seed must be >= 0, got {a.seed}")
     try:
         out = a.out or REPO / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{a.scenario.stem}"
-        m = run_batch(a.scenario, out, a.duration)
+        m = run_batch(a.scenario, out, a.duration, a.seed)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -89,10 +89,15 @@ class Scenario:
     parts: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
-    def load(cls, path: str | Path) -> Scenario:
-        """Load and validate a scenario file (raises :class:`ConfigError`)."""
+    def load(cls, path: str | Path, data: Any = None) -> Scenario:
+        """Load and validate a scenario file (raises :class:`ConfigError`).
+
+        ``data``, when given, is the file's parsed mapping to use instead of reading
+        ``path`` (e.g. with campaign overrides applied); relative file names still
+        resolve against ``path``.
+        """
         path = Path(path)
-        top = load_yaml(path)
+        top = load_yaml(path) if data is None else Section(data, str(path))
         top.reject_unknown({"scenario"})
         sec = top.section("scenario")
         sec.reject_unknown(

@@ -1,0 +1,103 @@
+"""What a worker process does with one case (the same function on every backend).
+
+Shared set-up: the spec reaches a worker once (the pool's initializer, or one Dask
+scattered copy per worker); each worker keeps the validated :class:`Scenario` of
+every grid combination it has met (parsed YAML, vessel, thruster, sensor and
+controller files) in a small per-process cache keyed by the campaign fingerprint
+and the combination, so a case only re-seeds and builds its run.
+
+Determinism: a case's result depends on the scenario, the grid values and its seed
+only (every random stream of a run derives from the scenario seed), never on the
+worker, the backend or the order of completion.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import resource
+import time
+import traceback
+from collections import OrderedDict
+from typing import Any
+
+from dp_core.campaign.spec import TIMING_KEYS, CampaignSpec, Case
+
+__all__ = ["init_worker", "run_case", "run_case_in_pool"]
+
+_CACHE_SIZE = 16
+_SCENARIOS: OrderedDict[tuple, Any] = OrderedDict()
+_SPEC: CampaignSpec | None = None
+
+
+def _scenario(spec: CampaignSpec, values: tuple[Any, ...]) -> Any:
+    """The validated scenario of one grid combination (cached per process)."""
+    from dp_core.simulate import Scenario
+
+    overrides = spec.overrides(values)
+    key = (spec.fingerprint, overrides)
+    sc = _SCENARIOS.get(key)
+    if sc is None:
+        sc = Scenario.load(spec.scenario_path, spec.scenario_mapping(overrides))
+        sc.parts = {}  # the validation build; every run builds its own fresh state
+        _SCENARIOS[key] = sc
+        while len(_SCENARIOS) > _CACHE_SIZE:
+            _SCENARIOS.popitem(last=False)
+    else:
+        _SCENARIOS.move_to_end(key)
+    return sc
+
+
+def _one_line(exc: BaseException) -> str:
+    text = f"{type(exc).__name__}: {exc}".strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
+    """Run one case and return its journal record (never raises for a failing case).
+
+    Returns
+    -------
+    dict
+        ``case_id, index, seed, values, status ("ok" | "failed"), metrics, wall_s,
+        error, worker (pid), maxrss_mb`` (the worker's peak resident memory so far).
+    """
+    from dp_core.simulate import evaluate, simulate
+
+    t0 = time.perf_counter()
+    rec: dict[str, Any] = {
+        "case_id": case.case_id,
+        "index": case.index,
+        "seed": case.seed,
+        "values": list(case.values),
+        "status": "ok",
+        "metrics": {},
+        "error": "",
+    }
+    try:
+        sc = dataclasses.replace(_scenario(spec, case.values), seed=case.seed)
+        result = simulate(sc, duration=spec.duration)
+        metrics = evaluate(result)
+        rec["metrics"] = {k: float(v) for k, v in metrics.items() if k not in TIMING_KEYS}
+    except Exception as exc:  # a failing case is a result, not the end of the campaign
+        rec["status"] = "failed"
+        rec["error"] = _one_line(exc)
+        rec["traceback_tail"] = traceback.format_exc().strip().splitlines()[-3:]
+    rec["wall_s"] = time.perf_counter() - t0
+    rec["worker"] = os.getpid()
+    rec["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return rec
+
+
+def init_worker(spec: CampaignSpec) -> None:
+    """Process-pool initializer: keep the campaign's spec in this worker."""
+    global _SPEC
+    _SPEC = spec
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+def run_case_in_pool(case: Case) -> dict[str, Any]:
+    """:func:`run_case` with the spec the initializer stored."""
+    if _SPEC is None:
+        raise RuntimeError("worker not initialised (init_worker)")
+    return run_case(_SPEC, case)

@@ -1,0 +1,384 @@
+"""dp-campaign: spec checking, backends, determinism, resume after SIGKILL, failures.
+
+Every campaign here is tiny (30 s of exp6 sim time per case, a few seeds), so the
+file runs in well under a minute.  Dask runs on 127.0.0.1 only; every process a test
+starts is stopped by its PID (process group) in a ``finally``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from dp_core.campaign.cli import FAILED_BASE, main
+from dp_core.campaign.journal import Journal
+from dp_core.campaign.spec import load_spec
+from dp_core.cli import batch_main
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+CORE = ROOT / "src" / "dp_core"
+TIMING = {"wall_s"}
+
+
+def write_spec(tmp: Path, body: str = "", seeds: str = "{from: 1, to: 3}", name: str = "spec.yaml") -> Path:
+    """A small exp6 campaign: 30 s per case, 10 s warm-up."""
+    text = (
+        "campaign:\n"
+        f"  scenario: {SCENARIO}\n"
+        "  duration: {value: 30, unit: s}\n"
+        f"  seeds: {seeds}\n"
+        "  set:\n"
+        "    evaluation.warmup: {value: 10, unit: s}\n"
+        f"{body}"
+    )
+    p = tmp / name
+    p.write_text(text)
+    return p
+
+
+GRID = "  grid:\n    environment.wind.direction_from: {values: [0, 90], unit: deg}\n"
+
+
+def metrics_by_case(out: Path) -> dict[str, dict]:
+    """case_id -> every result column but timing, from results.parquet."""
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    return {r["case_id"]: {k: v for k, v in r.items() if k not in TIMING} for r in rows}
+
+
+def journal_lines(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "journal.jsonl").read_text().splitlines() if line.strip()]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def env_for_children() -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PYTHONPATH"] = os.pathsep.join([str(CORE), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env["MPLBACKEND"] = "Agg"
+    return env
+
+
+def stop_group(proc: subprocess.Popen) -> None:
+    """Stop a child started with ``start_new_session=True`` and its children, by PID."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait(timeout=10)
+        except (ProcessLookupError, subprocess.TimeoutExpired):
+            pass
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait(timeout=10)
+
+
+# -- spec ------------------------------------------------------------------------
+
+
+def test_spec_cases_cross_grid_and_seeds(tmp_path: Path) -> None:
+    spec = load_spec(write_spec(tmp_path, GRID))
+    cases = spec.cases()
+    assert len(cases) == 6
+    assert [(c.values, c.seed) for c in cases[:3]] == [((0,), 1), ((0,), 2), ((0,), 3)]
+    assert len({c.case_id for c in cases}) == 6
+    assert [c.case_id for c in load_spec(write_spec(tmp_path, GRID)).cases()] == [c.case_id for c in cases]
+    data = spec.scenario_mapping(spec.overrides((90,)))
+    assert data["scenario"]["environment"]["wind"]["direction_from"] == {
+        "value": 90,
+        "unit": "deg",
+        "source": "campaign grid",
+    }
+    assert data["scenario"]["evaluation"]["warmup"]["value"] == 10
+    assert spec.scenario_data["scenario"]["environment"]["wind"]["direction_from"]["value"] == 45.0
+
+
+def test_spec_seed_values_and_relative_scenario(tmp_path: Path) -> None:
+    rel = os.path.relpath(SCENARIO, tmp_path)
+    p = tmp_path / "rel.yaml"
+    p.write_text(
+        f"campaign:\n  scenario: {rel}\n  seeds: {{values: [4, 2]}}\n"
+        "  set: {evaluation.warmup: {value: 10, unit: s}}\n  duration: {value: 30, unit: s}\n"
+    )
+    spec = load_spec(p)
+    assert spec.scenario_path == SCENARIO.resolve()
+    assert spec.seeds == (4, 2)
+    assert spec.grid == ()
+
+
+BAD = {
+    "unknown_key": ("  gird: {}\n", "campaign.gird: unknown key; allowed keys"),
+    "unknown_scenario_path": (
+        "  grid:\n    environment.wnd.direction_from: {values: [0], unit: deg}\n",
+        "campaign.grid.environment.wnd.direction_from: unknown scenario path",
+    ),
+    "unknown_leaf": (
+        "  grid:\n    environment.wind.speeed: {values: [1], unit: m/s}\n",
+        "campaign.grid.environment.wind.speeed: scenario exp6_full_environment_noise.yaml rejects "
+        "environment.wind.speeed=1: scenario.environment.wind.speeed: unknown key; allowed keys",
+    ),
+    "wrong_unit": (
+        "  grid:\n    environment.wind.direction_from: {values: [0, 90], unit: m}\n",
+        "campaign.grid.environment.wind.direction_from: unit 'm' is not a angle unit; allowed units: rad, deg",
+    ),
+    "missing_unit": (
+        "  grid:\n    environment.waves.hs: {values: [2, 4]}\n",
+        "campaign.grid.environment.waves.hs: needs a unit",
+    ),
+    "empty_grid": ("  grid: {}\n", "campaign.grid: empty"),
+    "empty_values": (
+        "  grid:\n    environment.waves.hs: {values: [], unit: m}\n",
+        "campaign.grid.environment.waves.hs.values: must be a non-empty list",
+    ),
+    "bad_choice": (
+        "  grid:\n    controller_type: {values: [lqg, mpc]}\n",
+        "controller_type: must be one of lqg, pid",
+    ),
+    "unknown_metric": ("  metrics: [horizontal_max_mm]\n", "campaign.metrics: unknown metric 'horizontal_max_mm'"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_spec_one_line_exit_2_nothing_started(
+    case: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    body, expected = BAD[case]
+    spec = write_spec(tmp_path, body)
+    out = tmp_path / "out"
+    assert main([str(spec), "--out", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert str(spec) in err[0]
+    assert expected in err[0], err[0]
+    assert not out.exists()
+
+
+def test_bad_seeds_and_missing_scenario(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    spec = write_spec(tmp_path, seeds="{from: 5, to: 3}")
+    assert main([str(spec), "--out", str(tmp_path / "o")]) == 2
+    assert "campaign.seeds: empty" in capsys.readouterr().err
+    p = tmp_path / "missing.yaml"
+    p.write_text("campaign:\n  scenario: nowhere/exp9.yaml\n  seeds: [1]\n")
+    assert main([str(p), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{p}: campaign.scenario: file not found: nowhere/exp9.yaml" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_unreachable_scheduler_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    spec = write_spec(tmp_path, seeds="[1]")
+    port = free_port()  # nothing listens there
+    out = tmp_path / "out"
+    rc = main([str(spec), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "2"])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in err[0], err
+    assert not out.exists()
+
+
+def test_out_dir_of_another_campaign_rejected(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "campaign.json").write_text(json.dumps({"fingerprint": "0123"}))
+    assert main([str(write_spec(tmp_path, seeds="[1]")), "--out", str(out)]) == 2
+    assert "holds results of another campaign" in capsys.readouterr().err
+
+
+# -- running ---------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """The 6-case grid campaign on the local pool with 2 workers."""
+    tmp = tmp_path_factory.mktemp("ref")
+    spec = write_spec(tmp, GRID)
+    out = tmp / "out"
+    assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    return spec, metrics_by_case(out)
+
+
+def test_results_table_report_and_figures(reference: tuple[Path, dict]) -> None:
+    spec, rows = reference
+    out = spec.parent / "out"
+    assert len(rows) == 6
+    table = pq.read_table(out / "results.parquet")
+    cols = table.column_names
+    for c in ("case", "seed", "environment.wind.direction_from", "wall_s", "status", "error"):
+        assert c in cols
+    for m in ("horizontal_max_m", "horizontal_rms_m", "horizontal_p95_m", "heading_max_deg", "peak_fraction"):
+        assert m in cols
+    assert table.schema.field("environment.wind.direction_from").metadata == {b"unit": b"deg"}
+    assert all(r["status"] == "ok" for r in rows.values())
+    assert (out / "results.csv").read_text().count("\n") == 7
+    report = (out / "report.md").read_text()
+    assert "cases: 6, ok 6, failed 0" in report
+    assert (out / "figures" / "dist_horizontal_max_m.png").stat().st_size > 1000
+    assert (out / "figures" / "horizontal_max_m_vs_environment_wind_direction_from.png").exists()
+    # a different wind direction gives a different run
+    a = {(r["environment.wind.direction_from"], r["seed"]): r["horizontal_rms_m"] for r in rows.values()}
+    assert a[(0, 1)] != a[(90, 1)]
+
+
+def test_same_metrics_with_one_worker(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    spec, rows = reference
+    out = tmp_path / "out1"
+    assert main([str(spec), "--out", str(out), "--workers", "1"]) == 0
+    assert metrics_by_case(out) == rows
+
+
+def test_same_metrics_on_dask_local_cluster(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    spec, rows = reference
+    out = tmp_path / "outd"
+    assert main([str(spec), "--out", str(out), "--cluster", "local", "--workers", "2"]) == 0
+    assert metrics_by_case(out) == rows
+
+
+def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    """``dask scheduler`` + two ``dask worker`` processes on loopback, as docs/campaigns.md says."""
+    spec, rows = reference
+    dask = Path(sys.executable).with_name("dask")
+    port = free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    env = env_for_children()
+    procs: list[subprocess.Popen] = []
+    log = tmp_path / "dask.log"
+    try:
+        with open(log, "w") as fh:
+            procs.append(
+                subprocess.Popen(
+                    [str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                    env=env,
+                    stdout=fh,
+                    stderr=subprocess.STDOUT,
+                    start_new_session=True,
+                )
+            )
+            for i in range(2):
+                procs.append(
+                    subprocess.Popen(
+                        [str(dask), "worker", addr, "--host", "127.0.0.1", "--no-dashboard", "--nworkers", "1",
+                         "--nthreads", "1", "--name", f"w{i}"],
+                        env=env,
+                        stdout=fh,
+                        stderr=subprocess.STDOUT,
+                        start_new_session=True,
+                    )
+                )
+        out = tmp_path / "outs"
+        rc = main([str(spec), "--out", str(out), "--scheduler", addr, "--connect-timeout", "30"])
+        assert rc == 0, log.read_text()[-2000:]
+        assert metrics_by_case(out) == rows
+        workers = {r["worker"] for r in journal_lines(out)}
+        assert len(workers) >= 1
+    finally:
+        for p in reversed(procs):
+            stop_group(p)
+
+
+def test_failing_case_recorded_and_counted(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    # dt 0.03 s is not a divisor of the controller's 0.1 s period: those runs raise
+    spec = write_spec(tmp_path, "  grid:\n    dt: {values: [0.05, 0.03], unit: s}\n", seeds="[1, 2]")
+    out = tmp_path / "out"
+    rc = main([str(spec), "--out", str(out), "--workers", "2"])
+    assert rc == FAILED_BASE + 2
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    failed = [r for r in rows if r["status"] == "failed"]
+    assert [r["dt"] for r in failed] == [0.03, 0.03]
+    assert all("must be a multiple of dt" in r["error"] and "\n" not in r["error"] for r in failed)
+    assert all(r["status"] == "ok" and r["horizontal_max_m"] > 0 for r in rows if r["dt"] == 0.05)
+    assert "## Failed cases" in (out / "report.md").read_text()
+    assert "2 failed" in capsys.readouterr().err
+
+
+def test_half_written_journal_line_reruns_that_case(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    spec, rows = reference
+    out = tmp_path / "outh"
+    assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    lines = (out / "journal.jsonl").read_bytes().splitlines(keepends=True)
+    torn = json.loads(lines[-1])["case_id"]
+    kept = [json.loads(x) for x in lines[:-1]]
+    (out / "journal.jsonl").write_bytes(b"".join(lines[:-1]) + lines[-1][: len(lines[-1]) // 2])
+    assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    after = journal_lines(out)
+    assert [r["case_id"] for r in after].count(torn) == 1
+    assert after[: len(kept)] == kept  # nothing else recomputed
+    assert len(after) == 6
+    assert metrics_by_case(out) == rows
+
+
+def test_journal_skips_torn_line_in_the_middle(tmp_path: Path) -> None:
+    p = tmp_path / "journal.jsonl"
+    p.write_text('{"case_id": "a", "status": "ok"}\n{"case_id": "b", "sta\n{"case_id": "c", "status": "ok"}\n')
+    j = Journal(p)
+    assert sorted(j.load()) == ["a", "c"]
+    assert j.dropped_partial
+
+
+def test_resume_after_sigkill_runs_every_case_once(tmp_path: Path) -> None:
+    spec = write_spec(tmp_path, GRID, seeds="{from: 1, to: 5}")  # 10 cases
+    out = tmp_path / "outk"
+    cmd = [sys.executable, "-m", "dp_core.campaign", str(spec), "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(
+        cmd, env=env_for_children(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True
+    )
+    journal = out / "journal.jsonl"
+    try:
+        while proc.poll() is None:  # wait for the first finished cases, then kill mid-run
+            if journal.exists() and journal.read_bytes().count(b"\n") >= 2:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        stop_group(proc)  # the pool's worker processes are in the same group
+    before = journal_lines(out)
+    assert 2 <= len(before) < 10
+    rc = subprocess.run(cmd, env=env_for_children(), capture_output=True, timeout=300)
+    assert rc.returncode == 0, rc.stderr.decode()[-2000:]
+    after = journal_lines(out)
+    ids = [r["case_id"] for r in after]
+    assert len(ids) == len(set(ids)) == 10, "every case exactly once"
+    assert set(ids) == {c.case_id for c in load_spec(spec).cases()}
+    assert after[: len(before)] == before, "journalled cases were not recomputed"
+    assert f"{len(before)} from the journal, {10 - len(before)} run now" in rc.stderr.decode()
+    assert len(pq.read_table(out / "results.parquet")) == 10
+
+
+# -- dp-batch --seed ----------------------------------------------------------------
+
+
+def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> None:
+    out = tmp_path / "b"
+    assert batch_main([str(SCENARIO), "--seed", "7", "--duration", "310", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    for k in ("horizontal_max_m", "horizontal_rms_m", "horizontal_p95_m", "heading_max_deg", "peak_fraction"):
+        assert k in m
+    # the same scenario file with seed: 7 written into it gives the same run
+    text = SCENARIO.read_text().replace("seed: 6", "seed: 7")
+    for part in ("vessel", "thrusters", "sensors", "controller"):
+        text = text.replace(f"../{part}/", f"{SCENARIO.parents[1]}/{part}/")
+    copy = tmp_path / "exp6_seed7.yaml"
+    copy.write_text(text)
+    assert batch_main([str(copy), "--duration", "310", "--out", str(tmp_path / "c")]) == 0
+    m2 = json.loads((tmp_path / "c" / "metrics.json").read_text())
+    timing = {"wall_seconds", "realtime_factor"}
+    assert {k: v for k, v in m.items() if k not in timing} == {k: v for k, v in m2.items() if k not in timing}
+    assert batch_main([str(SCENARIO), "--duration", "310", "--out", str(tmp_path / "d")]) == 0
+    m3 = json.loads((tmp_path / "d" / "metrics.json").read_text())
+    assert m3["horizontal_rms_m"] != m["horizontal_rms_m"]
