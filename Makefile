@@ -30,7 +30,7 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 	@tail -n 2 log/colcon-build.txt
 	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
 	@# workspace environment (what `ros2 run dp_core dp-analyze` runs on a ROS install).
-	@for exe in dp-analyze dp-batch; do \
+	@for exe in dp-analyze dp-batch dp-campaign; do \
 		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/dp_core/lib/dp_core/%s" "$$@"\n' \
 			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$exe" > $(VENV)/bin/$$exe; \
 		chmod +x $(VENV)/bin/$$exe; done
@@ -56,6 +56,7 @@ experiments: setup
 bench: setup
 	$(PY) bench/batch_speed.py
 	$(PY) bench/graph_rtf.py
+	$(PY) bench/campaign_speed.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .

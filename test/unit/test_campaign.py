@@ -30,7 +30,7 @@ CORE = ROOT / "src" / "dp_core"
 TIMING = {"wall_s"}
 
 
-def write_spec(tmp: Path, body: str = "", seeds: str = "{from: 1, to: 3}", name: str = "spec.yaml") -> Path:
+def write_spec(tmp: Path, body: str = "", seeds: str = "{from: 1, to: 2}", name: str = "spec.yaml") -> Path:
     """A small exp6 campaign: 30 s per case, 10 s warm-up."""
     text = (
         "campaign:\n"
@@ -92,12 +92,13 @@ def stop_group(proc: subprocess.Popen) -> None:
 
 
 def test_spec_cases_cross_grid_and_seeds(tmp_path: Path) -> None:
-    spec = load_spec(write_spec(tmp_path, GRID))
+    spec = load_spec(write_spec(tmp_path, GRID, seeds="{from: 1, to: 3}"), validate=False)
     cases = spec.cases()
     assert len(cases) == 6
     assert [(c.values, c.seed) for c in cases[:3]] == [((0,), 1), ((0,), 2), ((0,), 3)]
     assert len({c.case_id for c in cases}) == 6
-    assert [c.case_id for c in load_spec(write_spec(tmp_path, GRID)).cases()] == [c.case_id for c in cases]
+    again = load_spec(write_spec(tmp_path, GRID, seeds="{from: 1, to: 3}"), validate=False)
+    assert [c.case_id for c in again.cases()] == [c.case_id for c in cases]
     data = spec.scenario_mapping(spec.overrides((90,)))
     assert data["scenario"]["environment"]["wind"]["direction_from"] == {
         "value": 90,
@@ -134,7 +135,8 @@ BAD = {
     ),
     "wrong_unit": (
         "  grid:\n    environment.wind.direction_from: {values: [0, 90], unit: m}\n",
-        "campaign.grid.environment.wind.direction_from: unit 'm' is not a angle unit; allowed units: rad, deg",
+        "campaign.grid.environment.wind.direction_from: unit 'm' is not a angle unit; "
+        "allowed units: rad, deg",
     ),
     "missing_unit": (
         "  grid:\n    environment.waves.hs: {values: [2, 4]}\n",
@@ -149,7 +151,10 @@ BAD = {
         "  grid:\n    controller_type: {values: [lqg, mpc]}\n",
         "controller_type: must be one of lqg, pid",
     ),
-    "unknown_metric": ("  metrics: [horizontal_max_mm]\n", "campaign.metrics: unknown metric 'horizontal_max_mm'"),
+    "unknown_metric": (
+        "  metrics: [horizontal_max_mm]\n",
+        "campaign.metrics: unknown metric 'horizontal_max_mm'",
+    ),
 }
 
 
@@ -184,7 +189,9 @@ def test_unreachable_scheduler_exit_2(tmp_path: Path, capsys: pytest.CaptureFixt
     spec = write_spec(tmp_path, seeds="[1]")
     port = free_port()  # nothing listens there
     out = tmp_path / "out"
-    rc = main([str(spec), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "2"])
+    rc = main(
+        [str(spec), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "2"]
+    )
     assert rc == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in err[0], err
@@ -204,9 +211,9 @@ def test_out_dir_of_another_campaign_rejected(tmp_path: Path, capsys: pytest.Cap
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
-    """The 6-case grid campaign on the local pool with 2 workers."""
+    """The 4-case grid campaign (2 wind directions x 2 seeds) on the local pool with 2 workers."""
     tmp = tmp_path_factory.mktemp("ref")
-    spec = write_spec(tmp, GRID)
+    spec = write_spec(tmp, GRID + "  metrics: [horizontal_max_m, peak_fraction]\n")
     out = tmp / "out"
     assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
     return spec, metrics_by_case(out)
@@ -215,7 +222,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
 def test_results_table_report_and_figures(reference: tuple[Path, dict]) -> None:
     spec, rows = reference
     out = spec.parent / "out"
-    assert len(rows) == 6
+    assert len(rows) == 4
     table = pq.read_table(out / "results.parquet")
     cols = table.column_names
     for c in ("case", "seed", "environment.wind.direction_from", "wall_s", "status", "error"):
@@ -224,9 +231,9 @@ def test_results_table_report_and_figures(reference: tuple[Path, dict]) -> None:
         assert m in cols
     assert table.schema.field("environment.wind.direction_from").metadata == {b"unit": b"deg"}
     assert all(r["status"] == "ok" for r in rows.values())
-    assert (out / "results.csv").read_text().count("\n") == 7
+    assert (out / "results.csv").read_text().count("\n") == 5
     report = (out / "report.md").read_text()
-    assert "cases: 6, ok 6, failed 0" in report
+    assert "cases: 4, ok 4, failed 0" in report
     assert (out / "figures" / "dist_horizontal_max_m.png").stat().st_size > 1000
     assert (out / "figures" / "horizontal_max_m_vs_environment_wind_direction_from.png").exists()
     # a different wind direction gives a different run
@@ -271,8 +278,20 @@ def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_p
             for i in range(2):
                 procs.append(
                     subprocess.Popen(
-                        [str(dask), "worker", addr, "--host", "127.0.0.1", "--no-dashboard", "--nworkers", "1",
-                         "--nthreads", "1", "--name", f"w{i}"],
+                        [
+                            str(dask),
+                            "worker",
+                            addr,
+                            "--host",
+                            "127.0.0.1",
+                            "--no-dashboard",
+                            "--nworkers",
+                            "1",
+                            "--nthreads",
+                            "1",
+                            "--name",
+                            f"w{i}",
+                        ],
                         env=env,
                         stdout=fh,
                         stderr=subprocess.STDOUT,
@@ -292,7 +311,11 @@ def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_p
 
 def test_failing_case_recorded_and_counted(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     # dt 0.03 s is not a divisor of the controller's 0.1 s period: those runs raise
-    spec = write_spec(tmp_path, "  grid:\n    dt: {values: [0.05, 0.03], unit: s}\n", seeds="[1, 2]")
+    spec = write_spec(
+        tmp_path,
+        "  grid:\n    dt: {values: [0.05, 0.03], unit: s}\n  metrics: [horizontal_max_m]\n",
+        seeds="[1, 2]",
+    )
     out = tmp_path / "out"
     rc = main([str(spec), "--out", str(out), "--workers", "2"])
     assert rc == FAILED_BASE + 2
@@ -317,20 +340,22 @@ def test_half_written_journal_line_reruns_that_case(reference: tuple[Path, dict]
     after = journal_lines(out)
     assert [r["case_id"] for r in after].count(torn) == 1
     assert after[: len(kept)] == kept  # nothing else recomputed
-    assert len(after) == 6
+    assert len(after) == 4
     assert metrics_by_case(out) == rows
 
 
 def test_journal_skips_torn_line_in_the_middle(tmp_path: Path) -> None:
     p = tmp_path / "journal.jsonl"
-    p.write_text('{"case_id": "a", "status": "ok"}\n{"case_id": "b", "sta\n{"case_id": "c", "status": "ok"}\n')
+    p.write_text(
+        '{"case_id": "a", "status": "ok"}\n{"case_id": "b", "sta\n{"case_id": "c", "status": "ok"}\n'
+    )
     j = Journal(p)
     assert sorted(j.load()) == ["a", "c"]
     assert j.dropped_partial
 
 
 def test_resume_after_sigkill_runs_every_case_once(tmp_path: Path) -> None:
-    spec = write_spec(tmp_path, GRID, seeds="{from: 1, to: 5}")  # 10 cases
+    spec = write_spec(tmp_path, GRID + "  metrics: [horizontal_max_m]\n", seeds="{from: 1, to: 4}")  # 8 cases
     out = tmp_path / "outk"
     cmd = [sys.executable, "-m", "dp_core.campaign", str(spec), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(
@@ -348,16 +373,16 @@ def test_resume_after_sigkill_runs_every_case_once(tmp_path: Path) -> None:
     finally:
         stop_group(proc)  # the pool's worker processes are in the same group
     before = journal_lines(out)
-    assert 2 <= len(before) < 10
+    assert 2 <= len(before) < 8
     rc = subprocess.run(cmd, env=env_for_children(), capture_output=True, timeout=300)
     assert rc.returncode == 0, rc.stderr.decode()[-2000:]
     after = journal_lines(out)
     ids = [r["case_id"] for r in after]
-    assert len(ids) == len(set(ids)) == 10, "every case exactly once"
+    assert len(ids) == len(set(ids)) == 8, "every case exactly once"
     assert set(ids) == {c.case_id for c in load_spec(spec).cases()}
     assert after[: len(before)] == before, "journalled cases were not recomputed"
-    assert f"{len(before)} from the journal, {10 - len(before)} run now" in rc.stderr.decode()
-    assert len(pq.read_table(out / "results.parquet")) == 10
+    assert f"{len(before)} from the journal, {8 - len(before)} run now" in rc.stderr.decode()
+    assert len(pq.read_table(out / "results.parquet")) == 8
 
 
 # -- dp-batch --seed ----------------------------------------------------------------

@@ -33,6 +33,10 @@ __all__ = [
 ]
 
 
+#: libyaml's safe loader when PyYAML was built with it (same result, about ten times faster)
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 class ConfigError(ValueError):
     """A configuration value is missing, malformed or out of range.
 
@@ -117,7 +121,7 @@ def load_yaml(path: str | Path) -> Section:
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file: {exc.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

@@ -179,7 +179,8 @@ class DaskBackend(Backend):
             return
         spec_f = self.client.scatter(spec, broadcast=True)  # sent once to every worker
         futures = [
-            self.client.submit(run_case, spec_f, c, pure=False, key=f"case-{c.case_id}-{c.index}") for c in cases
+            self.client.submit(run_case, spec_f, c, pure=False, key=f"case-{c.case_id}-{c.index}")
+            for c in cases
         ]
         try:
             for fut in as_completed(futures):

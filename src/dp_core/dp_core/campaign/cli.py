@@ -34,10 +34,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("spec", type=Path, help="campaign spec (YAML)")
     p.add_argument("--out", type=Path, required=True, help="results folder (resumed if it exists)")
-    p.add_argument("--workers", type=int, default=None, help="local pool / LocalCluster size (default: cores)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local pool / LocalCluster size (default: cores)"
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
-    g.add_argument("--cluster", choices=["local"], default=None, help="start a Dask LocalCluster on 127.0.0.1")
+    g.add_argument(
+        "--cluster", choices=["local"], default=None, help="start a Dask LocalCluster on 127.0.0.1"
+    )
     p.add_argument(
         "--connect-timeout", type=float, default=5.0, help="seconds to wait for the scheduler (default 5)"
     )
@@ -77,7 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         summary = run_campaign(spec, a.out, backend)
     except KeyboardInterrupt:
-        print("interrupted: finished cases are in the journal; run the same command to resume", file=sys.stderr)
+        print(
+            "interrupted: finished cases are in the journal; run the same command to resume", file=sys.stderr
+        )
         return 130
     except (BackendError, CampaignError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -85,7 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         backend.close()
     print(
-        f"campaign {spec.name}: {summary.cases} cases ({summary.resumed} from the journal, {summary.ran} run now), "
+        f"campaign {spec.name}: {summary.cases} cases "
+        f"({summary.resumed} from the journal, {summary.ran} run now), "
         f"{summary.failed} failed, {summary.wall_s:.1f} s; results in {summary.out_dir}",
         file=sys.stderr,
     )

@@ -61,7 +61,7 @@ class Journal:
         """Write one finished case and fsync it before returning."""
         if self._fh is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fh = open(self.path, "ab")  # noqa: SIM115 - kept open for the campaign
+            self._fh = open(self.path, "ab")
         self._fh.write((json.dumps(record, allow_nan=True) + "\n").encode())
         self._fh.flush()
         os.fsync(self._fh.fileno())

@@ -79,8 +79,7 @@ class Progress:
         rate = ran / (now - self.t0) if now > self.t0 and ran else 0.0
         eta = f"{(self.total - self.done) / rate:.0f} s" if rate > 0 else "?"
         print(
-            f"campaign: {self.done}/{self.total} cases ({self.failed} failed), "
-            f"{rate:.2f} cases/s, ETA {eta}",
+            f"campaign: {self.done}/{self.total} cases ({self.failed} failed), {rate:.2f} cases/s, ETA {eta}",
             file=self.stream,
             flush=True,
         )

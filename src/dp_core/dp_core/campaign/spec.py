@@ -40,10 +40,16 @@ from typing import Any
 
 from dp_core.config import UNITS, ConfigError, Section, load_yaml
 
-__all__ = ["Case", "CampaignSpec", "GridAxis", "apply_overrides", "load_spec"]
+__all__ = ["CampaignSpec", "Case", "GridAxis", "apply_overrides", "load_spec"]
 
 #: metrics shown in the report and figures when the spec names none (dp-batch metrics.json names)
-DEFAULT_METRICS = ("horizontal_max_m", "horizontal_rms_m", "horizontal_p95_m", "heading_max_deg", "peak_fraction")
+DEFAULT_METRICS = (
+    "horizontal_max_m",
+    "horizontal_rms_m",
+    "horizontal_p95_m",
+    "heading_max_deg",
+    "peak_fraction",
+)
 #: metrics of :func:`dp_core.simulate.evaluate` that measure the machine, not the run
 TIMING_KEYS = frozenset({"wall_seconds", "realtime_factor"})
 _SPEC_KEYS = {"name", "scenario", "duration", "seeds", "grid", "set", "metrics"}
@@ -175,7 +181,11 @@ def _freeze(x: Any) -> Any:
 
 
 def _thaw(x: Any) -> Any:
-    if isinstance(x, tuple) and x and all(isinstance(i, tuple) and len(i) == 2 and isinstance(i[0], str) for i in x):
+    if (
+        isinstance(x, tuple)
+        and x
+        and all(isinstance(i, tuple) and len(i) == 2 and isinstance(i[0], str) for i in x)
+    ):
         return {k: _thaw(v) for k, v in x}
     if isinstance(x, tuple):
         return [_thaw(v) for v in x]
@@ -280,7 +290,7 @@ def _axis(
     values = sec.raw("values")
     if not isinstance(values, list) or not values:
         raise sec.error("values", "must be a non-empty list")
-    exists, base, problem = _scenario_leaf(data, key)
+    _exists, base, problem = _scenario_leaf(data, key)
     if problem is not None:
         raise grid.error(key, f"unknown scenario path: in {scenario.name}, {problem}")
     unit = sec.raw("unit", None)
@@ -299,7 +309,9 @@ def _axis(
     for v in values:
         if isinstance(v, Mapping | list):
             raise grid.error(key, f"values must be plain numbers, strings or booleans, got {v!r}")
-        if unit is not None and (isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)):
+        if unit is not None and (
+            isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
+        ):
             raise grid.error(key, f"values with a unit must be finite numbers, got {v!r}")
     if len({json.dumps(v) for v in values}) != len(values):
         raise grid.error(key, "repeated value")
@@ -344,7 +356,9 @@ def load_spec(path: str | Path, validate: bool = True) -> CampaignSpec:
     rel = sec.string("scenario")
     scenario = _resolve_scenario(path, rel)
     if scenario is None:
-        raise sec.error("scenario", f"file not found: {rel} (relative to the spec file or the working directory)")
+        raise sec.error(
+            "scenario", f"file not found: {rel} (relative to the spec file or the working directory)"
+        )
     data = load_yaml(scenario)._data
     if not isinstance(data.get("scenario"), Mapping):
         raise sec.error("scenario", f"{rel} has no 'scenario:' mapping")
@@ -354,7 +368,9 @@ def load_spec(path: str | Path, validate: bool = True) -> CampaignSpec:
     if "grid" in sec:
         grid = sec.section("grid")
         if not grid.keys():
-            raise sec.error("grid", "empty; give at least one dotted scenario key with values, or leave grid out")
+            raise sec.error(
+                "grid", "empty; give at least one dotted scenario key with values, or leave grid out"
+            )
         axes = [_axis(grid, key, path, scenario, data) for key in grid.keys()]
     fixed: list[GridAxis] = []
     if "set" in sec:
@@ -417,7 +433,8 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
             raise where.error("duration", f"must be at least 10 time steps ({10 * sc.dt:g} s)")
         if spec.duration is not None and sc.warmup >= spec.duration:
             raise where.error(
-                "duration", f"must be longer than the scenario's warm-up ({sc.warmup:g} s), got {spec.duration:g} s"
+                "duration",
+                f"must be longer than the scenario's warm-up ({sc.warmup:g} s), got {spec.duration:g} s",
             )
         if n == 0:
             _check_metrics(spec, sc, where)
