@@ -25,8 +25,9 @@ through ``tau``.
 Two implementations of the same right-hand side exist: a readable numpy one
 (:meth:`Vessel.nu_dot`, :meth:`Vessel.step_reference`) that follows the
 equations term by term, and a fast one (:meth:`Vessel.step`) written with
-plain Python floats on precomputed matrix entries, because numpy's per-call
-overhead dominates for 3x3 problems.  The tests require the two to agree to
+plain floats on precomputed matrix entries and compiled by numba
+(:mod:`dp_core._jit`), because numpy's per-call overhead dominates for 3x3
+problems.  The tests require the two to agree to
 1e-10.
 """
 
@@ -40,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import Section, load_yaml
 from dp_core.wave_motion import WaveFrequencyParams
 
@@ -343,7 +345,9 @@ def load_vessel(path: str | Path = DEFAULT_VESSEL_FILE) -> VesselParams:
 # Helpers
 # ---------------------------------------------------------------------------
 def _vec(a: Any, n: int, name: str) -> tuple[float, ...]:
-    """``a`` as a tuple of ``n`` Python floats, or a clear ValueError."""
+    """``a`` as a tuple (or list) of ``n`` Python floats, or a clear ValueError."""
+    if type(a) is np.ndarray and a.shape == (n,) and a.dtype == np.float64:
+        return a.tolist()  # the common case on the hot path: already n floats
     try:
         seq = a.tolist() if isinstance(a, np.ndarray) else a
         if len(seq) != n:
@@ -372,57 +376,65 @@ def _coriolis_from_inertia(m: np.ndarray, nu: np.ndarray) -> np.ndarray:
 def _make_fast_step(
     m_c: np.ndarray, minv: np.ndarray, d: np.ndarray, kx: float, ky: float, kn: float
 ) -> Callable[..., tuple[float, float, float, float, float, float]]:
-    """Build the float-only RK4 step as a closure over the matrix entries.
+    """Build the float-only RK4 step (:func:`_rk4_step`) on the matrix entries.
 
     ``m_c`` is the inertia that generates C(nu) (M for :class:`Vessel`, zeros
     for :class:`LinearVessel`); ``kx, ky, kn`` the drag factors of
     :meth:`Vessel.crossflow_drag` (zero for the linear model).
     """
-    c11, c12, c13, c21, c22, c23 = (float(x) for x in m_c[:2].ravel())
-    i11, i12, i13, i21, i22, i23, i31, i32, i33 = (float(x) for x in minv.ravel())
-    d11, d12, d13, d21, d22, d23, d31, d32, d33 = (float(x) for x in d.ravel())
-    kn2 = 2.0 * kn  # sin(2 gamma) V^2 = 2 u_r v_r
-    cos, sin = math.cos, math.sin
-
-    def deriv(psi, u, v, r, tx, ty, tn, vn, ve):
-        c = cos(psi)
-        s = sin(psi)
-        ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
-        vr = v - (c * ve - s * vn)
-        a1 = c11 * u + c12 * v + c13 * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
-        a2 = c21 * u + c22 * v + c23 * r
-        fx = tx + a2 * r - (d11 * ur + d12 * vr + d13 * r) - kx * ur * abs(ur)
-        fy = ty - a1 * r - (d21 * ur + d22 * vr + d23 * r) - ky * vr * abs(vr)
-        fn = tn - (a2 * u - a1 * v) - (d31 * ur + d32 * vr + d33 * r) - kn2 * ur * vr
-        return (
-            c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
-            s * u + c * v,
-            i11 * fx + i12 * fy + i13 * fn,  # nu_dot = M^-1 (...)   (eq. 18/20)
-            i21 * fx + i22 * fy + i23 * fn,
-            i31 * fx + i32 * fy + i33 * fn,
-        )
+    coef = np.ascontiguousarray(
+        np.concatenate([np.ravel(m_c[:2]), np.ravel(minv), np.ravel(d), [kx, ky, 2.0 * kn]]), dtype=float
+    )
+    coef.setflags(write=False)
 
     def step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve):
-        h = 0.5 * dt
-        # psi_dot = r at each stage: p1..p4 below are the stage yaw rates.
-        x1, y1, u1, v1, r1 = deriv(psi, u, v, r, tx, ty, tn, vn, ve)
-        p2 = r + h * r1
-        x2, y2, u2, v2, r2 = deriv(psi + h * r, u + h * u1, v + h * v1, p2, tx, ty, tn, vn, ve)
-        p3 = r + h * r2
-        x3, y3, u3, v3, r3 = deriv(psi + h * p2, u + h * u2, v + h * v2, p3, tx, ty, tn, vn, ve)
-        p4 = r + dt * r3
-        x4, y4, u4, v4, r4 = deriv(psi + dt * p3, u + dt * u3, v + dt * v3, p4, tx, ty, tn, vn, ve)
-        w = dt / 6.0
-        return (
-            x + w * (x1 + 2.0 * (x2 + x3) + x4),
-            y + w * (y1 + 2.0 * (y2 + y3) + y4),
-            psi + w * (r + 2.0 * (p2 + p3) + p4),
-            u + w * (u1 + 2.0 * (u2 + u3) + u4),
-            v + w * (v1 + 2.0 * (v2 + v3) + v4),
-            r + w * (r1 + 2.0 * (r2 + r3) + r4),
-        )
+        return _rk4_step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve, coef)
 
     return step
+
+
+@jit
+def _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k):
+    """Right-hand side of eq. 18/20 on floats; ``k`` = C-inertia rows 1-2, M^-1, D, kx, ky, 2 kn."""
+    c = math.cos(psi)
+    s = math.sin(psi)
+    ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
+    vr = v - (c * ve - s * vn)
+    a1 = k[0] * u + k[1] * v + k[2] * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
+    a2 = k[3] * u + k[4] * v + k[5] * r
+    fx = tx + a2 * r - (k[15] * ur + k[16] * vr + k[17] * r) - k[24] * ur * abs(ur)
+    fy = ty - a1 * r - (k[18] * ur + k[19] * vr + k[20] * r) - k[25] * vr * abs(vr)
+    fn = tn - (a2 * u - a1 * v) - (k[21] * ur + k[22] * vr + k[23] * r) - k[26] * ur * vr
+    return (
+        c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
+        s * u + c * v,
+        k[6] * fx + k[7] * fy + k[8] * fn,  # nu_dot = M^-1 (...)   (eq. 18/20)
+        k[9] * fx + k[10] * fy + k[11] * fn,
+        k[12] * fx + k[13] * fy + k[14] * fn,
+    )
+
+
+@jit
+def _rk4_step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve, k):
+    """One RK4 step of :func:`_deriv` with tau and the current held (compiled when numba is there)."""
+    h = 0.5 * dt
+    # psi_dot = r at each stage: p1..p4 below are the stage yaw rates.
+    x1, y1, u1, v1, r1 = _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k)
+    p2 = r + h * r1
+    x2, y2, u2, v2, r2 = _deriv(psi + h * r, u + h * u1, v + h * v1, p2, tx, ty, tn, vn, ve, k)
+    p3 = r + h * r2
+    x3, y3, u3, v3, r3 = _deriv(psi + h * p2, u + h * u2, v + h * v2, p3, tx, ty, tn, vn, ve, k)
+    p4 = r + dt * r3
+    x4, y4, u4, v4, r4 = _deriv(psi + dt * p3, u + dt * u3, v + dt * v3, p4, tx, ty, tn, vn, ve, k)
+    w = dt / 6.0
+    return (
+        x + w * (x1 + 2.0 * (x2 + x3) + x4),
+        y + w * (y1 + 2.0 * (y2 + y3) + y4),
+        psi + w * (r + 2.0 * (p2 + p3) + p4),
+        u + w * (u1 + 2.0 * (u2 + u3) + u4),
+        v + w * (v1 + 2.0 * (v2 + v3) + v4),
+        r + w * (r1 + 2.0 * (r2 + r3) + r4),
+    )
 
 
 # ---------------------------------------------------------------------------

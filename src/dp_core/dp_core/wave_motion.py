@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
+from dp_core._jit import jit
 from dp_core.config import Section
 
 __all__ = ["DEFAULT_CORNER_FREQUENCY", "WaveFrequencyMotion", "WaveFrequencyParams"]
@@ -185,9 +186,8 @@ class WaveFrequencyMotion:
         tau1 = np.asarray(tau1, dtype=float)
         if tau1.shape != (3,):
             raise ValueError(f"tau1 must have shape (3,), got {tau1.shape}")
-        if not np.all(np.isfinite(tau1)):
+        if not _zoh_step(self._ad, self._bd, self._x, tau1):
             raise ValueError(f"tau1 must be finite, got {tau1}")
-        self._x = self._ad @ self._x + self._bd @ tau1
 
     def total(self, eta_lf: Any, nu_lf: Any) -> tuple[np.ndarray, np.ndarray]:
         """Total pose and velocity: the low-frequency state plus the wave-frequency motion.
@@ -212,3 +212,23 @@ class WaveFrequencyMotion:
         """
         w = np.asarray(omega, dtype=float)[..., None, None]
         return np.linalg.inv(self.K - w**2 * self.M + 1j * w * self.params.D)
+
+
+@jit
+def _zoh_step(ad: np.ndarray, bd: np.ndarray, x: np.ndarray, u: np.ndarray) -> bool:
+    """``x <- ad @ x + bd @ u`` in place; False (``x`` untouched) when ``u`` is not finite."""
+    for j in range(u.shape[0]):
+        if not math.isfinite(u[j]):
+            return False
+    n = x.shape[0]
+    new = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += ad[i, j] * x[j]
+        acc2 = 0.0
+        for j in range(u.shape[0]):
+            acc2 += bd[i, j] * u[j]
+        new[i] = acc + acc2
+    x[:] = new
+    return True

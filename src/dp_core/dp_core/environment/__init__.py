@@ -177,13 +177,25 @@ class Environment:
         the RAOs and drift coefficients belong to the mean position and heading.
         """
         k = self.ramp(t)
-        wind = k * self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
+        ramping = k != 1.0  # after the ramp the loads are used as they are (x * 1.0 == x)
+        if self.wind is not None:
+            wind = self.wind.force(t, eta, nu)
+            if ramping:
+                wind = k * wind
+        else:
+            wind = np.zeros(3)
         if self.waves is not None:
             tau1, tau2 = self.waves.force(t, eta if wave_eta is None else wave_eta)
-            tau1, tau2 = k * tau1, k * tau2
+            if ramping:
+                tau1, tau2 = k * tau1, k * tau2
         else:
             tau1, tau2 = np.zeros(3), np.zeros(3)
-        current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
+        if self.current is not None:
+            current = self.current.velocity_ned(t)
+            if ramping:
+                current = k * current
+        else:
+            current = np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
 
     @staticmethod

@@ -81,6 +81,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import Section
 from dp_core.environment.spectra import G, cos2s_spreading, jonswap
 
@@ -648,26 +649,14 @@ class Waves:
         self._rows1 = np.ascontiguousarray(rows[0])
         self._rows2 = np.ascontiguousarray(rows[1])
         # difference-frequency bands of the slowly varying drift (module docstring)
-        band = np.floor((comp.omega - comp.omega.min()) / params.drift_band).astype(int)
-        n_bands = int(band.max()) + 1
+        band = np.floor((comp.omega - comp.omega.min()) / params.drift_band).astype(np.int64)
         self._band = band
-        self._band_amp = np.where(band[None, :] == np.arange(n_bands)[:, None], self._amp[None, :], 0.0)
-        self._key: tuple[float, float, float] | None = None
-        self._e = np.ones(n, dtype=complex)
+        self._n_bands = int(band.max()) + 1
 
     @property
     def n_components(self) -> int:
         """Number of regular components."""
         return int(self._omega.size)
-
-    def _phasors(self, t: float, north: float, east: float) -> np.ndarray:
-        """``exp(j theta_c)`` for all components (cached for a repeated call)."""
-        key = (t, north, east)
-        if key != self._key:
-            theta = self._kmat @ np.array(key) + self._eps
-            self._e = np.exp(theta * 1j)
-            self._key = key
-        return self._e
 
     def elevation(self, t: float | np.ndarray, north: float = 0.0, east: float = 0.0) -> float | np.ndarray:
         """Surface elevation (m, up positive) at time(s) ``t`` (s) and a point (m, NED)."""
@@ -688,23 +677,21 @@ class Waves:
         """
         if len(eta) != 3:
             raise ValueError(f"eta must have 3 elements, got {len(eta)}")
-        north, east, psi = float(eta[0]), float(eta[1]), float(eta[2])
-        e = self._phasors(t, north, east)
-        p = (psi % _TWO_PI) * self._inv_step
-        g0 = min(int(p), self._n_grid - 1)
-        w = p - g0
-        # rows of grid points g0 and g0 + 1 against the phasors, then linear interpolation
-        # in psi (plain Python on 6 numbers is cheaper than more numpy calls)
-        r = (self._rows1[g0 : g0 + 2].reshape(6, -1) @ e).tolist()
-        tau1 = np.array([a + w * (b - a) for a, b in zip(r[0:3], r[3:6])]).real
-        # slowly varying drift: Re[sum_c A_c D_c e_c conj(S_b(c))], S_b = Q_{b-1} + Q_b + Q_{b+1}
-        q = self._band_amp @ e
-        s = q.copy()
-        s[1:] += q[:-1]
-        s[:-1] += q[1:]
-        r = (self._rows2[g0 : g0 + 2].reshape(6, -1) @ (e * s[self._band].conj())).tolist()
-        tau2 = np.array([a + w * (b - a) for a, b in zip(r[0:3], r[3:6])]).real
-        return tau1, tau2
+        return _wave_loads(
+            float(t),
+            float(eta[0]),
+            float(eta[1]),
+            float(eta[2]),
+            self._kmat,
+            self._eps,
+            self._amp,
+            self._rows1,
+            self._rows2,
+            self._band,
+            self._n_bands,
+            self._inv_step,
+            self._n_grid,
+        )
 
     def mean_drift(self, psi: float) -> np.ndarray:
         """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad)."""
@@ -713,3 +700,57 @@ class Waves:
         w = p - g0
         m = self._rows2[g0 : g0 + 2].real @ self._amp
         return m[0] + w * (m[1] - m[0])
+
+
+@jit
+def _wave_loads(
+    t: float,
+    north: float,
+    east: float,
+    psi: float,
+    kmat: np.ndarray,
+    eps: np.ndarray,
+    amp: np.ndarray,
+    rows1: np.ndarray,
+    rows2: np.ndarray,
+    band: np.ndarray,
+    n_bands: int,
+    inv_step: float,
+    n_grid: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """First- and second-order loads of :meth:`Waves.force` (the summation kernel).
+
+    Phasors ``e_c = exp(j theta_c)``, ``theta_c = omega_c t - k_c . x + eps_c``; the
+    heading-grid rows ``g0`` and ``g0 + 1`` against them, interpolated linearly in psi;
+    the banded drift ``Re[sum_c A_c D_c e_c conj(S_b(c))]`` with ``S_b = Q_{b-1} + Q_b +
+    Q_{b+1}`` and ``Q_b = sum_{c in b} A_c e_c`` (module docstring).
+    """
+    n = eps.shape[0]
+    e = np.empty(n, dtype=np.complex128)
+    q = np.zeros(n_bands + 2, dtype=np.complex128)  # Q_b at b + 1 (zero pads at both ends)
+    for c in range(n):
+        theta = kmat[c, 0] * t + kmat[c, 1] * north + kmat[c, 2] * east + eps[c]
+        e[c] = complex(math.cos(theta), math.sin(theta))
+        q[band[c] + 1] += amp[c] * e[c]
+    d = np.empty(n, dtype=np.complex128)
+    for c in range(n):
+        b = band[c] + 1
+        d[c] = e[c] * (q[b - 1] + q[b] + q[b + 1]).conjugate()
+    p = (psi % _TWO_PI) * inv_step
+    g0 = min(int(p), n_grid - 1)
+    w = p - g0
+    tau1 = np.zeros(3)
+    tau2 = np.zeros(3)
+    for i in range(3):
+        a1 = 0j
+        b1 = 0j
+        a2 = 0j
+        b2 = 0j
+        for c in range(n):
+            a1 += rows1[g0, i, c] * e[c]
+            b1 += rows1[g0 + 1, i, c] * e[c]
+            a2 += rows2[g0, i, c] * d[c]
+            b2 += rows2[g0 + 1, i, c] * d[c]
+        tau1[i] = (a1 + w * (b1 - a1)).real
+        tau2[i] = (a2 + w * (b2 - a2)).real
+    return tau1, tau2

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import Section
 from dp_core.environment.spectra import GUST_SPECTRA, Harmonics, gauss_markov_harmonics, realise
 
@@ -303,7 +304,7 @@ class Wind:
         if self._omega is None:
             return self._state_cache
         if t != self._t_cache:
-            g, du, db = (self._amp @ np.cos(self._omega * t + self._phase)).tolist()
+            g, du, db = _harmonic_sum(float(t), self._omega, self._phase, self._amp)
             p = self.params
             self._state_cache = (max(0.0, p.mean_speed + du + g), p.direction_from + db)
             self._t_cache = t
@@ -351,3 +352,19 @@ class Wind:
         return np.array(
             [q * cx * self.area_frontal, q * cy * self.area_lateral, q * cn * self.area_lateral * self.loa]
         )
+
+
+@jit
+def _harmonic_sum(
+    t: float, omega: np.ndarray, phase: np.ndarray, amp: np.ndarray
+) -> tuple[float, float, float]:
+    """``amp @ cos(omega t + phase)`` for the three wind signals (gust, dU, dbeta)."""
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    for c in range(omega.shape[0]):
+        x = math.cos(omega[c] * t + phase[c])
+        s0 += amp[0, c] * x
+        s1 += amp[1, c] * x
+        s2 += amp[2, c] * x
+    return s0, s1, s2
