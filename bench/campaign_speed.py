@@ -7,7 +7,9 @@ spec validation, pool start and the report included) into a fresh folder:
   and the same through a Dask LocalCluster of 2 workers (``dask_wall_s``);
 * peak resident memory of each worker (from the journal, ``ru_maxrss``);
 * scaling: 10 and 100 cases of 600 s, and 10, 100, 1000 cases of a shorter run
-  (``--scaling-duration``, default 60 s) with wall time and per-case cost.
+  (``--scaling-duration``, default 60 s) with wall time and per-case cost;
+* per-case CPU seconds besides wall seconds: on a shared machine the wall time
+  depends on what else runs, the CPU time much less (the load average is recorded).
 
 Writes bench/results/campaign_speed.json (issue targets: wall_s <= 45 s, dask
 within 15 % of it).
@@ -70,6 +72,7 @@ def run(
     for r in recs:
         per_worker[r["worker"]] = max(per_worker.get(r["worker"], 0.0), r["maxrss_mb"])
     case_wall = [r["wall_s"] for r in recs]
+    case_cpu = [r.get("cpu_s", float("nan")) for r in recs]
     res = {
         "cases": n,
         "duration_s": duration,
@@ -78,7 +81,10 @@ def run(
         "wall_s": round(wall, 2),
         "wall_per_case_s": round(wall / n, 4),
         "worker_seconds_per_case": round(sum(case_wall) / n, 4),
+        "cpu_seconds_per_case": round(sum(case_cpu) / n, 4),
         "sim_realtime_factor_per_worker": round(duration / (sum(case_wall) / n), 1),
+        "sim_realtime_factor_per_cpu_second": round(duration / (sum(case_cpu) / n), 1),
+        "loadavg_1min_after": round(os.getloadavg()[0], 2),
         "peak_rss_mb_per_worker": sorted(round(v, 1) for v in per_worker.values()),
         "failed": sum(r["status"] != "ok" for r in recs),
     }

@@ -60,11 +60,11 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
     -------
     dict
         ``case_id, index, seed, values, status ("ok" | "failed"), metrics, wall_s,
-        error, worker (pid), maxrss_mb`` (the worker's peak resident memory so far).
+        cpu_s, error, worker (pid), maxrss_mb`` (the worker's peak resident memory so far).
     """
     from dp_core.simulate import evaluate, simulate
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec: dict[str, Any] = {
         "case_id": case.case_id,
         "index": case.index,
@@ -84,6 +84,7 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
         rec["error"] = _one_line(exc)
         rec["traceback_tail"] = traceback.format_exc().strip().splitlines()[-3:]
     rec["wall_s"] = time.perf_counter() - t0
+    rec["cpu_s"] = time.process_time() - c0
     rec["worker"] = os.getpid()
     rec["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return rec

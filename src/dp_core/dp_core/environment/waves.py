@@ -125,11 +125,62 @@ class WaveLoadModel(Protocol):
 # ---------------------------------------------------------------------------
 # Parametric load model
 # ---------------------------------------------------------------------------
-def _dsinc(u: np.ndarray) -> np.ndarray:
+def _dsinc(u: float) -> float:
     """Derivative of ``sin(u)/u``: ``(u cos u - sin u) / u^2`` (series near 0)."""
-    small = np.abs(u) < 1e-3
-    us = np.where(small, 1.0, u)
-    return np.where(small, -u / 3.0 + u**3 / 30.0, (us * np.cos(us) - np.sin(us)) / us**2)
+    if abs(u) < 1e-3:
+        return -u / 3.0 + u**3 / 30.0
+    return (u * math.cos(u) - math.sin(u)) / u**2
+
+
+_dsinc_jit = jit(_dsinc)
+
+
+@jit
+def _waterplane_rao(
+    k: np.ndarray,
+    beta: np.ndarray,
+    x: np.ndarray,
+    b: np.ndarray,
+    w: np.ndarray,
+    c_volume: float,
+    a22_width: float,
+    draft: float,
+    rho_g: float,
+) -> np.ndarray:
+    """The waterplane sums of :meth:`ParametricWaveLoads.force_complex`, shape ``(3, n)``.
+
+    For every ``(k, beta)`` the Froude-Krylov + sway-diffraction force and moment:
+    a trapezoidal sum over the stations ``x`` (half-breadths ``b``, weights ``w``) of
+    the analytic breadth integrals (``sinc`` and its derivative).
+    """
+    n = k.shape[0]
+    out = np.empty((3, n), dtype=np.complex128)
+    for p in range(n):
+        kk = k[p]
+        kx = kk * math.cos(beta[p])
+        ky = kk * math.sin(beta[p])
+        depth = -math.expm1(-kk * draft) / kk if kk > 0.0 else draft  # D(k)
+        sx = 0j
+        sy = 0j
+        sn = 0j
+        for j in range(x.shape[0]):
+            u = ky * b[j]
+            z = u / math.pi  # numpy's sinc(z) = sin(pi z) / (pi z)
+            y = math.pi * (z if z != 0.0 else 1.0e-20)
+            sinc = math.sin(y) / y
+            phase = kx * x[j]
+            e = complex(math.cos(phase), -math.sin(phase)) * w[j]
+            area = c_volume * 2.0 * b[j] * sinc  # FK breadth integral (scaled to the true volume)
+            sway = area + a22_width * sinc  # + diffraction (added mass) in sway
+            moment_y = 2j * (c_volume * b[j] ** 2 * _dsinc_jit(u))  # integral y e^{-j k_y y} dy
+            sx += e * area
+            sy += e * sway
+            sn += e * (x[j] * ky * sway - kx * moment_y)
+        pre = 1j * rho_g * depth
+        out[0, p] = pre * kx * sx
+        out[1, p] = pre * ky * sy
+        out[2, p] = pre * sn
+    return out
 
 
 class ParametricWaveLoads:
@@ -255,23 +306,19 @@ class ParametricWaveLoads:
     def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
         """Complex force RAO ``|F| e^{j phase}``, shape ``(3, *S)``."""
         omega, beta = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(beta_rel, dtype=float))
-        k = omega**2 / self.g
-        kx = (k * np.cos(beta))[..., None]
-        ky = (k * np.sin(beta))[..., None]
-        safe_k = np.where(k > 0.0, k, 1.0)
-        depth = np.where(k > 0.0, -np.expm1(-safe_k * self.draft) / safe_k, self.draft)  # D(k)
-        x, b, w = self._x, self._b, self._w
-        u = ky * b
-        sinc = np.sinc(u / math.pi)
-        e = np.exp(-1j * kx * x) * w
-        area = self._c_volume * 2.0 * b * sinc  # FK breadth integral (scaled to the true volume)
-        sway = area + self._a22_width * sinc  # + diffraction (added mass) in sway
-        moment_y = self._c_volume * 2j * b**2 * _dsinc(u)  # integral y e^{-j k_y y} dy
-        pre = 1j * self.rho_g * depth
-        fx = pre * kx[..., 0] * np.sum(e * area, axis=-1)
-        fy = pre * ky[..., 0] * np.sum(e * sway, axis=-1)
-        fn = pre * np.sum(e * (x * ky * sway - kx * moment_y), axis=-1)
-        return np.stack([fx, fy, fn])
+        k = np.ascontiguousarray(omega**2 / self.g).ravel()
+        out = _waterplane_rao(
+            k,
+            np.ascontiguousarray(beta).ravel(),
+            self._x,
+            self._b,
+            self._w,
+            self._c_volume,
+            self._a22_width,
+            self.draft,
+            self.rho_g,
+        )
+        return out.reshape((3, *omega.shape))
 
     def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Force RAO amplitude (N/m, N*m/m) and phase (rad), each ``(3, *S)``."""
