@@ -388,22 +388,33 @@ def test_resume_after_sigkill_runs_every_case_once(tmp_path: Path) -> None:
 # -- dp-batch --seed ----------------------------------------------------------------
 
 
+def scenario_copy(tmp: Path, name: str, seed: int) -> Path:
+    """exp6 with absolute file names, a 10 s warm-up and ``seed``."""
+    text = SCENARIO.read_text().replace("seed: 6", f"seed: {seed}")
+    text = text.replace("warmup: {value: 300.0, unit: s}", "warmup: {value: 10.0, unit: s}")
+    for part in ("vessel", "thrusters", "sensors", "controller"):
+        text = text.replace(f"../{part}/", f"{SCENARIO.parents[1]}/{part}/")
+    p = tmp / name
+    p.write_text(text)
+    return p
+
+
 def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> None:
+    base = scenario_copy(tmp_path, "exp6_seed6.yaml", 6)
     out = tmp_path / "b"
-    assert batch_main([str(SCENARIO), "--seed", "7", "--duration", "310", "--out", str(out)]) == 0
+    assert batch_main([str(base), "--seed", "7", "--duration", "20", "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())
     for k in ("horizontal_max_m", "horizontal_rms_m", "horizontal_p95_m", "heading_max_deg", "peak_fraction"):
         assert k in m
     # the same scenario file with seed: 7 written into it gives the same run
-    text = SCENARIO.read_text().replace("seed: 6", "seed: 7")
-    for part in ("vessel", "thrusters", "sensors", "controller"):
-        text = text.replace(f"../{part}/", f"{SCENARIO.parents[1]}/{part}/")
-    copy = tmp_path / "exp6_seed7.yaml"
-    copy.write_text(text)
-    assert batch_main([str(copy), "--duration", "310", "--out", str(tmp_path / "c")]) == 0
+    copy = scenario_copy(tmp_path, "exp6_seed7.yaml", 7)
+    assert batch_main([str(copy), "--duration", "20", "--out", str(tmp_path / "c")]) == 0
     m2 = json.loads((tmp_path / "c" / "metrics.json").read_text())
     timing = {"wall_seconds", "realtime_factor"}
     assert {k: v for k, v in m.items() if k not in timing} == {k: v for k, v in m2.items() if k not in timing}
-    assert batch_main([str(SCENARIO), "--duration", "310", "--out", str(tmp_path / "d")]) == 0
+    assert batch_main([str(base), "--duration", "20", "--out", str(tmp_path / "d")]) == 0
     m3 = json.loads((tmp_path / "d" / "metrics.json").read_text())
     assert m3["horizontal_rms_m"] != m["horizontal_rms_m"]
+    with pytest.raises(SystemExit) as exc:
+        batch_main([str(base), "--seed", "-1", "--out", str(tmp_path / "e")])
+    assert exc.value.code == 2
