@@ -1,7 +1,11 @@
 """Benchmark: a 3-hour full-environment closed loop in the batch simulator.
 
 Writes bench/results/batch_speed.json with sim_seconds, wall_seconds and
-realtime_factor (issue target: >= 500x real time on the project's 2-core machine).
+realtime_factor (issue 12 target: >= 2000x real time on one core of the project's
+2-core machine), and the same on CPU seconds (``cpu_seconds``,
+``realtime_factor_cpu``) with the load average: on a shared machine the wall time
+depends on what else runs.  The numba kernels are compiled (or loaded from their
+cache) by a short run before the timed one.
 
     .venv/bin/python bench/batch_speed.py [--duration 10800] [--scenario FILE]
 """
@@ -10,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -32,9 +37,10 @@ def main() -> int:
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "batch_speed.json")
     a = p.parse_args()
     sc = Scenario.load(a.scenario)
-    t0 = time.perf_counter()
+    simulate(sc, duration=1.0)  # compile / load the kernels outside the timed run
+    t0, c0 = time.perf_counter(), time.process_time()
     res = simulate(sc, duration=a.duration)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     m = evaluate(res)
     out = {
         "scenario": sc.name,
@@ -43,7 +49,10 @@ def main() -> int:
         "wall_seconds": wall,
         "loop_wall_seconds": res.wall_seconds,
         "realtime_factor": float(res.t[-1]) / wall,
-        "target_realtime_factor": 500.0,
+        "cpu_seconds": cpu,
+        "realtime_factor_cpu": float(res.t[-1]) / cpu,
+        "target_realtime_factor": 2000.0,
+        "loadavg_1min_after": round(os.getloadavg()[0], 2),
         "horizontal_rms_m": m["horizontal_rms_m"],
         "heading_rms_deg": m["heading_rms_deg"],
         "python": platform.python_version(),

@@ -73,6 +73,16 @@ def env_for_children() -> dict[str, str]:
     return env
 
 
+def group_alive(pgid: int) -> bool:
+    """True while a live (not zombie) process of the session/group ``pgid`` exists."""
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    out = subprocess.run(["ps", "-o", "stat=", "-s", str(pgid)], capture_output=True, text=True).stdout
+    return any(not st.startswith("Z") for st in out.split())
+
+
 def stop_group(proc: subprocess.Popen) -> None:
     """Stop a child started with ``start_new_session=True`` and its children, by PID."""
     if proc.poll() is None:
@@ -370,6 +380,12 @@ def test_resume_after_sigkill_runs_every_case_once(tmp_path: Path) -> None:
         assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)
+        # the pool's workers stop with their parent (PR_SET_PDEATHSIG), not left waiting for work
+        for _ in range(200):
+            if not group_alive(proc.pid):
+                break
+            time.sleep(0.05)
+        assert not group_alive(proc.pid), "pool workers outlived the killed campaign process"
     finally:
         stop_group(proc)  # the pool's worker processes are in the same group
     before = journal_lines(out)

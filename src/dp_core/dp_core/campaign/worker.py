@@ -13,9 +13,12 @@ worker, the backend or the order of completion.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import os
 import resource
+import signal
+import sys
 import time
 import traceback
 from collections import OrderedDict
@@ -90,11 +93,29 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
     return rec
 
 
+def _die_with_parent() -> None:
+    """Linux: have the kernel stop this worker when the campaign process dies (even by SIGKILL).
+
+    A forked pool worker holds the task pipe open itself, so it would otherwise wait
+    for work forever once its parent is gone.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
+
+
 def init_worker(spec: CampaignSpec) -> None:
     """Process-pool initializer: keep the campaign's spec in this worker."""
     global _SPEC
     _SPEC = spec
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    _die_with_parent()
 
 
 def run_case_in_pool(case: Case) -> dict[str, Any]:
