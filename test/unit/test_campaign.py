@@ -434,3 +434,9 @@ def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> 
     with pytest.raises(SystemExit) as exc:
         batch_main([str(base), "--seed", "-1", "--out", str(tmp_path / "e")])
     assert exc.value.code == 2
+
+
+def test_shipped_example_spec_is_valid() -> None:
+    spec = load_spec(ROOT / "config" / "campaigns" / "exp6_wind_directions.yaml")
+    assert spec.grid_keys == ("environment.wind.direction_from",)
+    assert len(spec.cases()) == 80
