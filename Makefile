@@ -33,7 +33,7 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 	@tail -n 2 log/colcon-build.txt
 	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
 	@# workspace environment (what `ros2 run dp_analysis dp-analyze` runs on a ROS install).
-	@for pe in dp_analysis:dp-analyze dp_core:dp-batch; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
+	@for pe in dp_analysis:dp-analyze dp_core:dp-batch dp_core:dp-campaign; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
 		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/%s/lib/%s/%s" "$$@"\n' \
 			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$pkg" "$$pkg" "$$exe" > $(VENV)/bin/$$exe; \
 		chmod +x $(VENV)/bin/$$exe; done
@@ -63,6 +63,7 @@ tune: setup
 bench: setup
 	$(PY) bench/batch_speed.py
 	$(PY) bench/graph_rtf.py
+	$(PY) bench/campaign_speed.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
