@@ -46,7 +46,9 @@ from dp_core.wave_motion import WaveFrequencyParams
 __all__ = [
     "DEFAULT_WAVE_FREQUENCY",
     "MSS_DEFAULTS",
+    "MssMotionData",
     "MssWaveData",
+    "load_mss_motion_data",
     "load_mss_vessel",
     "load_mss_wave_data",
 ]
@@ -399,3 +401,70 @@ def load_mss_wave_data(path: str | Path, *, fix_yaw_drift_mirror: bool = True) -
         drift=drift,
         yaw_drift_mirror_fixed=fixed,
     )
+
+
+@dataclass(frozen=True, eq=False)
+class MssMotionData:
+    """First-order motion RAOs and the frequency-dependent coefficients, 3 DOF, zero speed.
+
+    Attributes
+    ----------
+    freqs, headings : numpy.ndarray
+        The grid of :class:`MssWaveData` (rad/s; rad, MSS convention).
+    motion_amp : numpy.ndarray
+        (3, nf, nh) motion RAO amplitudes per unit wave amplitude: surge, sway (m/m) and
+        yaw (rad/m), = motionRAO.amp{1, 2, 6}(:, :, 1).
+    motion_phase : numpy.ndarray
+        (3, nf, nh) their phases (rad), = motionRAO.phase{1, 2, 6}; same convention as
+        the force RAOs (``x_k = amp a cos(omega t + phase + eps)``).
+    added_mass : numpy.ndarray
+        (nf, 3, 3) ``A(omega)`` rows/columns 1, 2, 6.
+    damping : numpy.ndarray
+        (nf, 3, 3) ``B(omega) + Bv(omega)`` rows/columns 1, 2, 6.
+    """
+
+    freqs: np.ndarray
+    headings: np.ndarray
+    motion_amp: np.ndarray
+    motion_phase: np.ndarray
+    added_mass: np.ndarray
+    damping: np.ndarray
+
+    def __post_init__(self) -> None:
+        for key in ("freqs", "headings", "motion_amp", "motion_phase", "added_mass", "damping"):
+            object.__setattr__(self, key, _frozen(getattr(self, key)))
+        nf, nh = self.freqs.size, self.headings.size
+        for key in ("motion_amp", "motion_phase"):
+            if getattr(self, key).shape != (3, nf, nh):
+                raise ValueError(f"{key} must have shape (3, {nf}, {nh}), got {getattr(self, key).shape}")
+        for key in ("added_mass", "damping"):
+            if getattr(self, key).shape != (nf, 3, 3):
+                raise ValueError(f"{key} must have shape ({nf}, 3, 3), got {getattr(self, key).shape}")
+
+
+def load_mss_motion_data(path: str | Path) -> MssMotionData:
+    """Motion RAOs (3 DOF, first speed) and ``A(omega)``, ``B(omega) + Bv(omega)`` of an MSS .mat.
+
+    Raises
+    ------
+    ConfigError
+        If a field is missing or has an unexpected layout (the message names the field).
+    """
+    path = Path(path)
+    ves = _read_vessel_struct(path)
+    freqs = _array(path, ves, "freqs", (1,))
+    headings = _array(path, ves, "headings", (1,))
+    if headings.max() > 2.0 * np.pi + 1e-6:
+        headings = np.deg2rad(headings)
+    nf, nh = freqs.size, headings.size
+    motion_w = _array(path, ves, "motionRAO.w", (1,))
+    if motion_w.shape != freqs.shape or np.max(np.abs(motion_w - freqs)) > 1e-4:
+        raise ConfigError(f"{path}: vessel.motionRAO.w: must equal vessel.freqs (to 1e-4 rad/s)")
+    cells = (0, 1, 5)
+    amp = np.stack([_cell_table(path, ves, "motionRAO.amp", k, nf, nh) for k in cells])
+    phase = np.stack([_cell_table(path, ves, "motionRAO.phase", k, nf, nh) for k in cells])
+    added = np.stack([_at_frequency(path, ves, "A", nf, i) for i in range(nf)])
+    damp = np.stack(
+        [_at_frequency(path, ves, "B", nf, i) + _at_frequency(path, ves, "Bv", nf, i) for i in range(nf)]
+    )
+    return MssMotionData(freqs, headings, amp, phase, added, damp)

@@ -38,6 +38,8 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         include_first_order: true
         include_second_order: true
         drift_band: {value: 0.1, unit: rad/s}   # slowly varying drift: component pairs < 0.1-0.2 rad/s apart
+        model: shipx                      # shipx | parametric (default): the wave-load tables
+        shipx_file: ../vessel/supply_shipx.npz  # model shipx: .npz copy or MSS .mat, relative path
 
 ``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
 smoothly over that time (:meth:`Environment.ramp`).
@@ -50,11 +52,12 @@ switching one part off does not change the realisation of the others.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core.config import Section
+from dp_core.config import ConfigError, Section
 from dp_core.environment.current import Current, CurrentParams
 from dp_core.environment.spectra import GUST_SPECTRA, cos2s_spreading, jonswap, spectral_moment
 from dp_core.environment.waves import (
@@ -86,6 +89,7 @@ __all__ = [
     "relative_wave_heading",
     "spectral_moment",
     "sub_seed",
+    "wave_load_model_from_section",
 ]
 
 #: Fixed keys of the sub-seeds (never change them: they define the realisations).
@@ -105,6 +109,39 @@ def _enabled_part(sec: Section, key: str) -> Section | None:
         return None
     sub = sec.section(key)
     return sub if sub.boolean("enabled", True) else None
+
+
+#: Keys of ``waves:`` that choose the load model (read here, not by :class:`WaveParams`).
+_LOAD_MODEL_KEYS = ("model", "shipx_file")
+
+
+def _sea_state_section(waves_sec: Section) -> Section:
+    """``waves_sec`` without the load-model keys (what :meth:`WaveParams.from_section` reads)."""
+    data = {k: waves_sec.raw(k) for k in waves_sec.keys() if k not in _LOAD_MODEL_KEYS}
+    return Section(data, waves_sec.file, waves_sec.prefix)
+
+
+def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
+    """The load model a ``waves:`` mapping selects (``model: parametric | shipx``).
+
+    ``shipx_file`` (needed with ``model: shipx``) is relative to the file the section
+    comes from; see :mod:`dp_core.environment.shipx`.
+    """
+    from dp_core.environment.shipx import WAVE_LOAD_MODELS, shipx_wave_loads
+
+    model = waves_sec.string("model", "parametric", choices=list(WAVE_LOAD_MODELS))
+    if model == "parametric":
+        if "shipx_file" in waves_sec:
+            raise waves_sec.error("shipx_file", "only allowed with model: shipx")
+        return ParametricWaveLoads.from_vessel(vessel_params)
+    rel = waves_sec.string("shipx_file")
+    path = (Path(waves_sec.file).parent / rel).resolve()
+    if not path.is_file():
+        raise waves_sec.error("shipx_file", f"file not found: {rel} (a ShipX .npz or MSS .mat)")
+    try:
+        return shipx_wave_loads(path)
+    except ConfigError as exc:
+        raise waves_sec.error("shipx_file", str(exc)) from None
 
 
 class EnvForces(NamedTuple):
@@ -194,7 +231,7 @@ class Environment:
         node only needs to know the sea state (the plant, for its wave-motion model).
         """
         waves_sec = _enabled_part(sec, "waves")
-        return None if waves_sec is None else WaveParams.from_section(waves_sec)
+        return None if waves_sec is None else WaveParams.from_section(_sea_state_section(waves_sec))
 
     def air_velocity_ned(self, t: float) -> np.ndarray:
         """Air velocity over ground ``[V_n, V_e]`` (m/s), zero without wind.
@@ -232,7 +269,8 @@ class Environment:
         seed : int
             Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
         wave_load_model : WaveLoadModel, optional
-            RAO source for the waves; default ``ParametricWaveLoads.from_vessel(vessel_params)``.
+            RAO source for the waves; default: what ``waves.model`` selects
+            (:func:`wave_load_model_from_section`; ``parametric`` when absent).
         """
         sec.reject_unknown({"current", "wind", "waves", "ramp"})
         ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
@@ -247,7 +285,7 @@ class Environment:
             model = (
                 wave_load_model
                 if wave_load_model is not None
-                else ParametricWaveLoads.from_vessel(vessel_params)
+                else wave_load_model_from_section(_enabled_part(sec, "waves"), vessel_params)
             )
             waves = Waves(params, model, sub_seed(seed, "waves"))
         return cls(current, wind, waves, ramp_time)
