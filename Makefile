@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 # Package metadata and the config files the packages install into share/.
 PKG_FILES := $(wildcard src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
-.PHONY: setup demo test bench experiments lint format clean
+.PHONY: setup demo test bench experiments fidelity capability lint format clean
 
 setup: $(VENV)/.deps-stamp install/.build-stamp
 
@@ -52,6 +52,18 @@ test: setup
 MODE ?= batch
 experiments: setup
 	$(WS) python tools/experiments.py --mode $(MODE)
+
+# Project vs reference (ShipX, Blendermann, strip theory) -> results/fidelity.{md,json}
+fidelity: setup
+	$(PY) tools/fidelity.py
+
+# DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
+CAPABILITY_ARGS ?=
+capability: setup
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_rated.yaml \
+		--out results/capability $(CAPABILITY_ARGS)
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_thesis.yaml \
+		--out results/capability/thesis $(CAPABILITY_ARGS)
 
 bench: setup
 	$(PY) bench/batch_speed.py

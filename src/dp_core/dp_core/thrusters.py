@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import Section, load_yaml
+from dp_core.thruster_interaction import ThrusterInteraction
 
 __all__ = [
     "THRUSTER_NAMES",
@@ -113,6 +114,13 @@ class ThrusterParams:
     names : tuple of str
         Unit names, fixed to :data:`THRUSTER_NAMES` (the JointState names on
         ``/dp/thrusters/command`` and ``/dp/thrusters/state``).
+    power : array_like, shape (2,), optional
+        Rated (drive) power of each unit (W), > 0; given in a rated file
+        (``config/thrusters/supply_rated.yaml``), where ``max_thrust`` is the bollard
+        thrust that power delivers.  Informational (reports, capability).
+    interaction : ThrusterInteraction, optional
+        Thrust loss of a unit in the other's jet (:mod:`dp_core.thruster_interaction`),
+        applied by :class:`AzimuthThrusters`; None = no interaction (thesis model).
     allocation_bias : float
         Opposing surge thrust (fraction of the aft unit's maximum, in [0, 0.5]; the
         forward unit takes the same force the other way) that the allocation adds
@@ -133,6 +141,8 @@ class ThrusterParams:
     max_slew_rate: float
     names: tuple[str, str] = field(default=THRUSTER_NAMES)
     allocation_bias: float = 0.0
+    power: np.ndarray | None = None
+    interaction: ThrusterInteraction | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -156,6 +166,10 @@ class ThrusterParams:
         set_(self, "allocation_bias", float(self.allocation_bias))
         if not (0.0 <= self.allocation_bias <= 0.5):
             raise ValueError(f"allocation_bias must be in [0, 0.5], got {self.allocation_bias}")
+        if self.power is not None:
+            set_(self, "power", _readonly(self.power, (2,), "power"))
+            if not np.all(self.power > 0.0):
+                raise ValueError(f"power must be > 0 W, got {self.power}")
 
     @classmethod
     def from_section(cls, sec: Section) -> ThrusterParams:
@@ -171,10 +185,13 @@ class ThrusterParams:
         dp_core.config.ConfigError
             Naming the file and key of the first invalid entry.
         """
-        sec.reject_unknown({*THRUSTER_NAMES, "max_thrust_rate", "max_slew_rate", "allocation_bias"})
+        sec.reject_unknown(
+            {*THRUSTER_NAMES, "max_thrust_rate", "max_slew_rate", "allocation_bias", "thrust_interaction"}
+        )
         units = [sec.section(name) for name in THRUSTER_NAMES]
         for unit in units:
-            unit.reject_unknown({"l_x", "l_y", "max_thrust"})
+            unit.reject_unknown({"l_x", "l_y", "max_thrust", "power"})
+        power = _ratings(units)
         aft, fwd = units
         l_x = [aft.quantity("l_x", "length", lt=0.0), fwd.quantity("l_x", "length", gt=0.0)]
         if _equal_arms(l_x[0], l_x[1]):
@@ -190,7 +207,39 @@ class ThrusterParams:
             max_thrust_rate=sec.quantity("max_thrust_rate", "rate", gt=0.0),
             max_slew_rate=sec.quantity("max_slew_rate", "angular_rate", gt=0.0),
             allocation_bias=sec.number("allocation_bias", 0.0, ge=0.0, le=0.5),
+            power=power,
+            interaction=(
+                ThrusterInteraction.from_section(sec.section("thrust_interaction"), (l_x[0], l_x[1]))
+                if "thrust_interaction" in sec
+                else None
+            ),
         )
+
+
+#: Plausible bollard thrust per unit of drive power of a ducted azimuth (N/W = kN/kW):
+#: open propellers give about 0.10, well-designed ducted ones up to about 0.20.
+BOLLARD_THRUST_PER_POWER = (0.08, 0.25)
+
+
+def _ratings(units: list[Section]) -> np.ndarray | None:
+    """Per-unit rated power (W) when the file gives ratings (all units or none)."""
+    rated = [u for u in units if "power" in u]
+    if not rated:
+        return None
+    power = []
+    for u in units:
+        if "power" not in u:
+            raise u.error("power", "missing rating: every unit needs power (W, kW, MW) when one has it")
+        p = u.quantity("power", "power", gt=0.0)
+        ratio = u.quantity("max_thrust", "force", gt=0.0) / p
+        lo, hi = BOLLARD_THRUST_PER_POWER
+        if not lo <= ratio <= hi:
+            raise u.error(
+                "max_thrust",
+                f"bollard thrust per power {ratio:.3f} kN/kW is outside {lo}..{hi} kN/kW (ducted azimuths)",
+            )
+        power.append(p)
+    return np.array(power)
 
 
 def _equal_arms(a: float, b: float) -> bool:
@@ -243,6 +292,7 @@ class AzimuthThrusters:
         self._kly = (k1 * ly1, k2 * ly2)
         self._rate = params.max_thrust_rate
         self._slew = params.max_slew_rate
+        self._interaction = params.interaction
         self._f1 = self._f2 = 0.0
         self._a1 = self._a2 = 0.0
 
@@ -356,6 +406,9 @@ class AzimuthThrusters:
         self._f2 = _toward(self._f2, min(max(c2, 0.0), 1.0), df)
         self._a1 = _slew(self._a1, ca1, da)
         self._a2 = _slew(self._a2, ca2, da)
+        if self._interaction is not None:  # thrust lost in the other unit's jet
+            g1, g2 = self._interaction.factors(self._a1, self._a2)
+            return self._tau(g1 * self._f1, self._a1, g2 * self._f2, self._a2)
         return self._tau(self._f1, self._a1, self._f2, self._a2)
 
 

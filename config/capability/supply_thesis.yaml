@@ -1,0 +1,31 @@
+# DP capability of the MSS supply vessel with the thesis-reproduction azimuths (2 x 850 kN, config/thrusters/azimuths.yaml).
+# dp-capability config/capability/supply_thesis.yaml --out results/capability/thesis
+capability:
+  name: supply_thesis
+  files:
+    vessel: ../vessel/supply.yaml
+    thrusters: ../thrusters/azimuths.yaml
+    environments: beaufort_dnv_st_0111.yaml
+    controller: ../controller/lqg.yaml
+    sensors: ../sensors/pb200.yaml
+  waves:
+    model: shipx
+    shipx_file: ../vessel/supply_shipx.npz
+  wind_vessel_type: offshore_supply
+  current_load: vessel   # vessel: the simulator's eq. 20 current load (as Level 3); drag: cross-flow drag only
+  heading: {value: 0.0, unit: deg, source: "vessel heads north; directions are relative to the bow"}
+  directions:
+    start: {value: 0.0, unit: deg}
+    stop: {value: 350.0, unit: deg}
+    step: {value: 10.0, unit: deg, source: "DNV-ST-0111 Level 1: 10 deg steps"}
+  cases: [intact, azimuth_aft_failed, azimuth_fwd_failed]
+  level3:
+    enabled: true
+    seeds: [1, 2, 3, 4, 5]
+    duration: {value: 900.0, unit: s, source: "120 s ramp + 180 s settling + 600 s assessed"}
+    warmup: {value: 300.0, unit: s}
+    footprint_position: {value: 5.0, unit: m, source: "issue 13 default footprint"}
+    footprint_heading: {value: 3.0, unit: deg, source: "issue 13 default footprint"}
+    wind_fractions: [1.0, 0.85, 0.7, 0.55, 0.4]
+    failure_time: {value: 600.0, unit: s, source: "thruster failure transient: unit lost mid-run"}
+    workers: 2

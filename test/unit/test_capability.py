@@ -1,0 +1,138 @@
+"""Level 1 capability (dp_core.capability) against a hand calculation, and bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dp_core.capability import StaticCapability, load_spec
+from dp_core.capability.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+RATED = REPO / "config" / "capability" / "supply_rated.yaml"
+
+
+def _wind_only_spec(tmp_path: Path, thrusters: str) -> Path:
+    """Copy of the rated spec with a wind-only table (no waves, no current) and one direction."""
+    table = tmp_path / "wind_only.yaml"
+    levels = "\n".join(
+        f"    - {{number: {n}, wind: {{value: {v}, unit: m/s}}, hs: {{value: 0.0, unit: m}}, "
+        f"tz: {{value: 5.0, unit: s}}, current: {{value: 0.0, unit: m/s}}}}"
+        for n, v in ((1, 10.0), (2, 20.0), (3, 40.0))
+    )
+    table.write_text(
+        "beaufort:\n  tp_over_tz: {value: 1.286, unit: '1'}\n  gamma: {value: 3.3, unit: '1'}\n"
+        f"  levels:\n{levels}\n"
+    )
+    cfg = REPO / "config"
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(
+        "capability:\n  name: hand\n  files:\n"
+        f"    vessel: {cfg / 'vessel' / 'supply.yaml'}\n    thrusters: {thrusters}\n"
+        f"    environments: {table}\n"
+        "  directions: {start: {value: 90, unit: deg}, stop: {value: 90, unit: deg},"
+        " step: {value: 10, unit: deg}}\n"
+        "  level3: {enabled: false}\n"
+    )
+    return spec
+
+
+def test_beam_wind_limit_equals_hand_calculation(tmp_path):
+    """Beam wind from starboard on the rated azimuths: the forward unit limits.
+
+    Blendermann (offshore supply row) at 90 deg: C_Y = CD_t = 0.90 (the sin^2(2 gamma)
+    term vanishes), C_N = 0.1 C_Y (centroid 0.1 L_oa forward), C_X = 0; so per unit
+    dynamic pressure q: Y = -0.90 * 590, N = -0.09 * 590 * 88 (to port, bow to port).
+    Balance with sway forces only: F1 + F2 = -Y, -35 F1 + 30 F2 = -N, so
+    F1 = (N - 30 Y) / 65, F2 = -Y - F1; the first unit to reach its bollard thrust
+    sets q* = min(363 kN / F1, 206 kN / F2), V* = sqrt(2 q* / 1.226).
+    """
+    spec = load_spec(_wind_only_spec(tmp_path, str(REPO / "config" / "thrusters" / "supply_rated.yaml")))
+    y, n = -0.90 * 590.0, -0.09 * 590.0 * 88.0
+    f1 = (n - 30.0 * y) / 65.0
+    f2 = -y - f1
+    q = min(363e3 / abs(f1), 206e3 / abs(f2))
+    v_hand = math.sqrt(2.0 * q / 1.226)
+    result = StaticCapability(spec).limit(math.radians(90.0))
+    assert 25.0 < v_hand < 35.0
+    assert result.wind_speed_m_s == pytest.approx(v_hand, rel=2e-3)
+    assert result.beaufort == 2 and not result.above_table
+
+
+def test_failed_unit_holds_only_head_and_stern():
+    spec = load_spec(RATED)
+    cap = StaticCapability(spec)
+    assert cap.limit(0.0, "azimuth_aft").wind_speed_m_s > 10.0
+    assert cap.limit(math.radians(90.0), "azimuth_aft").wind_speed_m_s == 0.0
+
+
+def test_lp_and_fast_feasibility_agree():
+    spec = load_spec(RATED)
+    cap = StaticCapability(spec)
+    for d in (20.0, 60.0, 100.0, 150.0, 250.0):
+        for v in (8.0, 14.0, 22.0):
+            tau = cap.environment_load(math.radians(d), v)
+            s = cap.scale(tau)
+            if abs(s - 1.0) > 0.01:  # away from the boundary the two tests must agree
+                assert cap.held(tau) == (s >= 1.0), (d, v, s)
+
+
+def test_cli_writes_outputs(tmp_path):
+    out = tmp_path / "cap"
+    assert main([str(RATED), "--out", str(out), "--no-level3"]) == 0
+    data = json.loads((out / "capability.json").read_text())
+    assert set(data["level1"]) == {"intact", "azimuth_aft_failed", "azimuth_fwd_failed"}
+    rows = data["level1"]["intact"]
+    assert [r["direction_deg"] for r in rows] == pytest.approx(np.arange(0.0, 360.0, 10.0))
+    assert {"direction_deg", "wind_speed_m_s", "beaufort"} <= set(rows[0])
+    for case in data["level1"]:
+        assert (out / f"level1_{case}.png").stat().st_size > 1000
+    assert "Level 1" in (out / "report.md").read_text()
+
+
+POWER_FWD = "    power:\n      value: 1200\n"
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        ((POWER_FWD, POWER_FWD.replace("1200", "-1200")), r"azimuth_fwd\.power: must be > 0"),
+        (("      unit: kW\n", "      unit: hp\n"), r"azimuth_aft\.power: unit 'hp' is not a power unit"),
+        (("  azimuth_fwd:\n", "  azimuth_bow:\n"), r"thrusters\.azimuth_bow: unknown key; allowed keys"),
+        ((POWER_FWD, POWER_FWD.replace("power", "rated_power")), r"azimuth_fwd\.rated_power: unknown key"),
+    ],
+)
+def test_bad_thruster_file_is_one_line_exit_2(tmp_path, capsys, edit, match):
+    text = (REPO / "config" / "thrusters" / "supply_rated.yaml").read_text()
+    old, new = edit
+    assert old in text
+    bad = tmp_path / "bad_thrusters.yaml"
+    bad.write_text(text.replace(old, new, 1))
+    spec = _wind_only_spec(tmp_path, str(bad))
+    assert main([str(spec), "--out", str(tmp_path / "o"), "--no-level3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and str(bad) in err
+    assert __import__("re").search(match, err), err
+
+
+def test_missing_rating_names_unit(tmp_path, capsys):
+    text = (REPO / "config" / "thrusters" / "supply_rated.yaml").read_text()
+    start = text.index("    power:\n      value: 1200")
+    end = text.index("    max_thrust:", start)
+    bad = tmp_path / "no_power.yaml"
+    bad.write_text(text[:start] + text[end:])
+    assert main([str(_wind_only_spec(tmp_path, str(bad))), "--out", str(tmp_path / "o"), "--no-level3"]) == 2
+    err = capsys.readouterr().err
+    assert "azimuth_fwd.power: missing rating" in err
+
+
+def test_bad_spec_case_is_one_line(tmp_path, capsys):
+    spec = _wind_only_spec(tmp_path, str(REPO / "config" / "thrusters" / "supply_rated.yaml"))
+    spec.write_text(spec.read_text() + "  cases: [intact, bow_tunnel_failed]\n")
+    assert main([str(spec), "--no-level3"]) == 2
+    err = capsys.readouterr().err
+    assert "capability.cases: unknown case 'bow_tunnel_failed'; allowed: intact, azimuth_aft_failed" in err
