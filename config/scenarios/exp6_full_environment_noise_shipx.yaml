@@ -38,7 +38,7 @@ scenario:
         source: "thesis 3.3: worst case 45 deg off broadside; flows from the starboard bow quarter (045 deg) of the north-facing vessel"
     wind:
       mean_speed: {value: 60.0, unit: kn, source: "thesis fig. 21: 60 kn (storm) wind"}
-      direction_from: {value: 45.0, unit: deg, source: "collinear with current and waves (DESIGN.md section 7)"}
+      direction_from: {value: 45.0, unit: deg, source: "collinear with current and waves (a project choice)"}
       spectrum: harris
       gusts: true
     waves:
