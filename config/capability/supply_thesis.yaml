@@ -20,7 +20,7 @@ capability:
     step: {value: 10.0, unit: deg, source: "DNV-ST-0111 Level 1: 10 deg steps"}
   cases: [intact, azimuth_aft_failed, azimuth_fwd_failed]
   level3:
-    enabled: true
+    enabled: false  # Level 3 runs on the rated file (make capability wall time); set true to run it here
     seeds: [1, 2, 3, 4, 5]
     duration: {value: 900.0, unit: s, source: "120 s ramp + 180 s settling + 600 s assessed"}
     warmup: {value: 300.0, unit: s}

@@ -136,3 +136,25 @@ def test_bad_spec_case_is_one_line(tmp_path, capsys):
     assert main([str(spec), "--no-level3"]) == 2
     err = capsys.readouterr().err
     assert "capability.cases: unknown case 'bow_tunnel_failed'; allowed: intact, azimuth_aft_failed" in err
+
+
+def test_level3_scenario_is_the_spec_environment(tmp_path):
+    """A Level 3 run is a valid scenario with the spec's files, co-linear loads and ShipX waves."""
+    import yaml
+
+    from dp_core.capability.dynamic import scenario_dict
+    from dp_core.environment.waves import MssWaveLoads
+    from dp_core.simulate import Scenario
+
+    spec = load_spec(RATED)
+    path = tmp_path / "l3.yaml"
+    path.write_text(yaml.safe_dump(scenario_dict(spec, math.radians(60.0), 12.0, seed=3)))
+    sc = Scenario.load(path)
+    env = sc.parts["environment"]
+    assert isinstance(env.waves.load_model, MssWaveLoads)
+    assert env.wind.params.direction_from == pytest.approx(math.radians(60.0))
+    assert env.waves.params.direction_from == pytest.approx(math.radians(60.0))
+    hs, tp, cur = spec.table.at_wind(12.0)
+    assert env.waves.params.hs == pytest.approx(hs) and env.waves.params.tp == pytest.approx(tp)
+    assert env.current.params.speed == pytest.approx(cur)
+    assert sc.files["thrusters"].name == "supply_rated.yaml" and sc.sensor_noise and sc.seed == 3

@@ -349,3 +349,23 @@ def test_tiny_asymmetry_is_symmetrised(tmp_path):
 
     p = load_vessel(_write_variant(tmp_path, nudge))
     np.testing.assert_array_equal(p.M_A, p.M_A.T)
+
+
+def test_absolute_linear_damping_leaves_the_current_to_the_drag():
+    """linear_damping: absolute: D acts on nu, the current loads the hull through d(nu_r) only."""
+    rel = load_vessel()
+    ab = dataclasses.replace(rel, linear_damping="absolute")
+    vc = (-1.029, 0.0)  # 2 kn from ahead
+    load_rel = Vessel(rel).current_load(np.zeros(3), np.zeros(3), vc)
+    load_abs = Vessel(ab).current_load(np.zeros(3), np.zeros(3), vc)
+    drag = -Vessel(rel).crossflow_drag(np.array([1.029, 0.0, 0.0]))
+    np.testing.assert_allclose(load_abs, drag, atol=1e-6)
+    assert load_rel[0] < 30.0 * load_abs[0] < 0.0  # thesis: D11 v_c dominates (134 kN vs 2.7 kN)
+    # the fast RK4 step and the readable reference agree in the new mode too
+    v = Vessel(ab)
+    eta, nu, tau = np.array([1.0, -2.0, 0.3]), np.array([0.4, -0.2, 0.01]), np.array([1e5, -5e4, 2e6])
+    e1, n1 = v.step(eta, nu, tau, 0.1, (0.3, -0.4))
+    e2, n2 = v.step_reference(eta, nu, tau, 0.1, (0.3, -0.4))
+    np.testing.assert_allclose(np.concatenate([e1, n1]), np.concatenate([e2, n2]), rtol=1e-9, atol=1e-12)
+    with pytest.raises(ValueError, match="linear_damping must be one of"):
+        dataclasses.replace(rel, linear_damping="blended")

@@ -138,6 +138,13 @@ class VesselParams:
     wave_frequency : WaveFrequencyParams or None
         Added mass and damping at a wave frequency, for the first-order wave motion
         (:mod:`dp_core.wave_motion`); needed only when a scenario has waves.
+    linear_damping : str
+        What the linear damping ``D`` acts on: ``"relative"`` (the thesis's eq. 20,
+        ``D nu_r``: a steady current then loads the hull with ``D v_c`` on top of the
+        cross-flow drag, 134 kN in surge at 2 kn) or ``"absolute"`` (``D nu``: ``D`` read
+        as the low-frequency radiation/wave-drift damping of the vessel's own motion, the
+        current loading the hull through the cross-flow drag ``d(nu_r)`` alone, ITTC-sized
+        in surge).  See docs/decisions.md, 2026-12-15.
     """
 
     name: str
@@ -159,8 +166,11 @@ class VesselParams:
     area_lateral_wind: float
     x_g: float
     wave_frequency: WaveFrequencyParams | None = None
+    linear_damping: str = "relative"
 
     def __post_init__(self) -> None:
+        if self.linear_damping not in LINEAR_DAMPING:
+            raise ValueError(f"linear_damping must be one of {LINEAR_DAMPING}, got {self.linear_damping!r}")
         if not isinstance(self.name, str):
             raise ValueError(f"name must be a string, got {self.name!r}")
         for key in _SCALAR_FIELDS:
@@ -195,7 +205,7 @@ class VesselParams:
             value out of range, or an inertia matrix that is not symmetric
             positive definite.
         """
-        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency"])
+        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency", "linear_damping"])
         length = {k: sec.quantity(k, "length", gt=0.0) for k in ("lpp", "loa", "beam", "draft")}
         if length["loa"] < length["lpp"]:
             raise sec.error("loa", f"must be >= lpp ({length['lpp']:g} m), got {length['loa']:g} m")
@@ -218,6 +228,7 @@ class VesselParams:
         )
         return cls(
             wave_frequency=wave_frequency,
+            linear_damping=sec.string("linear_damping", "relative", choices=list(LINEAR_DAMPING)),
             name=sec.string("name"),
             mass=mass,
             x_g=x_g,
@@ -237,6 +248,9 @@ class VesselParams:
 
 
 ErrorFactory = Callable[[str, str], Exception]
+
+#: Values of ``VesselParams.linear_damping``.
+LINEAR_DAMPING = ("relative", "absolute")
 
 
 def _validated_inertia(
@@ -350,7 +364,13 @@ def _coriolis_from_inertia(m: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 def _make_fast_step(
-    m_c: np.ndarray, minv: np.ndarray, d: np.ndarray, kx: float, ky: float, kn: float
+    m_c: np.ndarray,
+    minv: np.ndarray,
+    d: np.ndarray,
+    kx: float,
+    ky: float,
+    kn: float,
+    absolute_damping: bool = False,
 ) -> Callable[..., tuple[float, float, float, float, float, float]]:
     """Build the float-only RK4 step as a closure over the matrix entries.
 
@@ -369,11 +389,12 @@ def _make_fast_step(
         s = sin(psi)
         ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
         vr = v - (c * ve - s * vn)
+        ul, vl = (u, v) if absolute_damping else (ur, vr)  # what D acts on (VesselParams.linear_damping)
         a1 = c11 * u + c12 * v + c13 * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
         a2 = c21 * u + c22 * v + c23 * r
-        fx = tx + a2 * r - (d11 * ur + d12 * vr + d13 * r) - kx * ur * abs(ur)
-        fy = ty - a1 * r - (d21 * ur + d22 * vr + d23 * r) - ky * vr * abs(vr)
-        fn = tn - (a2 * u - a1 * v) - (d31 * ur + d32 * vr + d33 * r) - kn2 * ur * vr
+        fx = tx + a2 * r - (d11 * ul + d12 * vl + d13 * r) - kx * ur * abs(ur)
+        fy = ty - a1 * r - (d21 * ul + d22 * vl + d23 * r) - ky * vr * abs(vr)
+        fn = tn - (a2 * u - a1 * v) - (d31 * ul + d32 * vl + d33 * r) - kn2 * ur * vr
         return (
             c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
             s * u + c * v,
@@ -449,7 +470,10 @@ class Vessel:
             half_rho * params.area_lateral_submerged * params.lpp * params.cn_max if self.nonlinear else 0.0
         )
         m_c = self.M if self.nonlinear else np.zeros((3, 3))
-        self._fast_step = _make_fast_step(m_c, self.Minv, self.D, self._kx, self._ky, self._kn)
+        self._absolute_damping = params.linear_damping == "absolute"
+        self._fast_step = _make_fast_step(
+            m_c, self.Minv, self.D, self._kx, self._ky, self._kn, self._absolute_damping
+        )
 
     # -- force terms (readable reference) -------------------------------------
     def coriolis(self, nu: np.ndarray) -> np.ndarray:
@@ -516,9 +540,10 @@ class Vessel:
     def _coriolis_force(self, nu: np.ndarray) -> np.ndarray:
         return self.coriolis(nu) @ nu
 
-    def _resistance(self, nu_r: np.ndarray) -> np.ndarray:
-        """``D nu_r + d(nu_r)``: the water-relative part of the left-hand side."""
-        return self.D @ nu_r + self.crossflow_drag(nu_r)
+    def _resistance(self, nu_r: np.ndarray, nu: np.ndarray | None = None) -> np.ndarray:
+        """``D nu_r + d(nu_r)`` (``D nu + d(nu_r)`` with ``linear_damping: absolute``)."""
+        lin = nu if (self._absolute_damping and nu is not None) else nu_r
+        return self.D @ lin + self.crossflow_drag(nu_r)
 
     # -- dynamics --------------------------------------------------------------
     def nu_dot(
@@ -531,7 +556,7 @@ class Vessel:
         nu = _array(nu, 3, "nu")
         tau = _array(tau, 3, "tau")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r))
+        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r, nu))
 
     def eta_dot(self, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """Kinematics ``eta_dot = R(psi) nu`` (eq. 2), (3,)."""
@@ -548,7 +573,7 @@ class Vessel:
         """
         nu = _array(nu, 3, "nu")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self._resistance(nu) - self._resistance(nu_r)
+        return self._resistance(nu, nu) - self._resistance(nu_r, nu)
 
     def kinetic_energy(self, nu: np.ndarray) -> float:
         """Kinetic energy ``1/2 nu^T M nu`` (J) including the added mass."""
