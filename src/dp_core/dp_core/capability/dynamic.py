@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -125,8 +126,13 @@ def run_jobs(jobs: list[tuple[CapabilitySpec, float, float]], workers: int) -> l
     if workers <= 1:
         return [direction_limit(j) for j in jobs]
     ctx = multiprocessing.get_context("fork")
+    out = []
     with ctx.Pool(workers) as pool:
-        return pool.map(direction_limit, jobs, chunksize=1)
+        for k, row in enumerate(pool.imap(direction_limit, jobs, chunksize=1)):
+            out.append(row)
+            msg = f"{row['direction_deg']:.0f} deg: {row['wind_speed_m_s']:.1f} m/s ({row['runs']} runs)"
+            print(f"  level 3: {k + 1}/{len(jobs)} directions, {msg}", file=sys.stderr, flush=True)
+    return out
 
 
 def level3(spec: CapabilitySpec, l1: dict[str, list[Level1Result]]) -> tuple[dict[str, list], list[str]]:
