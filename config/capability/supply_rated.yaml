@@ -19,6 +19,7 @@ capability:
     stop: {value: 350.0, unit: deg}
     step: {value: 10.0, unit: deg, source: "DNV-ST-0111 Level 1: 10 deg steps"}
   cases: [intact, azimuth_aft_failed, azimuth_fwd_failed]
+  thesis_check: ../scenarios/exp5_full_environment.yaml   # the thesis's 60 kn storm with these thrusters
   level3:
     enabled: true
     seeds: [1, 2, 3, 4, 5]

@@ -83,7 +83,7 @@ def test_lp_and_fast_feasibility_agree():
 
 def test_cli_writes_outputs(tmp_path):
     out = tmp_path / "cap"
-    assert main([str(RATED), "--out", str(out), "--no-level3"]) == 0
+    assert main([str(RATED), "--out", str(out), "--no-level3", "--no-thesis-check"]) == 0
     data = json.loads((out / "capability.json").read_text())
     assert set(data["level1"]) == {"intact", "azimuth_aft_failed", "azimuth_fwd_failed"}
     rows = data["level1"]["intact"]

@@ -1,4 +1,4 @@
-"""``dp-capability SPEC.yaml [--out DIR] [--no-level3]``: capability plots, JSON and report.
+"""``dp-capability SPEC.yaml [--out DIR] [--no-level3] [--no-thesis-check]``: capability outputs.
 
 Writes into ``--out`` (default ``results/capability``): ``level1_<case>.png``,
 ``level3_<case>.png`` (when Level 3 runs), ``capability.json``::
@@ -118,6 +118,18 @@ def write_report(out: Path, spec: CapabilitySpec, data: dict[str, Any]) -> None:
         "tunnel thrusters; the model has the thesis's two azimuths only.",
         "",
     ]
+    tc = data.get("thesis_check")
+    if tc:
+        lines += [
+            "## The thesis's storm with these thrusters",
+            "",
+            f"`{tc['scenario']}` (batch, its own seed) with `{spec.files['thrusters'].name}`: max "
+            f"horizontal error {tc['horizontal_max_m']:.2f} m, max heading error "
+            f"{tc['heading_max_deg']:.2f} deg, mean thrust fraction {tc['mean_fraction']:.2f}, peak "
+            f"{tc['peak_fraction']:.2f}: the vessel {'holds' if tc['holds'] else '**does not hold**'} "
+            "(< 10 m and < 5 deg, the thesis experiments' bound).",
+            "",
+        ]
     if data.get("level3"):
         lines += data["level3_report"]
     t = data["timing"]
@@ -125,7 +137,22 @@ def write_report(out: Path, spec: CapabilitySpec, data: dict[str, Any]) -> None:
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 
-def run(spec_path: Path, out: Path, level3: bool = True) -> dict[str, Any]:
+def thesis_check(spec: CapabilitySpec) -> dict[str, Any]:
+    """Run the spec's ``thesis_check`` scenario with the spec's thrusters (batch)."""
+    import dataclasses
+
+    from dp_core.simulate import Scenario, evaluate, simulate
+
+    sc = Scenario.load(spec.thesis_check)
+    sc = dataclasses.replace(sc, files={**sc.files, "thrusters": spec.files["thrusters"]})
+    m = evaluate(simulate(sc))
+    keys = ("horizontal_max_m", "heading_max_deg", "mean_fraction", "peak_fraction")
+    out: dict[str, Any] = {"scenario": spec.thesis_check.name, **{k: float(m[k]) for k in keys}}
+    out["holds"] = bool(m["horizontal_max_m"] < 10.0 and m["heading_max_deg"] < 5.0)
+    return out
+
+
+def run(spec_path: Path, out: Path, level3: bool = True, check: bool = True) -> dict[str, Any]:
     """Run the analysis of ``spec_path`` into ``out`` and return the JSON data."""
     spec = load_spec(spec_path)
     out.mkdir(parents=True, exist_ok=True)
@@ -138,6 +165,9 @@ def run(spec_path: Path, out: Path, level3: bool = True) -> dict[str, Any]:
         "level3": {},
         "timing": {"level1_wall_s": t1},
     }
+    if check and spec.thesis_check is not None:
+        data["thesis_check"] = thesis_check(spec)
+        data["timing"]["thesis_check_wall_s"] = time.perf_counter() - t0 - t1
     for case, rows in data["level1"].items():
         polar_plot(
             out / f"level1_{case}.png",
@@ -175,9 +205,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("spec", type=Path, help="capability spec YAML (config/capability/*.yaml)")
     ap.add_argument("--out", type=Path, default=Path("results/capability"))
     ap.add_argument("--no-level3", action="store_true", help="Level 1 only")
+    ap.add_argument("--no-thesis-check", action="store_true", help="skip the thesis_check run")
     a = ap.parse_args(argv)
     try:
-        data = run(a.spec, a.out, level3=not a.no_level3)
+        data = run(a.spec, a.out, level3=not a.no_level3, check=not a.no_thesis_check)
     except ConfigError as exc:
         print(str(exc).splitlines()[0], file=sys.stderr)
         return 2

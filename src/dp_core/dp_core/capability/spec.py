@@ -106,6 +106,7 @@ class CapabilitySpec:
     directions: np.ndarray  # rad, environment FROM, relative to the bow
     cases: tuple[str, ...]
     level3: Level3Spec = field(default_factory=Level3Spec)
+    thesis_check: Path | None = None
 
 
 def _file(sec: Section, base: Path, key: str) -> Path:
@@ -135,6 +136,7 @@ def load_spec(path: str | Path) -> CapabilitySpec:
             "directions",
             "cases",
             "level3",
+            "thesis_check",
         }
     )
     fs = sec.section("files")
@@ -201,4 +203,5 @@ def load_spec(path: str | Path) -> CapabilitySpec:
         directions=directions,
         cases=tuple(cases),
         level3=level3,
+        thesis_check=_file(sec, path.parent, "thesis_check") if "thesis_check" in sec else None,
     )
