@@ -30,3 +30,7 @@ capability:
     wind_fractions: [1.0, 0.85, 0.7, 0.55, 0.4]
     failure_time: {value: 600.0, unit: s, source: "thruster failure transient: unit lost mid-run"}
     workers: 2
+    # The PB200 GPS (3 m) and heading (2 deg) noise alone takes the LQG loop past a 5 m / 3 deg
+    # footprint in calm water (exp6: 8.8 m, 3.8 deg), so Level 3 measures the vessel and its
+    # control with exact position and heading, as capability studies assume a DP-grade reference.
+    sensor_noise: false

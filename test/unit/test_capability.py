@@ -157,4 +157,4 @@ def test_level3_scenario_is_the_spec_environment(tmp_path):
     hs, tp, cur = spec.table.at_wind(12.0)
     assert env.waves.params.hs == pytest.approx(hs) and env.waves.params.tp == pytest.approx(tp)
     assert env.current.params.speed == pytest.approx(cur)
-    assert sc.files["thrusters"].name == "supply_rated.yaml" and sc.sensor_noise and sc.seed == 3
+    assert sc.files["thrusters"].name == "supply_rated.yaml" and not sc.sensor_noise and sc.seed == 3

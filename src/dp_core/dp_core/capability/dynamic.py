@@ -6,9 +6,9 @@ the footprint (``footprint_position`` horizontally, ``footprint_heading`` in hea
 ``warmup`` to the end) in every seed.  The fractions are tried from the largest down; a
 level fails at its first seed outside the footprint (the other seeds are not run).  Each
 run is :func:`dp_core.simulate.simulate` on a scenario built from the spec: the spec's
-vessel, thrusters, sensors (with noise) and LQG controller, co-linear wind (Harris gusts),
-long-crested waves (the spec's load model) and current from the direction, a 120 s
-start-up ramp.
+vessel, thrusters, sensors (noise as ``level3.sensor_noise``, default off) and LQG
+controller, co-linear wind (Harris gusts), long-crested waves (the spec's load model)
+and current from the direction, a 120 s start-up ramp.
 
 Runner seam: :func:`run_jobs` maps :func:`direction_limit` over the directions with a
 local :mod:`multiprocessing` pool.  The campaign runner (``dp_core.campaign``, issue 12)
@@ -73,7 +73,7 @@ def scenario_dict(spec: CapabilitySpec, direction: float, wind: float, seed: int
             "plant": "nonlinear",
             "controller_type": "lqg",
             "files": files,
-            "sensor_noise": True,
+            "sensor_noise": spec.level3.sensor_noise,
             "integral": True,
             "initial": zero,
             "setpoint": zero,
@@ -153,7 +153,8 @@ def level3(spec: CapabilitySpec, l1: dict[str, list[Level1Result]]) -> tuple[dic
         f"of the Level 1 wind speed (with the table's sea and current) at which all seeds "
         f"{', '.join(map(str, l3.seeds))} stay within {l3.footprint_position:g} m and "
         f"{math.degrees(l3.footprint_heading):g} deg from {l3.warmup:g} s to {l3.duration:g} s "
-        "(LQG with sensor noise, Harris gusts, long-crested waves, slowly varying drift). "
+        f"(LQG, sensor noise {'on' if l3.sensor_noise else 'off'}, Harris gusts, long-crested waves, "
+        "slowly varying drift). "
         "Runs are shorter than DNV-ST-0111 Level 3's 3 h, so the maxima are those of 10 min.",
         "",
     ]

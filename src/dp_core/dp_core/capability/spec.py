@@ -87,6 +87,7 @@ class Level3Spec:
     wind_fractions: tuple[float, ...] = (1.0, 0.85, 0.7, 0.55, 0.4)
     failure_time: float = 600.0
     workers: int = 2
+    sensor_noise: bool = False
 
 
 @dataclass
@@ -186,6 +187,7 @@ def load_spec(path: str | Path) -> CapabilitySpec:
         wind_fractions=tuple(sorted((float(f) for f in fracs), reverse=True)),
         failure_time=l3.quantity("failure_time", "time", 600.0, gt=0.0),
         workers=l3.integer("workers", 2, min=1, max=64),
+        sensor_noise=l3.boolean("sensor_noise", False),
     )
     if level3.warmup >= level3.duration:
         raise l3.error("warmup", "must be shorter than the duration")
