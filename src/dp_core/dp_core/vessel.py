@@ -140,6 +140,13 @@ class VesselParams:
     wave_frequency : WaveFrequencyParams or None
         Added mass and damping at a wave frequency, for the first-order wave motion
         (:mod:`dp_core.wave_motion`); needed only when a scenario has waves.
+    linear_damping : str
+        What the linear damping ``D`` acts on: ``"relative"`` (the thesis's eq. 20,
+        ``D nu_r``: a steady current then loads the hull with ``D v_c`` on top of the
+        cross-flow drag, 134 kN in surge at 2 kn) or ``"absolute"`` (``D nu``: ``D`` read
+        as the low-frequency radiation/wave-drift damping of the vessel's own motion, the
+        current loading the hull through the cross-flow drag ``d(nu_r)`` alone, ITTC-sized
+        in surge).  See docs/decisions.md, 2026-12-15.
     """
 
     name: str
@@ -161,8 +168,11 @@ class VesselParams:
     area_lateral_wind: float
     x_g: float
     wave_frequency: WaveFrequencyParams | None = None
+    linear_damping: str = "relative"
 
     def __post_init__(self) -> None:
+        if self.linear_damping not in LINEAR_DAMPING:
+            raise ValueError(f"linear_damping must be one of {LINEAR_DAMPING}, got {self.linear_damping!r}")
         if not isinstance(self.name, str):
             raise ValueError(f"name must be a string, got {self.name!r}")
         for key in _SCALAR_FIELDS:
@@ -197,7 +207,7 @@ class VesselParams:
             value out of range, or an inertia matrix that is not symmetric
             positive definite.
         """
-        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency"])
+        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency", "linear_damping"])
         length = {k: sec.quantity(k, "length", gt=0.0) for k in ("lpp", "loa", "beam", "draft")}
         if length["loa"] < length["lpp"]:
             raise sec.error("loa", f"must be >= lpp ({length['lpp']:g} m), got {length['loa']:g} m")
@@ -220,6 +230,7 @@ class VesselParams:
         )
         return cls(
             wave_frequency=wave_frequency,
+            linear_damping=sec.string("linear_damping", "relative", choices=list(LINEAR_DAMPING)),
             name=sec.string("name"),
             mass=mass,
             x_g=x_g,
@@ -239,6 +250,9 @@ class VesselParams:
 
 
 ErrorFactory = Callable[[str, str], Exception]
+
+#: Values of ``VesselParams.linear_damping``.
+LINEAR_DAMPING = ("relative", "absolute")
 
 
 def _validated_inertia(
@@ -354,7 +368,13 @@ def _coriolis_from_inertia(m: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 def _make_fast_step(
-    m_c: np.ndarray, minv: np.ndarray, d: np.ndarray, kx: float, ky: float, kn: float
+    m_c: np.ndarray,
+    minv: np.ndarray,
+    d: np.ndarray,
+    kx: float,
+    ky: float,
+    kn: float,
+    absolute_damping: bool = False,
 ) -> Callable[..., tuple[float, float, float, float, float, float]]:
     """Build the float-only RK4 step (:func:`_rk4_step`) on the matrix entries.
 
@@ -363,7 +383,10 @@ def _make_fast_step(
     :meth:`Vessel.crossflow_drag` (zero for the linear model).
     """
     coef = np.ascontiguousarray(
-        np.concatenate([np.ravel(m_c[:2]), np.ravel(minv), np.ravel(d), [kx, ky, 2.0 * kn]]), dtype=float
+        np.concatenate(
+            [np.ravel(m_c[:2]), np.ravel(minv), np.ravel(d), [kx, ky, 2.0 * kn, float(absolute_damping)]]
+        ),
+        dtype=float,
     )
     coef.setflags(write=False)
 
@@ -375,16 +398,24 @@ def _make_fast_step(
 
 @jit
 def _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k):
-    """Right-hand side of eq. 18/20 on floats; ``k`` = C-inertia rows 1-2, M^-1, D, kx, ky, 2 kn."""
+    """Right-hand side of eq. 18/20 on floats.
+
+    ``k`` = C-inertia rows 1-2, M^-1, D, kx, ky, 2 kn, and 1.0 when D acts on the velocity
+    over ground (``linear_damping: absolute``), 0.0 when on the relative velocity.
+    """
     c = math.cos(psi)
     s = math.sin(psi)
     ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
     vr = v - (c * ve - s * vn)
+    if k[27] != 0.0:  # what D acts on (VesselParams.linear_damping)
+        ul, vl = u, v
+    else:
+        ul, vl = ur, vr
     a1 = k[0] * u + k[1] * v + k[2] * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
     a2 = k[3] * u + k[4] * v + k[5] * r
-    fx = tx + a2 * r - (k[15] * ur + k[16] * vr + k[17] * r) - k[24] * ur * abs(ur)
-    fy = ty - a1 * r - (k[18] * ur + k[19] * vr + k[20] * r) - k[25] * vr * abs(vr)
-    fn = tn - (a2 * u - a1 * v) - (k[21] * ur + k[22] * vr + k[23] * r) - k[26] * ur * vr
+    fx = tx + a2 * r - (k[15] * ul + k[16] * vl + k[17] * r) - k[24] * ur * abs(ur)
+    fy = ty - a1 * r - (k[18] * ul + k[19] * vl + k[20] * r) - k[25] * vr * abs(vr)
+    fn = tn - (a2 * u - a1 * v) - (k[21] * ul + k[22] * vl + k[23] * r) - k[26] * ur * vr
     return (
         c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
         s * u + c * v,
@@ -461,7 +492,10 @@ class Vessel:
             half_rho * params.area_lateral_submerged * params.lpp * params.cn_max if self.nonlinear else 0.0
         )
         m_c = self.M if self.nonlinear else np.zeros((3, 3))
-        self._fast_step = _make_fast_step(m_c, self.Minv, self.D, self._kx, self._ky, self._kn)
+        self._absolute_damping = params.linear_damping == "absolute"
+        self._fast_step = _make_fast_step(
+            m_c, self.Minv, self.D, self._kx, self._ky, self._kn, self._absolute_damping
+        )
 
     # -- force terms (readable reference) -------------------------------------
     def coriolis(self, nu: np.ndarray) -> np.ndarray:
@@ -528,9 +562,10 @@ class Vessel:
     def _coriolis_force(self, nu: np.ndarray) -> np.ndarray:
         return self.coriolis(nu) @ nu
 
-    def _resistance(self, nu_r: np.ndarray) -> np.ndarray:
-        """``D nu_r + d(nu_r)``: the water-relative part of the left-hand side."""
-        return self.D @ nu_r + self.crossflow_drag(nu_r)
+    def _resistance(self, nu_r: np.ndarray, nu: np.ndarray | None = None) -> np.ndarray:
+        """``D nu_r + d(nu_r)`` (``D nu + d(nu_r)`` with ``linear_damping: absolute``)."""
+        lin = nu if (self._absolute_damping and nu is not None) else nu_r
+        return self.D @ lin + self.crossflow_drag(nu_r)
 
     # -- dynamics --------------------------------------------------------------
     def nu_dot(
@@ -543,7 +578,7 @@ class Vessel:
         nu = _array(nu, 3, "nu")
         tau = _array(tau, 3, "tau")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r))
+        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r, nu))
 
     def eta_dot(self, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """Kinematics ``eta_dot = R(psi) nu`` (eq. 2), (3,)."""
@@ -560,7 +595,7 @@ class Vessel:
         """
         nu = _array(nu, 3, "nu")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self._resistance(nu) - self._resistance(nu_r)
+        return self._resistance(nu, nu) - self._resistance(nu_r, nu)
 
     def kinetic_energy(self, nu: np.ndarray) -> float:
         """Kinetic energy ``1/2 nu^T M nu`` (J) including the added mass."""
