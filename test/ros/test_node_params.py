@@ -16,8 +16,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 
@@ -161,8 +159,8 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
     ]
     probe = rclpy.create_node("qos_probe", context=context)
     # The two ends the graph leaves to users: a set-point publisher and a /diagnostics listener.
-    probe.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
-    probe.create_subscription(DiagnosticArray, "/diagnostics", lambda _: None, TOPICS["/diagnostics"].qos)
+    TOPICS.setpoint.publisher(probe)
+    TOPICS.diagnostics.subscription(probe, lambda _: None)
     try:
         deadline = time.monotonic() + 5.0
         checked = 0
@@ -170,7 +168,7 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
         while time.monotonic() < deadline:
             checked = 0
             seen = set()
-            for name in TOPICS:
+            for name in (t.resolved() for t in TOPICS.values()):
                 pubs = probe.get_publishers_info_by_topic(name)
                 subs = probe.get_subscriptions_info_by_topic(name)
                 for p in pubs:

@@ -1,4 +1,4 @@
-"""README's topic table is the graph's contract as built (dp_interfaces.topics)."""
+"""README's topic table is the graph's contract as built (dp_interfaces.topics), both name forms."""
 
 from __future__ import annotations
 
@@ -26,7 +26,9 @@ def test_every_topic_in_readme_with_its_type_and_qos() -> None:
     rows = _rows()
     assert set(rows) == set(TOPICS), "README topic table and dp_interfaces.topics differ"
     for name, topic in TOPICS.items():
-        _, msg_type, _, qos, _ = rows[name]
+        _, absolute, msg_type, _, qos, _ = rows[name]
+        assert absolute == topic.resolved("/"), (name, absolute)
+        assert name.startswith("/") == (name in ("/clock", "/diagnostics")), f"{name}: only these are global"
         assert msg_type == topic.type.replace("/msg/", "/"), name
         reliable = topic.qos.reliability == ReliabilityPolicy.RELIABLE
         assert qos.startswith("reliable" if reliable else "best effort"), (name, qos)

@@ -35,12 +35,11 @@ from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu, JointState, NavSatFix
+from sensor_msgs.msg import Imu, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
@@ -243,42 +242,57 @@ class ControllerNode(Node, ABC):
         self.compute_s = 0.0
         self.redesigns = 0
 
+        validated_subscription(self, TOPICS.gps, validate.validate_navsatfix, self._on_gps, self.diagnostics)
+        validated_subscription(self, TOPICS.imu, validate.validate_imu, self._on_gyro, self.diagnostics)
         validated_subscription(
             self,
-            NavSatFix,
-            "/dp/sensors/gps/fix",
-            validate.validate_navsatfix,
-            self._on_gps,
-            self.diagnostics,
-        )
-        validated_subscription(
-            self, Imu, "/dp/sensors/gyro/imu", validate.validate_imu, self._on_gyro, self.diagnostics
-        )
-        validated_subscription(
-            self,
-            Vector3Stamped,
-            "/dp/sensors/anemometer/wind",
+            TOPICS.apparent_wind,
             lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
             self._on_wind,
             self.diagnostics,
         )
         validated_subscription(
-            self, PoseStamped, "/dp/setpoint", validate.validate_pose, self._on_setpoint, self.diagnostics
+            self, TOPICS.setpoint, validate.validate_pose, self._on_setpoint, self.diagnostics
         )
-        self.pub_cmd = self.create_publisher(
-            JointState, "/dp/thrusters/command", TOPICS["/dp/thrusters/command"].qos
-        )
-        self.pub_est = self.create_publisher(
-            Odometry, "/dp/controller/estimate", TOPICS["/dp/controller/estimate"].qos
-        )
-        self.pub_tau = self.create_publisher(
-            WrenchStamped, "/dp/controller/tau", TOPICS["/dp/controller/tau"].qos
-        )
+        self.pub_cmd = TOPICS.command.publisher(self)
+        self.pub_est = TOPICS.estimate.publisher(self)
+        self.pub_tau = TOPICS.tau.publisher(self)
+        self.pub_setpoint = TOPICS.active_setpoint.publisher(self)  # ros: latched active set point
         self._timer = self.create_timer(self.dt / 4.0, self._on_timer)
         register_update_checks(self, [*file_specs, *common, *self._weight_specs], self._on_update)
         self.add_on_set_parameters_callback(self._check_design)
         self.sensor_timeout = self.values["sensor_timeout_s"]
         self.diagnostics.warn("waiting for the first GPS and gyro fixes")
+
+    # -- ros: active set point, republished latched; estimate covariance --------------
+    @property
+    def setpoint(self) -> np.ndarray | None:
+        """The set point held (NED eta), None before the first one; setting it republishes it.
+
+        Every change goes out on ``dp/controller/setpoint`` (transient-local), so a
+        recorder or viewer started at any time, or after the user's publisher has
+        gone, knows what the vessel is holding.
+        """
+        return self._setpoint
+
+    @setpoint.setter
+    def setpoint(self, value: np.ndarray | None) -> None:
+        self._setpoint = value
+        pub = getattr(self, "pub_setpoint", None)
+        if value is not None and pub is not None:
+            pub.publish(convert.pose_msg(value, self.get_clock().now()))
+
+    def estimate_covariance(self) -> tuple[np.ndarray, np.ndarray]:
+        """Covariance of the estimate ``(pose 3x3 of [north, east, psi], twist 3x3 of [u, v, r])``.
+
+        From the Kalman filter's error covariance, whose position axes are aligned
+        with the estimated heading: rotated into NED here.
+        """
+        P = self.controller.estimator.covariance
+        psi = float(self.controller.estimate[0][2])
+        c, s = math.cos(psi), math.sin(psi)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return R @ P[0:3, 0:3] @ R.T, P[3:6, 3:6].copy()
 
     # -- to implement ----------------------------------------------------------------
     @abstractmethod
@@ -440,7 +454,9 @@ class ControllerNode(Node, ABC):
         self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, alloc.angle, thrust, t))
         self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
         eta_hat, nu_hat = ctrl.estimate
-        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t))
+        self.pub_est.publish(
+            convert.odometry_msg(eta_hat, nu_hat, t, *self.estimate_covariance())
+        )  # ros: + cov
         self.pub_tau.publish(convert.wrench_msg(tau_d, t))
         self.cycles += 1
         self.late_cycles += int(late)

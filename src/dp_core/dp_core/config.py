@@ -116,6 +116,8 @@ def load_yaml(path: str | Path) -> Section:
         text = path.read_text()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.start}): not YAML") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -39,7 +39,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
-from dp_interfaces.topics import TOPICS
+from dp_interfaces.topics import TOPICS, Topic
 
 __all__ = [
     "ERROR",
@@ -57,6 +57,7 @@ __all__ = [
     "make_executor",
     "next_grid_instant",
     "prefer_sim_time",
+    "quiet_after_shutdown",
     "register_update_checks",
     "run_node",
     "sim_now",
@@ -70,7 +71,6 @@ _RCLError = _rclpy_impl.RCLError  # raised by rcl calls on a context that was sh
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
-_LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
 # Exit status of a node that refused to start (bad parameter or config file).
 EXIT_STARTUP_ERROR = 2
 
@@ -352,8 +352,7 @@ class Diagnostics:
         self._level = OK
         self._message = "starting"
         self._values: dict[str, str] = {}
-        topic = TOPICS["/diagnostics"]
-        self._pub = node.create_publisher(DiagnosticArray, topic.name, topic.qos)
+        self._pub = TOPICS.diagnostics.publisher(node)
         self._timer = node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def drop(self, reason: str, source: str = "") -> None:
@@ -377,13 +376,17 @@ class Diagnostics:
         """The node's own state (OK / WARN / ERROR and a message) until changed.
 
         A change of level is logged once (not every call: messages may carry
-        changing numbers such as an age).
+        changing numbers such as an age), at the logger level of the same name
+        (the line carries its level once: ``[WARN] ... message``).
         """
         if level != self._level:
-            if level != OK:
-                self._node.get_logger().warning(f"{_LEVEL_NAMES[level]}: {message}")
+            logger = self._node.get_logger()
+            if level == ERROR:
+                logger.error(message)
+            elif level == WARN:
+                logger.warning(message)
             else:
-                self._node.get_logger().info(f"OK: {message}")
+                logger.info(message)
         self._level, self._message = level, message
 
     def ok(self, message: str = "ok") -> None:
@@ -428,28 +431,29 @@ class Diagnostics:
 
 def validated_subscription(
     node: Node,
-    msg_type: type,
-    topic: str,
+    topic: Topic,
     validator: Callable[[Any], str | None],
     on_message: Callable[[Any], None],
     diagnostics: Diagnostics,
     qos: QoSProfile | None = None,
 ) -> Any:
-    """Subscribe to ``topic`` (QoS from the topic table unless given); drop and count bad messages.
+    """Subscribe to ``topic`` (a row of ``TOPICS``; its QoS unless given); drop and count bad messages.
 
-    ``on_message`` only ever sees messages for which ``validator`` returned None.
+    ``on_message`` only ever sees messages for which ``validator`` returned None; drops
+    are counted under the resolved name (``/vessel2/dp/vessel/odom``).
     """
-    if qos is None:
-        qos = TOPICS[topic].qos
+    source = [topic.name]
 
     def callback(msg: Any) -> None:
         reason = validator(msg)
         if reason is not None:
-            diagnostics.drop(reason, topic)
+            diagnostics.drop(reason, source[0])
             return
         on_message(msg)
 
-    return node.create_subscription(msg_type, topic, callback, qos)
+    sub = topic.subscription(node, callback, qos)
+    source[0] = sub.topic_name
+    return sub
 
 
 # -- main() ----------------------------------------------------------------------
@@ -531,6 +535,26 @@ def warn_unknown_overrides(node: Node) -> list[str]:
             f"ignoring unknown parameter '{name}' (not a parameter of {node.get_name()})"
         )
     return unknown
+
+
+def quiet_after_shutdown(node: Node, callback: Callable[..., Any]) -> Callable[..., Any]:
+    """``callback`` that ends silently if it fails because the node's context was shut down.
+
+    Ctrl-C shuts the context down between two callbacks or during one; a timer
+    callback that was publishing then raises from rcl, which the executor reports as
+    ``[FATAL] Exception in 'timers' callback`` with a trace, although the node is
+    only stopping. Errors while the context is still up propagate unchanged.
+    """
+
+    def guarded(*args: Any) -> Any:
+        try:
+            return callback(*args)
+        except Exception:
+            if node.context.ok():
+                raise
+            return None
+
+    return guarded
 
 
 def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

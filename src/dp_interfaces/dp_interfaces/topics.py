@@ -1,13 +1,24 @@
 """The graph's contract: topic names, message types, QoS profiles and frame ids.
 
-Every node takes its topic names and QoS from here, so publisher and
-subscriber of a topic always agree (DESIGN.md section 4).  The table is
-also the recorder's default topic list and README's topic table.
+Every node makes its publishers and subscriptions through the :class:`Topic`
+objects of :data:`TOPICS` (``TOPICS.odom.publisher(node)``,
+``TOPICS.command.subscription(node, callback)``), so publisher and subscriber
+of a topic always agree on name, type and QoS.  The table is also the
+recorder's default topic list and README's topic table.
+
+Names are relative (``dp/vessel/odom``): they resolve in the node's namespace,
+so ``--ros-args -r __ns:=/vessel2`` moves a whole vessel's graph to
+``/vessel2/dp/vessel/odom`` and two vessels can share one ROS domain.  Only
+``/clock`` (one sim time for everybody), ``/diagnostics`` and the tf topics
+are global, as in every ROS 2 system.
 """
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from rclpy.qos import (
     DurabilityPolicy,
@@ -30,9 +41,13 @@ __all__ = [
     "QOS_LATCHED",
     "QOS_SENSOR",
     "QOS_STATE",
+    "TF",
+    "TF_STATIC",
     "THRUSTER_NAMES",
     "TOPICS",
     "Topic",
+    "TopicTable",
+    "resolve",
 ]
 
 # Frame ids and joint names live in the rclpy-free frames module (dp_core's bag
@@ -77,22 +92,116 @@ QOS_CLOCK = QoSProfile(
 
 @dataclass(frozen=True)
 class Topic:
-    """One row of the topic table."""
+    """One row of the topic table, and the one way to publish or subscribe to it.
 
+    Attributes
+    ----------
+    key : str
+        Attribute name in :data:`TOPICS` (``odom``, ``command``, ...).
+    name : str
+        Relative name (``dp/vessel/odom``), or absolute for the global topics (``/clock``).
+    type : str
+        ROS type name, e.g. ``nav_msgs/msg/Odometry``.
+    qos : rclpy.qos.QoSProfile
+    sender : str
+        Node that publishes it (``user`` or ``all`` for the special cases).
+    receivers : tuple of str
+        Nodes that subscribe.
+    notes : str
+    """
+
+    key: str
     name: str
-    type: str  # ROS type name, e.g. "nav_msgs/msg/Odometry"
+    type: str
     qos: QoSProfile
-    publisher: str
-    subscribers: tuple[str, ...]
+    sender: str
+    receivers: tuple[str, ...]
     notes: str
 
+    @property
+    def is_global(self) -> bool:
+        """True for the topics that ignore the node namespace (``/clock``, ``/diagnostics``)."""
+        return self.name.startswith("/")
 
-TOPICS: dict[str, Topic] = {
-    t.name: t
-    for t in (
-        Topic("/clock", "rosgraph_msgs/msg/Clock", QOS_CLOCK, "vessel_plant", ("all",), "sim time"),
+    def resolved(self, namespace: str = "/") -> str:
+        """The absolute name in ``namespace`` (``/vessel2/dp/vessel/odom``; default ``/dp/vessel/odom``)."""
+        return resolve(self.name, namespace)
+
+    @property
+    def msg_class(self) -> type:
+        """The rclpy message class of :attr:`type` (imported on first use)."""
+        pkg, kind, name = self.type.split("/")
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+    def publisher(self, node: Any, qos: QoSProfile | None = None) -> Any:
+        """``node.create_publisher`` for this topic (QoS from the table unless given)."""
+        return node.create_publisher(self.msg_class, self.name, self.qos if qos is None else qos)
+
+    def subscription(
+        self, node: Any, callback: Callable[[Any], None], qos: QoSProfile | None = None, raw: bool = False
+    ) -> Any:
+        """``node.create_subscription`` for this topic; ``raw=True`` delivers the serialized CDR bytes."""
+        return node.create_subscription(
+            self.msg_class, self.name, callback, self.qos if qos is None else qos, raw=raw
+        )
+
+
+def resolve(name: str, namespace: str = "/") -> str:
+    """Absolute topic name of ``name`` in ``namespace`` (a name starting with ``/`` is returned as is)."""
+    if name.startswith("/"):
+        return name
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    return f"{ns}/{name}"
+
+
+class TopicTable(Mapping[str, Topic]):
+    """The topics by name (``TOPICS["dp/vessel/odom"]``) and by key (``TOPICS.odom``).
+
+    Iterating gives the names as written in the table (relative ones relative).
+    Lookup also takes a name's absolute form in the root namespace
+    (``TOPICS["/dp/vessel/odom"]``), which is how it appears in a bag of a
+    graph run without a namespace.
+    """
+
+    def __init__(self, topics: tuple[Topic, ...]) -> None:
+        self._by_name = {t.name: t for t in topics}
+        self._by_key = {t.key: t for t in topics}
+        if len(self._by_name) != len(topics) or len(self._by_key) != len(topics):
+            raise ValueError("topic names and keys must be unique")
+
+    def __getitem__(self, name: str) -> Topic:
+        topic = self._by_name.get(name)
+        if topic is None and name.startswith("/"):
+            topic = self._by_name.get(name[1:])
+        if topic is None:
+            raise KeyError(name)
+        return topic
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._by_name)
+
+    def __len__(self) -> int:
+        return len(self._by_name)
+
+    def __getattr__(self, key: str) -> Topic:
+        try:
+            return self.__dict__["_by_key"][key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+
+#: tf topics (global). tf2_msgs has no PyPI wheel, so no node publishes them over DDS;
+#: the recorder writes them into the bag and the Foxglove bridge serves them.
+TF = "/tf"
+TF_STATIC = "/tf_static"
+
+#: The graph's topics.
+TOPICS = TopicTable(
+    (
+        Topic("clock", "/clock", "rosgraph_msgs/msg/Clock", QOS_CLOCK, "vessel_plant", ("all",), "sim time"),
         Topic(
-            "/dp/vessel/odom",
+            "odom",
+            "dp/vessel/odom",
             "nav_msgs/msg/Odometry",
             QOS_STATE,
             "vessel_plant",
@@ -100,7 +209,8 @@ TOPICS: dict[str, Topic] = {
             "ground truth, map (ENU) / base_link (FLU)",
         ),
         Topic(
-            "/dp/vessel/odom_lf",
+            "odom_lf",
+            "dp/vessel/odom_lf",
             "nav_msgs/msg/Odometry",
             QOS_STATE,
             "vessel_plant",
@@ -109,7 +219,8 @@ TOPICS: dict[str, Topic] = {
             "wave-frequency motion), map (ENU) / base_link (FLU): where the wave and current loads act",
         ),
         Topic(
-            "/dp/thrusters/state",
+            "thruster_state",
+            "dp/thrusters/state",
             "sensor_msgs/msg/JointState",
             QOS_STATE,
             "vessel_plant",
@@ -117,7 +228,8 @@ TOPICS: dict[str, Topic] = {
             "actual azimuth angle (position, rad, FLU) and thrust (effort, N) after rate limits",
         ),
         Topic(
-            "/dp/disturbance/wind",
+            "wind",
+            "dp/disturbance/wind",
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
@@ -125,7 +237,8 @@ TOPICS: dict[str, Topic] = {
             "base_link (FLU)",
         ),
         Topic(
-            "/dp/disturbance/waves",
+            "waves",
+            "dp/disturbance/waves",
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
@@ -133,7 +246,8 @@ TOPICS: dict[str, Topic] = {
             "base_link (FLU), first-order wave load (drives the wave-frequency motion)",
         ),
         Topic(
-            "/dp/disturbance/wave_drift",
+            "wave_drift",
+            "dp/disturbance/wave_drift",
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
@@ -141,7 +255,8 @@ TOPICS: dict[str, Topic] = {
             "base_link (FLU), second-order mean and slowly varying wave drift",
         ),
         Topic(
-            "/dp/disturbance/current",
+            "current",
+            "dp/disturbance/current",
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
@@ -149,7 +264,8 @@ TOPICS: dict[str, Topic] = {
             "base_link (FLU), load due to the relative velocity",
         ),
         Topic(
-            "/dp/environment/wind",
+            "environment_wind",
+            "dp/environment/wind",
             "geometry_msgs/msg/Vector3Stamped",
             QOS_STATE,
             "disturbances",
@@ -157,7 +273,8 @@ TOPICS: dict[str, Topic] = {
             "ground truth: air velocity over ground (m/s), map (ENU)",
         ),
         Topic(
-            "/dp/sensors/anemometer/wind",
+            "apparent_wind",
+            "dp/sensors/anemometer/wind",
             "geometry_msgs/msg/Vector3Stamped",
             QOS_SENSOR,
             "anemometer",
@@ -165,7 +282,8 @@ TOPICS: dict[str, Topic] = {
             "apparent wind: air velocity relative to the vessel (m/s), anemometer_link (FLU)",
         ),
         Topic(
-            "/dp/sensors/gps/fix",
+            "gps",
+            "dp/sensors/gps/fix",
             "sensor_msgs/msg/NavSatFix",
             QOS_SENSOR,
             "gps",
@@ -173,7 +291,8 @@ TOPICS: dict[str, Topic] = {
             "geodetic, covariance from the noise model",
         ),
         Topic(
-            "/dp/sensors/gyro/imu",
+            "imu",
+            "dp/sensors/gyro/imu",
             "sensor_msgs/msg/Imu",
             QOS_SENSOR,
             "gyro",
@@ -181,7 +300,8 @@ TOPICS: dict[str, Topic] = {
             "orientation (ENU) + covariance; angular velocity and acceleration unknown (-1)",
         ),
         Topic(
-            "/dp/setpoint",
+            "setpoint",
+            "dp/setpoint",
             "geometry_msgs/msg/PoseStamped",
             QOS_LATCHED,
             "user",
@@ -189,7 +309,19 @@ TOPICS: dict[str, Topic] = {
             "transient-local; desired position/heading in map",
         ),
         Topic(
-            "/dp/thrusters/command",
+            "active_setpoint",
+            "dp/controller/setpoint",
+            "geometry_msgs/msg/PoseStamped",
+            QOS_LATCHED,
+            "lqg_controller",
+            ("bag_recorder",),
+            "transient-local; the set point the controller holds (the user's, or its first estimate "
+            "until one comes), republished on every change: recorders and viewers started at any "
+            "time get it",
+        ),
+        Topic(
+            "command",
+            "dp/thrusters/command",
             "sensor_msgs/msg/JointState",
             QOS_COMMAND,
             "lqg_controller",
@@ -197,7 +329,8 @@ TOPICS: dict[str, Topic] = {
             "names azimuth_aft, azimuth_fwd; position = angle (rad, FLU), effort = thrust (N)",
         ),
         Topic(
-            "/dp/controller/estimate",
+            "estimate",
+            "dp/controller/estimate",
             "nav_msgs/msg/Odometry",
             QOS_STATE,
             "lqg_controller",
@@ -205,7 +338,8 @@ TOPICS: dict[str, Topic] = {
             "Kalman estimate, map/base_link",
         ),
         Topic(
-            "/dp/controller/tau",
+            "tau",
+            "dp/controller/tau",
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "lqg_controller",
@@ -213,6 +347,7 @@ TOPICS: dict[str, Topic] = {
             "demanded generalized force, base_link (FLU)",
         ),
         Topic(
+            "diagnostics",
             "/diagnostics",
             "diagnostic_msgs/msg/DiagnosticArray",
             QOS_COMMAND,
@@ -221,4 +356,4 @@ TOPICS: dict[str, Topic] = {
             "sensor timeouts, saturation, dropped inputs",
         ),
     )
-}
+)

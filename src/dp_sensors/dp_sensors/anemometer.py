@@ -36,18 +36,19 @@ from dp_core.sensors import Anemometer, SensorParams
 from dp_interfaces import convert, frames, validate
 from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_MAP
 from dp_interfaces.node_util import ParamSpec, run_node, validated_subscription
+from dp_interfaces.topics import TOPICS
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["AnemometerNode", "main"]
 
-WIND_TOPIC = "/dp/environment/wind"
+WIND_TOPIC = TOPICS.environment_wind.name
 
 
 class AnemometerNode(SensorNode):
     """Anemometer node (node name ``anemometer``)."""
 
     NODE_NAME = "anemometer"
-    TOPIC = "/dp/sensors/anemometer/wind"
+    TOPIC = TOPICS.apparent_wind
     MSG_TYPE = Vector3Stamped
     DEFAULT_SEED = 13  # dp_core.simulate: seed * 1000 + 13
     DEFAULT_FRAME = FRAME_ANEMOMETER
@@ -58,8 +59,7 @@ class AnemometerNode(SensorNode):
         self._air: tuple[float, np.ndarray] | None = None  # (stamp s, [V_n, V_e])
         validated_subscription(
             self,
-            Vector3Stamped,
-            WIND_TOPIC,
+            TOPICS.environment_wind,
             lambda msg: validate.validate_vector3(msg, FRAME_MAP),
             self._on_wind,
             self.diagnostics,

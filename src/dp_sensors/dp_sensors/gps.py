@@ -29,6 +29,7 @@ from dp_core.sensors import Gps, SensorParams
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_GPS
 from dp_interfaces.node_util import ParamSpec, run_node
+from dp_interfaces.topics import TOPICS
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["GpsNode", "main"]
@@ -38,7 +39,7 @@ class GpsNode(SensorNode):
     """GPS receiver node (node name ``gps``)."""
 
     NODE_NAME = "gps"
-    TOPIC = "/dp/sensors/gps/fix"
+    TOPIC = TOPICS.gps
     MSG_TYPE = NavSatFix
     DEFAULT_SEED = 11  # dp_core.simulate: seed * 1000 + 11
     DEFAULT_FRAME = FRAME_GPS

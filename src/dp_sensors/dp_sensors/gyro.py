@@ -33,6 +33,7 @@ from dp_core.sensors import Gyro, SensorParams
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_IMU
 from dp_interfaces.node_util import ParamSpec, run_node
+from dp_interfaces.topics import TOPICS
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["GyroNode", "main"]
@@ -42,7 +43,7 @@ class GyroNode(SensorNode):
     """Gyrocompass node (node name ``gyro``)."""
 
     NODE_NAME = "gyro"
-    TOPIC = "/dp/sensors/gyro/imu"
+    TOPIC = TOPICS.imu
     MSG_TYPE = Imu
     DEFAULT_SEED = 12  # dp_core.simulate: seed * 1000 + 12
     DEFAULT_FRAME = FRAME_IMU

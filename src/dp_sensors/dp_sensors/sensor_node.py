@@ -48,12 +48,12 @@ from dp_interfaces.node_util import (
     sim_now,
     validated_subscription,
 )
-from dp_interfaces.topics import TOPICS
+from dp_interfaces.topics import TOPICS, Topic
 
 __all__ = ["PACKAGE", "SensorNode"]
 
 PACKAGE = "dp_sensors"
-ODOM_TOPIC = "/dp/vessel/odom"
+ODOM_TOPIC = TOPICS.odom.name
 DEFAULT_SENSORS_FILE = "sensors/pb200.yaml"
 _SEED_MAX = 2**31 - 1
 
@@ -72,7 +72,7 @@ class SensorNode(Node, ABC):
     """
 
     NODE_NAME: str
-    TOPIC: str
+    TOPIC: Topic
     MSG_TYPE: type
     DEFAULT_SEED: int
     DEFAULT_FRAME: str
@@ -108,14 +108,12 @@ class SensorNode(Node, ABC):
         self._truth: tuple[float, np.ndarray] | None = None  # (stamp s, eta)
         validated_subscription(
             self,
-            Odometry,
-            ODOM_TOPIC,
+            TOPICS.odom,
             validate.validate_odometry,
             self._on_odometry,
             self.diagnostics,
         )
-        topic = TOPICS[self.TOPIC]
-        self.publisher = self.create_publisher(self.MSG_TYPE, topic.name, topic.qos)
+        self.publisher = self.TOPIC.publisher(self)
         self._next_t = -math.inf
         self._timer = self.create_timer(0.25, self._on_timer)  # sim-time watchdog
         register_update_checks(self, [file_spec, *specs], self._on_update)

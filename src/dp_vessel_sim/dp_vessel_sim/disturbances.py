@@ -58,7 +58,6 @@ import math
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
@@ -150,22 +149,12 @@ class DisturbanceNode(Node):
         self.published = 0
 
         self.diagnostics = Diagnostics(self, "environment")
-        self.pubs = {
-            name: self.create_publisher(
-                WrenchStamped, f"/dp/disturbance/{name}", TOPICS[f"/dp/disturbance/{name}"].qos
-            )
-            for name in DEFAULT_RATES_HZ
-        }
-        self.pub_air = self.create_publisher(
-            Vector3Stamped, "/dp/environment/wind", TOPICS["/dp/environment/wind"].qos
-        )
-        validated_subscription(
-            self, Odometry, "/dp/vessel/odom", validate.validate_odometry, self._on_odom, self.diagnostics
-        )
+        self.pubs = {name: getattr(TOPICS, name).publisher(self) for name in DEFAULT_RATES_HZ}
+        self.pub_air = TOPICS.environment_wind.publisher(self)
+        validated_subscription(self, TOPICS.odom, validate.validate_odometry, self._on_odom, self.diagnostics)
         validated_subscription(
             self,
-            Odometry,
-            "/dp/vessel/odom_lf",
+            TOPICS.odom_lf,
             validate.validate_odometry,
             self._on_odom_lf,
             self.diagnostics,

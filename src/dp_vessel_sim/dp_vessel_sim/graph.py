@@ -13,6 +13,11 @@ Used by ``make demo``, the graph test and ``bench/graph_rtf.py``::
 
     python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \\
         --duration 600 --rtf 10 --out runs/demo
+
+With ``--namespace NS`` every node (and the monitor) runs in ``/NS``, so all the
+vessel's topics are ``/NS/dp/...``; a second graph with ``--namespace NS2
+--follow-clock`` in the same ``ROS_DOMAIN_ID`` adds a second vessel whose plant
+steps to the first one's ``/clock``.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from dp_core.config import ConfigError
 from dp_core.simulate import Scenario
 from dp_core.vessel import wrap_angle
 from dp_interfaces.process import NodeGroup, ros_env
@@ -77,6 +83,26 @@ class GraphRun:
             return math.nan
         (t0, w0), (t1, w1) = self.odom_wall[0], self.odom_wall[-1]
         return (t1 - t0) / max(1e-9, w1 - w0)
+
+
+def _domain_from_env() -> int | None:
+    """The user's ``ROS_DOMAIN_ID`` if set (and valid), else None."""
+    text = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    if not text:
+        return None
+    try:
+        domain = int(text)
+    except ValueError:
+        raise ConfigError(f"ROS_DOMAIN_ID={text!r}: must be an integer 0..232") from None
+    if not 0 <= domain <= 232:
+        raise ConfigError(f"ROS_DOMAIN_ID={text!r}: must be an integer 0..232")
+    return domain
+
+
+def _namespace(ns: str) -> str:
+    """``"vessel2"`` or ``"/vessel2"`` -> ``"/vessel2"``; ``""`` -> ``"/"``."""
+    ns = ns.strip().strip("/")
+    return "/" + ns if ns else "/"
 
 
 def _p(name: str, value: object) -> list[str]:
@@ -145,6 +171,10 @@ def run_graph(
     startup_timeout: float = 30.0,
     measure_latency: bool = False,
     inject: Callable[[object, float], None] | None = None,
+    namespace: str = "",
+    follow_clock: bool = False,
+    setpoint: Any = None,
+    foxglove_port: int | None = None,
 ) -> GraphRun:
     """Run the scenario's graph until the plant has simulated ``duration`` s.
 
@@ -159,7 +189,8 @@ def run_graph(
     rtf : float
         Real-time factor of the plant.
     domain_id : int, optional
-        ROS_DOMAIN_ID (default: a random one in 1..101).
+        ROS_DOMAIN_ID (default: the user's ``ROS_DOMAIN_ID``, else a random one in
+        1..101 so that unrelated runs do not meet).
     controller : {"lqg", "pid"}
         Which controller node to run.
     progress : callable, optional
@@ -170,10 +201,18 @@ def run_graph(
     inject : callable, optional
         Called as ``inject(monitor_node, sim_time)`` about every 0.1 s of wall time
         while the plant runs (tests use it to publish garbage into the graph).
+    namespace : str
+        ROS namespace of every node (``""``: the root namespace).
+    follow_clock : bool
+        The plant follows an existing ``/clock`` (another vessel's graph in the same
+        domain) instead of publishing one.
+    setpoint : array_like, shape (3,), optional
+        Set point [north, east, psi] (default: the scenario's).
+    foxglove_port : int, optional
+        Also start the ``foxglove_bridge`` node on this port (127.0.0.1).
     """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import Imu, JointState
 
@@ -182,10 +221,15 @@ def run_graph(
     from dp_interfaces.topics import TOPICS
 
     sc = Scenario.load(scenario_path)
+    sp = sc.setpoint if setpoint is None else np.asarray(setpoint, dtype=float)
+    ns = _namespace(namespace)
+    ns_args = [] if ns == "/" else ["-r", f"__ns:={ns}"]
     T = sc.duration if duration is None else float(duration)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     bag = out / "bag"
+    if domain_id is None:
+        domain_id = _domain_from_env()
     domain = random.randint(1, 101) if domain_id is None else domain_id
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env = ros_env(domain_id=domain)
@@ -197,10 +241,10 @@ def run_graph(
     # (timeout(1), a closed terminal, CI) must unwind through the ``finally`` below so
     # that every node process is stopped, never orphaned.
     previous = _raise_on_signals()
-    node = rclpy.create_node("dp_graph_monitor", context=context)
+    node = rclpy.create_node("dp_graph_monitor", namespace=ns, context=context)
     executor = make_executor(context)
     executor.add_node(node)
-    setpoint_pub = node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
+    setpoint_pub = TOPICS.setpoint.publisher(node)
     state: dict[str, object] = {"t": 0.0}
 
     def on_odom(msg: Odometry) -> None:
@@ -208,7 +252,7 @@ def run_graph(
             return  # somebody else's garbage on the topic: not the plant's ground truth
         eta, _ = convert.parse_odometry(msg)
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        e = eta - sc.setpoint
+        e = eta - sp
         state["t"] = t
         run.errors.append((t, math.hypot(e[0], e[1]), float(wrap_angle(e[2]))))
         run.poses.append((t, float(eta[0]), float(eta[1]), float(eta[2])))
@@ -228,13 +272,11 @@ def run_graph(
         for st in msg.status:
             run.diagnostics[st.name] = {kv.key: kv.value for kv in st.values} | {"_message": st.message}
 
-    node.create_subscription(Odometry, "/dp/vessel/odom", on_odom, TOPICS["/dp/vessel/odom"].qos)
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, TOPICS["/diagnostics"].qos)
+    TOPICS.odom.subscription(node, on_odom)
+    TOPICS.diagnostics.subscription(node, on_diag)
     if measure_latency:
-        node.create_subscription(Imu, "/dp/sensors/gyro/imu", on_gyro, TOPICS["/dp/sensors/gyro/imu"].qos)
-        node.create_subscription(
-            JointState, "/dp/thrusters/command", on_command, TOPICS["/dp/thrusters/command"].qos
-        )
+        TOPICS.imu.subscription(node, on_gyro)
+        TOPICS.command.subscription(node, on_command)
 
     def spin_for(seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -247,17 +289,23 @@ def run_graph(
         group.start(
             "dp_vessel_sim",
             "bag_recorder",
-            ros_args=[*_p("output", str(bag)), *_p("use_sim_time", False)],
+            ros_args=[*ns_args, *_p("output", str(bag)), *_p("use_sim_time", True)],
             # The recorder's reliable queues let it lag; the control loop must not.
             niceness=RECORDER_NICENESS,
         )
         args = node_arguments(sc, controller)
+        if foxglove_port is not None:
+            args["foxglove_bridge"] = (
+                "dp_vessel_sim",
+                "foxglove_bridge",
+                _p("port", int(foxglove_port)),
+            )
         for pkg, exe, ros_args in args.values():
-            group.start(pkg, exe, ros_args=ros_args)
+            group.start(pkg, exe, ros_args=[*ns_args, *ros_args])
         wanted = {*NODES_REQUIRED, f"{controller}_controller"}
         deadline = time.monotonic() + startup_timeout
         while True:
-            names = set(node.get_node_names())
+            names = {n for n, n_ns in node.get_node_names_and_namespaces() if n_ns == ns}
             dead = [p.exe for p in group.processes if not p.alive]
             if dead:
                 raise RuntimeError(
@@ -267,23 +315,28 @@ def run_graph(
             # only once its constructor has run (the controller designs its gains first).
             # Start the plant when every endpoint of the graph (except the plant's own) is
             # there, or the first samples go unheard.
-            if wanted <= names and not _missing_endpoints(node, controller):
+            if wanted <= names and not _missing_endpoints(node, controller, ns):
                 break
             if time.monotonic() > deadline:
-                missing = sorted(wanted - names) or _missing_endpoints(node, controller)
+                missing = sorted(wanted - names) or _missing_endpoints(node, controller, ns)
                 raise RuntimeError(f"nodes not up after {startup_timeout:g} s: {missing}")
             spin_for(0.2)
-        setpoint_pub.publish(convert.pose_msg(sc.setpoint, 0.0))
+        setpoint_pub.publish(convert.pose_msg(sp, 0.0))
         spin_for(1.0)  # let the recorder and controller match every publisher
         plant = group.start(
             "dp_vessel_sim",
             "vessel_plant",
             ros_args=[
+                *ns_args,
+                *_p("follow_clock", follow_clock),
                 *_p("scenario_file", str(sc.path.resolve())),
                 *_p("rtf", float(rtf)),
                 *_p("duration_s", float(T)),
                 # Its subscribers in the topic table, and this monitor.
-                *_p("wait_for_odom_subscribers", len(TOPICS["/dp/vessel/odom"].subscribers) + 1),
+                *_p(
+                    "wait_for_odom_subscribers",
+                    len(TOPICS.odom.receivers) + 1 + (foxglove_port is not None),
+                ),
             ],
         )
         budget = 60.0 + 3.0 * T / rtf
@@ -320,24 +373,28 @@ def run_graph(
     return run
 
 
-def _missing_endpoints(node: Any, controller: str) -> list[str]:
-    """Endpoints of the topic table not yet seen by ``node`` (the plant's excluded)."""
+def _missing_endpoints(node: Any, controller: str, namespace: str = "/") -> list[str]:
+    """Endpoints of the topic table in ``namespace`` not yet seen by ``node`` (the plant's excluded)."""
     from dp_interfaces.topics import TOPICS
 
     def actual(name: str) -> str:
         return f"{controller}_controller" if name == "lqg_controller" else name
 
+    def names(infos: Any) -> set[str]:
+        return {i.node_name for i in infos if i.node_namespace == namespace}
+
     missing = []
     for topic in TOPICS.values():
-        if topic.name in ("/clock", "/diagnostics"):
+        if topic.is_global:
             continue
-        pubs = {i.node_name for i in node.get_publishers_info_by_topic(topic.name)}
-        subs = {i.node_name for i in node.get_subscriptions_info_by_topic(topic.name)}
-        if topic.publisher not in ("vessel_plant", "user") and actual(topic.publisher) not in pubs:
-            missing.append(f"{actual(topic.publisher)} -> {topic.name}")
-        for sub in topic.subscribers:
+        name = topic.resolved(namespace)
+        pubs = names(node.get_publishers_info_by_topic(name))
+        subs = names(node.get_subscriptions_info_by_topic(name))
+        if topic.sender not in ("vessel_plant", "user") and actual(topic.sender) not in pubs:
+            missing.append(f"{actual(topic.sender)} -> {name}")
+        for sub in topic.receivers:
             if sub != "vessel_plant" and actual(sub) not in subs:
-                missing.append(f"{topic.name} -> {actual(sub)}")
+                missing.append(f"{name} -> {actual(sub)}")
     return missing
 
 
@@ -434,16 +491,54 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="output folder (default runs/<timestamp>)")
     ap.add_argument("--controller", choices=("lqg", "pid"), default="lqg")
     ap.add_argument("--analyze", action="store_true", help="run dp-analyze on the bag afterwards")
+    ap.add_argument(
+        "--namespace", default="", metavar="NS", help="ROS namespace of every node (topics /NS/dp/...)"
+    )
+    ap.add_argument(
+        "--follow-clock",
+        action="store_true",
+        help="follow the /clock of a graph already running in this ROS_DOMAIN_ID (a second vessel)",
+    )
+    ap.add_argument(
+        "--foxglove",
+        type=int,
+        default=None,
+        metavar="PORT",
+        help="also serve a live view on ws://127.0.0.1:PORT",
+    )
     a = ap.parse_args(argv)
-    sc = Scenario.load(a.scenario)
+    try:
+        sc = Scenario.load(a.scenario)
+        domain = _domain_from_env()
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     out = a.out or REPO / "runs" / time.strftime("%Y%m%d-%H%M%S")
     T = sc.duration if a.duration is None else a.duration
-    print(f"{sc.name}: {sc.description}; {T:g} s of sim time at rtf {a.rtf:g}, one process per node")
+    if domain is None:
+        domain = random.randint(1, 101)
+        where = f"ROS_DOMAIN_ID {domain} (random; set ROS_DOMAIN_ID to choose)"
+    else:
+        where = f"ROS_DOMAIN_ID {domain}"
+    print(f"{sc.name}: {sc.description}; {T:g} s of sim time at rtf {a.rtf:g}, one process per node, {where}")
     try:
-        run = run_graph(a.scenario, out, a.duration, a.rtf, controller=a.controller)
+        run = run_graph(
+            a.scenario,
+            out,
+            a.duration,
+            a.rtf,
+            domain_id=domain,
+            controller=a.controller,
+            namespace=a.namespace,
+            follow_clock=a.follow_clock,
+            foxglove_port=a.foxglove,
+        )
     except GraphInterrupted as exc:
         print(f"interrupted: every node stopped; partial bag in {out / 'bag'}", flush=True)
         return int(exc.code)
+    except RuntimeError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     print(f"all nodes stopped (exit codes {run.exit_codes}); wall time {run.wall_seconds:.1f} s")
     print(f"bag:     {run.bag}")
     print(f"logs:    {out / 'logs'}")

@@ -52,7 +52,6 @@ from typing import Any
 import numpy as np
 import rclpy
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -73,6 +72,7 @@ from dp_interfaces.node_util import (
     check_file,
     declare_parameters,
     installed_config,
+    quiet_after_shutdown,
     register_update_checks,
     run_node,
     validated_subscription,
@@ -156,6 +156,13 @@ def _specs() -> list[ParamSpec]:
             read_only=True,
         ),
         ParamSpec(
+            "follow_clock",
+            False,
+            "take sim time from an existing /clock (another vessel's plant in the same domain) "
+            "instead of publishing it: step to each clock message, never pace or hold sim time",
+            read_only=True,
+        ),
+        ParamSpec(
             "duration_s",
             0.0,
             "stop after this much sim time and exit (0 = run until shut down)",
@@ -218,27 +225,23 @@ class VesselPlant(Node):
         self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
 
         self.diagnostics = Diagnostics(self, "plant")
-        self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
-        self.pub_odom = self.create_publisher(Odometry, "/dp/vessel/odom", TOPICS["/dp/vessel/odom"].qos)
-        self.pub_odom_lf = self.create_publisher(
-            Odometry, "/dp/vessel/odom_lf", TOPICS["/dp/vessel/odom_lf"].qos
-        )
-        self.pub_state = self.create_publisher(
-            JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
-        )
+        self.follow_clock = p["follow_clock"]
+        self._clock_k: int | None = None  # step of the newest /clock followed
+        if self.follow_clock:
+            self.pub_clock = None
+            TOPICS.clock.subscription(self, self._on_clock)
+        else:
+            self.pub_clock = TOPICS.clock.publisher(self)
+        self.pub_odom = TOPICS.odom.publisher(self)
+        self.pub_odom_lf = TOPICS.odom_lf.publisher(self)
+        self.pub_state = TOPICS.thruster_state.publisher(self)
         validated_subscription(
-            self,
-            JointState,
-            "/dp/thrusters/command",
-            validate.validate_joint_state,
-            self._on_command,
-            self.diagnostics,
+            self, TOPICS.command, validate.validate_joint_state, self._on_command, self.diagnostics
         )
         for name in (*DISTURBANCES, WAVES):
             validated_subscription(
                 self,
-                WrenchStamped,
-                f"/dp/disturbance/{name}",
+                getattr(TOPICS, name),
                 validate.validate_wrench,
                 lambda msg, name=name: self._on_wrench(name, msg),
                 self.diagnostics,
@@ -249,7 +252,9 @@ class VesselPlant(Node):
         self._anchor_wall = time.monotonic()
         self._anchor_k = 0
         self._tick_period = max(0.001, min(0.02, self.dt / self.rtf))
-        self._timer = self.create_timer(self._tick_period, self._on_tick, clock=self._wall)
+        self._timer = self.create_timer(
+            self._tick_period, quiet_after_shutdown(self, self._on_tick), clock=self._wall
+        )
         if self.started:
             self._publish_clock()
             self._publish_state()
@@ -279,6 +284,9 @@ class VesselPlant(Node):
         self.cmd_time = self.t
         self.cmd_stamp = stamp_to_sec(msg.header.stamp)
 
+    def _on_clock(self, msg: ClockMsg) -> None:
+        self._clock_k = math.floor(stamp_to_sec(msg.clock) / self.dt + 1e-6)
+
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
         if name == WAVES and self.wave_motion is None:
@@ -307,7 +315,7 @@ class VesselPlant(Node):
 
     # -- stepping ----------------------------------------------------------------
     def _graph_ready(self) -> bool:
-        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in (*DISTURBANCES, WAVES))]
+        inputs = [TOPICS.command.name, *(getattr(TOPICS, name).name for name in (*DISTURBANCES, WAVES))]
         return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
             self.count_publishers(topic) > 0 for topic in inputs
         )
@@ -329,6 +337,8 @@ class VesselPlant(Node):
     def _on_tick(self) -> None:
         if self.finished:
             return
+        if self.follow_clock and self._clock_k is None:
+            return  # no /clock to follow yet
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the
@@ -343,10 +353,15 @@ class VesselPlant(Node):
                     "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
+            if self.follow_clock:
+                self.k = self._clock_k  # join the other vessel's sim time where it is
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
-        due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
+        if self.follow_clock:
+            due = self._clock_k
+        else:
+            due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
         n = due - self.k
         if n > MAX_CATCH_UP_STEPS:
             # Cannot keep up: run what we can and re-anchor (achieved rtf is reported).
@@ -402,6 +417,8 @@ class VesselPlant(Node):
             self._publish_state()
 
     def _publish_clock(self) -> None:
+        if self.pub_clock is None:
+            return  # following another plant's /clock
         msg = ClockMsg()
         msg.clock = convert.time_msg(self.t)
         self.pub_clock.publish(msg)
