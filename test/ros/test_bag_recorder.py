@@ -49,7 +49,8 @@ STREAMS = {
 TICKS = round(SECONDS * RATE_HZ)
 SIM_T0 = 5000.0  # /clock (s) at the first tick, in the use_sim_time run
 LEAD_TICKS = 10  # ticks published before the streams start (discovery settles, /clock arrives)
-EXPECTED = {name: len(range(0, TICKS, k)) for name, (_, k) in STREAMS.items()} | {"/dp/setpoint": 1}
+SETPOINT = "/dp/controller/setpoint"  # latched, as the controller republishes its set point
+EXPECTED = {name: len(range(0, TICKS, k)) for name, (_, k) in STREAMS.items()} | {SETPOINT: 1}
 
 
 def _message(cls, k: int):
@@ -113,8 +114,8 @@ class _Publisher:
             name: self.node.create_publisher(cls, name, TOPICS[name].qos)
             for name, (cls, _) in STREAMS.items()
         }
-        self.setpoint = self.node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
-        self.clock = self.node.create_publisher(Clock, "/clock", TOPICS["/clock"].qos)
+        self.setpoint = TOPICS.active_setpoint.publisher(self.node)
+        self.clock = TOPICS.clock.publisher(self.node)
 
     def wait_matched(self, proc: NodeProcess, timeout: float = 20.0) -> None:
         deadline = time.monotonic() + timeout
@@ -160,7 +161,7 @@ def _record(
         time.sleep(0.5)  # let the last reliable samples arrive
         hashes = {
             name: str(pub.node.get_publishers_info_by_topic(name)[0].topic_type_hash)
-            for name in (*STREAMS, "/dp/setpoint")
+            for name in (*STREAMS, SETPOINT)
         }
         os.killpg(proc.pid, stop_signal)
         assert proc.wait(10.0) == 0, proc.log_text()
@@ -180,14 +181,21 @@ def test_sigint_closes_a_complete_bag_that_every_reader_decodes(domain, tmp_path
     meta = _metadata(bag)
     assert meta["version"] == 9 and meta["storage_identifier"] == "mcap"
     by_topic = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
-    assert set(by_topic) == set(TOPICS)  # default: every topic of the graph
+    # default: every topic of the graph but the user's set point (the controller republishes it), + tf
+    assert set(by_topic) == {t.resolved() for t in TOPICS.values() if t.key != "setpoint"} | {
+        "/tf",
+        "/tf_static",
+    }
+    assert meta["ros_distro"] == "jazzy"
+    assert by_topic["/tf"]["message_count"] == EXPECTED["/dp/vessel/odom"]
+    assert by_topic["/tf_static"]["message_count"] == 1
     for name, n in EXPECTED.items():
         assert by_topic[name]["message_count"] == n, (name, proc.log_text())
         # The embedded type hash is the one the publisher advertises on DDS.
         assert by_topic[name]["topic_metadata"]["type_description_hash"] == hashes[name]
     sensor = by_topic["/dp/sensors/gps/fix"]["topic_metadata"]["offered_qos_profiles"][0]
     assert sensor["reliability"] == "best_effort"
-    latched = by_topic["/dp/setpoint"]["topic_metadata"]["offered_qos_profiles"][0]
+    latched = by_topic[SETPOINT]["topic_metadata"]["offered_qos_profiles"][0]
     assert latched["durability"] == "transient_local"
 
     # rosbags: every message decodes; counts and contents as published.
@@ -209,9 +217,16 @@ def test_sigint_closes_a_complete_bag_that_every_reader_decodes(domain, tmp_path
         summary = reader.get_summary()
         assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
         assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+        for c in summary.channels.values():  # rosbag2's MCAP channel metadata
+            assert c.metadata["topic_type_hash"].startswith("RIHS01_"), c.topic
+            if c.topic in hashes:
+                assert c.metadata["topic_type_hash"] == hashes[c.topic], c.topic
         for _, channel, _, decoded in reader.iter_decoded_messages():
             mcap_counts[channel.topic] = mcap_counts.get(channel.topic, 0) + 1
-            assert decoded.header is not None
+            if channel.topic in ("/tf", "/tf_static"):
+                assert decoded.transforms[0].header.frame_id in ("map", "base_link")
+            else:
+                assert decoded.header is not None
     assert {k: mcap_counts.get(k, 0) for k in EXPECTED} == EXPECTED
     assert "closed" in proc.log_text()
 

@@ -1,19 +1,33 @@
 """Record the graph's topics into a rosbag2 MCAP bag (DESIGN.md section 8).
 
-The ``bag_recorder`` node subscribes to every topic of
-:data:`dp_interfaces.topics.TOPICS` (or the list in its ``topics`` parameter)
-with raw subscriptions, so each message is stored as the serialized CDR bytes
-that arrived, untouched.  The bag is written with ``rosbags``: a rosbag2
-directory with ``metadata.yaml`` version 9 and one ``.mcap`` file whose
-schemas carry the full ``ros2msg`` message definitions of ROS 2 Jazzy (so
-MCAP tools such as Foxglove and PlotJuggler, and ``dp-analyze``, decode it
-without the message packages; the tests check it with mcap-ros2-support) and
-whose channels carry the offered QoS profiles (the topic table's).
+The ``bag_recorder`` node subscribes to the topics of
+:data:`dp_interfaces.topics.TOPICS` (all but the user's ``dp/setpoint``, whose
+latched value the controller republishes on ``dp/controller/setpoint``; or
+the list in its ``topics`` parameter) in its own namespace, with raw
+subscriptions, so each message is stored as the serialized CDR bytes that
+arrived, untouched, under its resolved name (``/vessel2/dp/vessel/odom``).
+The bag is written by :class:`dp_interfaces.bagfile.BagWriter`: a rosbag2
+directory with ``metadata.yaml`` version 9 (``ros_distro: jazzy``) and one
+``.mcap`` file whose schemas carry the full ``ros2msg`` definitions of
+ROS 2 Jazzy and whose channels carry the offered QoS profiles and the
+RIHS01 ``topic_type_hash`` (from rosbags' Jazzy typestore: the hashes the
+message packages advertise on DDS).
 
-Each message is stamped with its receive time on the node clock: wall time by
-default (as ``ros2 bag record`` does), simulated time when ``use_sim_time`` is
-true.  SIGINT and SIGTERM close the bag cleanly (MCAP footer and
-``metadata.yaml`` written) and the per-topic message counts are logged.
+Besides the topics it writes ``/tf`` (``map`` -> ``base_link`` from each
+ground-truth odometry message) and ``/tf_static`` (``base_link`` -> every
+sensor frame; the sensors are modelled at the body origin, so these are
+identities) as ``tf2_msgs/msg/TFMessage`` serialized with rosbags, so rviz
+and Foxglove place the vessel on playback.  In a namespace the child frames
+carry it as a prefix (``vessel2/base_link``).
+
+Log time is the node clock: sim time by default (``use_sim_time`` true, like
+the other nodes and ``ros2 bag record --use-sim-time``), so log times and
+header stamps share one time base.  Crash safety: the open chunk is closed
+and handed to the operating system every 0.5 s of log time and every wall
+second, so SIGKILL loses at most that (``dp-bag recover`` then rebuilds the
+summary and ``metadata.yaml``).  SIGINT and SIGTERM close the bag cleanly.
+On a write error (full disk) the recorder logs one ERROR, stops writing and
+closes what it had written readably, counting what it drops.
 
 Parameters
 ----------
@@ -21,28 +35,30 @@ output : str
     Bag directory to create (must not exist); empty (the default) means
     ``runs/<UTC time>/bag`` relative to the working directory.
 topics : string array
-    Topic names to record, each a key of ``TOPICS``; default all of them.
+    Topic names to record (as in ``TOPICS``, relative; ``/dp/...`` accepted).
+tf : bool
+    Write ``/tf`` and ``/tf_static``.
 use_sim_time : bool
-    Standard ROS parameter.
+    Standard ROS parameter (default true here).
 
 Run with ``ros2 run dp_vessel_sim bag_recorder`` (or the project's own
-starter); on a full ROS 2 install ``ros2 bag record -s mcap <topics>``
-produces a bag of the same layout.
+starter); on a full ROS 2 install ``ros2 bag record -s mcap --use-sim-time
+<topics>`` produces a bag of the same layout.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import importlib
 import sys
 from functools import partial
 from pathlib import Path
 
 import rclpy
+import yaml
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosbags.interfaces import (
-    Connection,
     Qos,
     QosDurability,
     QosHistory,
@@ -50,11 +66,20 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
-from dp_interfaces.node_util import Diagnostics, ParamSpec, StartupError, declare_parameters, run_node
-from dp_interfaces.topics import TOPICS, Topic
+from dp_interfaces.bagfile import BagFileError, BagWriter
+from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP
+from dp_interfaces.node_util import (
+    Diagnostics,
+    ParamSpec,
+    StartupError,
+    declare_parameters,
+    prefer_sim_time,
+    run_node,
+)
+from dp_interfaces.topics import QOS_LATCHED, QOS_STATE, TF, TF_STATIC, TOPICS, Topic
 
 __all__ = ["PARAMS", "BagRecorder", "RecorderError", "default_output", "main", "to_rosbags_qos"]
 
@@ -81,9 +106,15 @@ def _check_topics(names: list) -> str | None:
     unknown = [n for n in names if n not in TOPICS]
     if unknown:
         return f"unknown topic {unknown[0]!r}; allowed: {', '.join(TOPICS)}"
-    if len(set(names)) != len(names):
+    if len({TOPICS[n].name for n in names}) != len(names):
         return "each topic may be listed once"
     return None
+
+
+#: Recorded by default: every topic but the user's set point, which the controller
+#: republishes latched (dp/controller/setpoint). Not subscribing to it leaves the
+#: controller its only subscriber, so ``ros2 topic pub -w 1`` waits for the controller.
+DEFAULT_TOPICS = [name for name, t in TOPICS.items() if t.key != "setpoint"]
 
 
 def _check_output(path: str) -> str | None:
@@ -104,12 +135,17 @@ PARAMS = (
     ),
     ParamSpec(
         "topics",
-        list(TOPICS),
-        f"topics to record, any of: {', '.join(TOPICS)}",
+        DEFAULT_TOPICS,
+        f"topics to record, any of: {', '.join(TOPICS)} (relative to the node namespace)",
         read_only=True,
         check=_check_topics,
     ),
+    ParamSpec("tf", True, "also write /tf (map -> base_link) and /tf_static (sensor frames)", read_only=True),
 )
+#: Sensor frames under base_link in /tf_static (the sensor models measure at the body origin).
+SENSOR_FRAMES = (FRAME_GPS, FRAME_IMU, FRAME_ANEMOMETER)
+#: Open chunk closed at least this often (log time, ns) and every wall second.
+CHUNK_SPAN_NS = 500_000_000
 
 
 def _qos_time(duration) -> QosTime:  # rclpy.duration.Duration
@@ -144,14 +180,8 @@ def _subscription_qos(qos: QoSProfile) -> QoSProfile:
     )
 
 
-def _message_class(type_name: str) -> type:
-    """Python message class of ``pkg/msg/Type`` (no rosidl_runtime_py wheel exists)."""
-    pkg, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
-
-
 class BagRecorder(Node):
-    """Node that writes raw messages of the chosen topics into an MCAP bag.
+    """Node that writes raw messages of the chosen topics (and /tf) into an MCAP bag.
 
     Parameters
     ----------
@@ -168,71 +198,139 @@ class BagRecorder(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        prefer_sim_time(self)
         values = declare_parameters(self, PARAMS)
         output = values["output"] or default_output()
         reason = _check_output(output)
         if reason is not None:
             raise RecorderError(f"{NODE_NAME}: parameter 'output': {reason}")
         self.path = Path(output)
-        self._topics = [TOPICS[n] for n in values["topics"]]
-        self._writer: Writer | None = self._open_writer(self.path)
-        self._connections: dict[str, Connection] = {}
+        self._topics: list[Topic] = [TOPICS[n] for n in values["topics"]]
+        try:
+            self._writer: BagWriter | None = BagWriter(self.path, chunk_span_ns=CHUNK_SPAN_NS)
+        except BagFileError as exc:
+            raise RecorderError(f"{NODE_NAME}: parameter 'output': {exc}") from None
+        self._channels: dict[str, int] = {}
         self.counts: dict[str, int] = {}
         self.write_errors = 0
+        self.dropped_after_error = 0
         self._diag = Diagnostics(self, str(self.path))
-        typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        ns = self.get_namespace().strip("/")
+        self._frame_prefix = f"{ns}/" if ns else ""
+        self._tf = bool(values["tf"])
+        self._tf_static_written = False
         try:
             for topic in self._topics:
-                self._add_topic(topic, typestore)
+                self._add_topic(topic)
+            if self._tf:
+                self._tf_channel = self._add_channel(TF, "tf2_msgs/msg/TFMessage", QOS_STATE)
+                self._tf_static_channel = self._add_channel(TF_STATIC, "tf2_msgs/msg/TFMessage", QOS_LATCHED)
+                self._odom_name = TOPICS.odom.resolved(self.get_namespace())
+            self._writer.flush()  # schemas and channels on disk before the first message
         except BaseException:
             self.close()  # leave a valid (empty) bag, not a half-written one
             raise
+        # Wall-clock flush: the open chunk reaches the disk even while sim time stands still.
+        self._flush_timer = self.create_timer(1.0, self._flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._diag.ok("recording")
         self.get_logger().info(f"recording {len(self._topics)} topics into {self.path}")
 
     # -- set-up -------------------------------------------------------------
-    @staticmethod
-    def _open_writer(path: Path) -> Writer:
-        try:
-            writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
-            writer.open()
-        except (WriterError, OSError) as exc:
-            raise RecorderError(f"{NODE_NAME}: parameter 'output': cannot create bag {path}: {exc}") from None
-        return writer
+    def _add_channel(self, name: str, msgtype: str, qos: QoSProfile) -> int:
+        # msgdef and RIHS01 hash from the Jazzy typestore: the schema embeds the full
+        # ros2msg definition, the hash is the one the message package advertises.
+        msgdef, _ = self._typestore.generate_msgdef(msgtype, ros_version=2)
+        qos_yaml = yaml.safe_dump(dump_qos_v9([to_rosbags_qos(qos)]), sort_keys=False).strip()
+        cid = self._writer.add_topic(name, msgtype, msgdef, self._typestore.hash_rihs01(msgtype), qos_yaml)
+        self._channels[name] = cid
+        self.counts[name] = 0
+        return cid
 
-    def _add_topic(self, topic: Topic, typestore) -> None:
-        # msgdef and RIHS01 hash come from the Jazzy typestore (add_connection
-        # generates them): the schema embeds the full ros2msg definition.
-        self._connections[topic.name] = self._writer.add_connection(
-            topic.name,
-            topic.type,
-            typestore=typestore,
-            offered_qos_profiles=[to_rosbags_qos(topic.qos)],
-        )
-        self.counts[topic.name] = 0
-        self._diag.set_value(topic.name, 0)
-        self.create_subscription(
-            _message_class(topic.type),
-            topic.name,
-            partial(self._on_message, topic.name),
-            _subscription_qos(topic.qos),
-            raw=True,
-        )
+    def _add_topic(self, topic: Topic) -> None:
+        resolved = topic.resolved(self.get_namespace())
+        self._add_channel(resolved, topic.type, topic.qos)
+        self._diag.set_value(resolved, 0)
+        topic.subscription(self, partial(self._on_message, resolved), _subscription_qos(topic.qos), raw=True)
 
     # -- recording ----------------------------------------------------------
     def _on_message(self, name: str, data: bytes) -> None:
         if self._writer is None:
+            self.dropped_after_error += 1
             return
         stamp = self.get_clock().now().nanoseconds
         try:
-            self._writer.write(self._connections[name], stamp, data)
-        except (WriterError, OSError) as exc:
-            self.write_errors += 1
-            self._diag.drop(f"write failed: {exc}", name)
-            self._diag.error("messages could not be written (see the dropped counts)")
+            if self._tf and name == self._odom_name:
+                self._write_tf(stamp, data)
+            self._writer.write(self._channels[name], stamp, data)
+        except OSError as exc:
+            self._write_failed(exc)
             return
         self.counts[name] += 1
         self._diag.set_value(name, self.counts[name])
+
+    def _write_tf(self, stamp: int, odom_cdr: bytes) -> None:
+        ts = self._typestore
+        try:
+            odom = ts.deserialize_cdr(odom_cdr, "nav_msgs/msg/Odometry")
+        except Exception:  # somebody else's garbage on the odometry topic: no transform from it
+            return
+        tfm = ts.types["tf2_msgs/msg/TFMessage"]
+        tr = ts.types["geometry_msgs/msg/TransformStamped"]
+        tf = ts.types["geometry_msgs/msg/Transform"]
+        vec = ts.types["geometry_msgs/msg/Vector3"]
+        quat = ts.types["geometry_msgs/msg/Quaternion"]
+        hdr = ts.types["std_msgs/msg/Header"]
+        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        base = self._frame_prefix + FRAME_BASE
+        if not self._tf_static_written:
+            statics = [
+                tr(
+                    header=hdr(stamp=odom.header.stamp, frame_id=base),
+                    child_frame_id=self._frame_prefix + frame,
+                    transform=tf(
+                        translation=vec(x=0.0, y=0.0, z=0.0), rotation=quat(x=0.0, y=0.0, z=0.0, w=1.0)
+                    ),
+                )
+                for frame in SENSOR_FRAMES
+            ]
+            self._writer.write(
+                self._tf_static_channel,
+                stamp,
+                bytes(ts.serialize_cdr(tfm(transforms=statics), tfm.__msgtype__)),
+            )
+            self.counts[TF_STATIC] += 1
+            self._tf_static_written = True
+        msg = tfm(
+            transforms=[
+                tr(
+                    header=hdr(stamp=odom.header.stamp, frame_id=FRAME_MAP),
+                    child_frame_id=base,
+                    transform=tf(
+                        translation=vec(x=p.x, y=p.y, z=p.z), rotation=quat(x=q.x, y=q.y, z=q.z, w=q.w)
+                    ),
+                )
+            ]
+        )
+        self._writer.write(self._tf_channel, stamp, bytes(ts.serialize_cdr(msg, tfm.__msgtype__)))
+        self.counts[TF] += 1
+
+    def _flush(self) -> None:
+        if self._writer is None:
+            return
+        try:
+            self._writer.flush()
+        except OSError as exc:
+            self._write_failed(exc)
+
+    def _write_failed(self, exc: OSError) -> None:
+        """Full disk or another write error: one ERROR, stop writing, keep the rest readable."""
+        writer, self._writer = self._writer, None
+        self.write_errors += 1
+        reason = exc.strerror or str(exc)
+        kept = writer.fail(reason) if writer is not None else ""
+        self.get_logger().error(f"cannot write {self.path}: {reason}; recording stopped, {kept}")
+        self._diag.error(f"recording stopped: {reason}")
 
     def destroy_node(self) -> None:
         """Close the bag first, then destroy the node (``run_node`` calls this on shutdown)."""
@@ -240,17 +338,24 @@ class BagRecorder(Node):
         super().destroy_node()
 
     def close(self) -> None:
-        """Close the bag (MCAP footer, ``metadata.yaml``) and log the counts; idempotent."""
+        """Close the bag (summary, ``metadata.yaml``) and log the counts; idempotent."""
         writer, self._writer = self._writer, None
-        if writer is None:
-            return
-        writer.close()
-        per_topic = ", ".join(f"{name} {n}" for name, n in self.counts.items())
         # After a signal the context is shut down and /rosout is gone: log locally.
         logger = self.get_logger() if self.context.ok() else rclpy.logging.get_logger(f"{NODE_NAME}.close")
+        if writer is not None:
+            try:
+                writer.close()
+            except OSError as exc:
+                self.write_errors += 1
+                kept = writer.fail(exc.strerror or str(exc))
+                logger.error(f"cannot close {self.path}: {exc.strerror or exc}; {kept}")
+                return
+        elif not self.write_errors:
+            return
+        per_topic = ", ".join(f"{name} {n}" for name, n in self.counts.items())
         logger.info(
             f"closed {self.path}: {sum(self.counts.values())} messages ({per_topic}); "
-            f"{self.write_errors} write errors"
+            f"{self.write_errors} write errors, {self.dropped_after_error} messages dropped after it"
         )
 
 
