@@ -20,6 +20,7 @@ setup(
         "console_scripts": [
             "dp-batch = dp_core.cli:batch_main",
             "dp-analyze = dp_core.analysis:main",
+            "dp-bag = dp_core.analysis.bag_tool:main",
         ],
     },
 )

@@ -513,7 +513,10 @@ def recover(path: str | os.PathLike[str]) -> RecoverResult:
                 elif opcode in (Opcode.HEADER, Opcode.METADATA):
                     good = f.tell()
                 elif opcode == Opcode.DATA_END:
-                    complete = True
+                    f.seek(-len(MAGIC), os.SEEK_END)
+                    complete = f.read(len(MAGIC)) == MAGIC and f.tell() > start + len(MAGIC)
+                    if not complete:  # cut inside the summary: rebuild it from here
+                        good = start
                     break
                 else:  # an attachment or something unknown in the data section: keep it
                     good = f.tell()
