@@ -268,3 +268,74 @@ def test_analysis_topic_table_matches_the_graph():
     for spec in STANDARD_TOPICS:
         assert spec.name in TOPICS, spec.name
         assert TOPICS[spec.name].type == spec.type, spec.name
+
+
+def test_sigkill_loses_only_the_open_chunk_and_recover_restores_the_bag(domain, tmp_path):
+    """SIGKILL the recorder mid-stream (sim time from /clock); ``dp-bag recover`` makes it readable."""
+    from dp_core.analysis.bag_tool import main as bag_main
+
+    bag = tmp_path / "bag"
+    pub = _Publisher(domain)
+    proc = None
+    try:
+        proc = _start_recorder(domain, bag, tmp_path / "recorder.log", ("-p", "use_sim_time:=true"))
+        pub.wait_matched(proc)
+        pub.publish_all(sim_time=True)
+        last_sim_ns = round((SIM_T0 + (TICKS - 1) / RATE_HZ) * 1e9)
+        time.sleep(0.3)  # the messages reach the recorder (not its disk: the open chunk stays open)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(10.0)
+    finally:
+        if proc is not None:
+            proc.stop()
+        pub.close()
+    assert not (bag / "metadata.yaml").exists()
+    assert bag_main(["recover", str(bag)]) == 0
+    meta = _metadata(bag)
+    assert meta["ros_distro"] == "jazzy"
+    with AnyReader([bag]) as reader:
+        stamps = [t for c, t, _ in reader.messages() if c.topic in STREAMS]
+    with open(bag / "bag.mcap", "rb") as fh:
+        assert sum(1 for _ in make_reader(fh).iter_messages()) == meta["message_count"]
+    # Lost: at most the open chunk (0.5 s of log time) plus the /clock resolution (one tick).
+    assert stamps and (last_sim_ns - max(stamps)) * 1e-9 <= 0.5 + 1.0 / RATE_HZ + 1e-6
+
+
+def test_full_disk_one_error_no_traceback_bag_readable(domain, tmp_path):
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)], capture_output=True)
+    if res.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.decode().strip()}")
+    pub = _Publisher(domain)
+    proc = None
+    try:
+        proc = _start_recorder(domain, mnt / "bag", tmp_path / "recorder.log", ("-p", "use_sim_time:=false"))
+        pub.wait_matched(proc)
+        big = JointState()
+        big.name = ["azimuth_aft", "azimuth_fwd"]
+        big.position = [0.0] * 2000  # 16 kB per message: 2 MiB in about 130
+        big.effort = [1.0, 2.0]
+        end = time.monotonic() + 30.0
+        while "recording stopped" not in proc.log_text() and time.monotonic() < end:
+            for _ in range(20):
+                pub.pubs["/dp/thrusters/command"].publish(big)
+            time.sleep(0.05)
+        for _ in range(50):  # more after the error: dropped, counted, nothing buffered
+            pub.pubs["/dp/thrusters/command"].publish(big)
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(10.0) == 0, proc.log_text()
+        log = proc.log_text()
+        assert log.count("[ERROR]") == 1, log
+        assert "Traceback" not in log and "recording stopped" in log, log
+        with AnyReader([mnt / "bag"]) as reader:
+            n = sum(1 for c, _, _ in reader.messages() if c.topic == "/dp/thrusters/command")
+        assert n > 0
+    finally:
+        if proc is not None:
+            proc.stop()
+        pub.close()
+        subprocess.run(["umount", "-l", str(mnt)], check=False)

@@ -329,8 +329,13 @@ class BagRecorder(Node):
         self.write_errors += 1
         reason = exc.strerror or str(exc)
         kept = writer.fail(reason) if writer is not None else ""
-        self.get_logger().error(f"cannot write {self.path}: {reason}; recording stopped, {kept}")
-        self._diag.error(f"recording stopped: {reason}")
+        if writer is not None:  # what is on disk, not what arrived (the open chunk is lost)
+            by_id = {cid: name for name, cid in self._channels.items()}
+            self.counts = {name: 0 for name in self._channels}
+            for cid, n in writer.index.counts.items():
+                self.counts[by_id[cid]] = n
+        # One ERROR line (the diagnostics state change logs it).
+        self._diag.error(f"cannot write {self.path}: {reason}; recording stopped, {kept}")
 
     def destroy_node(self) -> None:
         """Close the bag first, then destroy the node (``run_node`` calls this on shutdown)."""
