@@ -344,7 +344,7 @@ def test_missing_topics_give_what_they_can(tmp_path, capsys):
     assert code == 0, err
     missing = [line for line in err.splitlines() if "missing topic" in line]
     expected = [
-        "/dp/setpoint",
+        "/dp/controller/setpoint",
         "/dp/controller/estimate",
         "/dp/sensors/gps/fix",
         "/dp/sensors/gyro/imu",

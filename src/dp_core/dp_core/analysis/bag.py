@@ -1,12 +1,24 @@
-"""Read a rosbag2 bag (MCAP) into NED time series, with rosbags (no rclpy).
+"""Read a rosbag2 bag (MCAP or SQLite) into NED time series, with rosbags (no rclpy).
 
 Every standard topic of the graph (DESIGN.md section 4) is read into a
-:class:`Series`: time (s, from each message's ``header.stamp``, relative to
-the first ground-truth stamp) and a value matrix in dp_core's conventions
-(NED, body FRD, FRD azimuth angles), converted on the way in by
-:mod:`dp_interfaces.frames`, the project's one place for frame conversions.
-The bag's receive timestamps are used only for a topic whose stamps are all
-zero, and that is said in :attr:`BagData.notes`.
+:class:`Series`: time (s, relative to the first ground-truth stamp) and a
+value matrix in dp_core's conventions (NED, body FRD, FRD azimuth angles),
+converted on the way in by :mod:`dp_interfaces.frames`, the project's one
+place for frame conversions.
+
+One time base everywhere: the messages' ``header.stamp`` (sim time in a
+graph run).  A message stamped zero (``ros2 topic pub`` leaves stamps zero)
+is placed at its log time mapped onto the stamps through the ground truth's
+(log time, stamp) pairs, so it lands where it arrived whatever clock the
+recorder used; rates are computed from the same times.  Topics the analysis
+does not use are counted from the bag's metadata, never opened (a bag with
+service events or unknown types reads), and a message that fails to
+deserialize is dropped and counted, not fatal.
+
+The set point is the controller's latched ``/dp/controller/setpoint`` (what
+it held), else the user's ``/dp/setpoint``.  ``topic_map`` maps other names
+onto the standard ones; a bag whose standard topics all sit under one
+namespace (``/vessel2/dp/vessel/odom``) is mapped automatically.
 
 The topic names and types below mirror ``dp_interfaces.topics.TOPICS``
 (which imports rclpy, so it is not imported here); a test checks that the
@@ -16,13 +28,13 @@ has the same layout and reads the same way.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from dp_interfaces.frames import (
@@ -152,12 +164,20 @@ STANDARD_TOPICS: tuple[TopicSpec, ...] = (
         "no ground truth: no pose, error or track figures, no error metrics",
     ),
     TopicSpec(
-        "/dp/setpoint",
+        "/dp/controller/setpoint",
         "geometry_msgs/msg/PoseStamped",
         "setpoint",
         ("north", "east", "psi"),
         _pose_row,
-        "no set point: the first ground-truth pose is used as the set point",
+        "no set point (nor the user's /dp/setpoint): errors are measured from the first ground-truth pose",
+    ),
+    TopicSpec(
+        "/dp/setpoint",
+        "geometry_msgs/msg/PoseStamped",
+        "setpoint_user",
+        ("north", "east", "psi"),
+        _pose_row,
+        "no user set point (the controller's /dp/controller/setpoint is what counts)",
     ),
     TopicSpec(
         "/dp/controller/estimate",
@@ -233,6 +253,8 @@ STANDARD_TOPICS: tuple[TopicSpec, ...] = (
     ),
 )
 _SPEC_BY_NAME = {s.name: s for s in STANDARD_TOPICS}
+#: Read only for their rate (no series): /clock on its own sim time.
+_RATE_ONLY = {"/clock": "rosgraph_msgs/msg/Clock"}
 
 
 @dataclass
@@ -289,6 +311,7 @@ class _Raw:
     rows: list[list[float]] = field(default_factory=list)
     bad: int = 0
     first_error: str = ""
+    undecodable: int = 0
 
 
 def _one_line(exc: BaseException) -> str:
@@ -297,16 +320,20 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _bag_path(path: Path) -> Path:
-    """The path rosbags opens: a rosbag2 directory or a single ``.mcap`` file."""
+    """The path rosbags opens: a rosbag2 directory, or a single ``.mcap`` / ``.db3`` file."""
     if not path.exists():
         raise BagError(f"{path}: no such file or directory")
     if path.is_dir():
         if not (path / "metadata.yaml").exists():
+            if any(path.glob("*.mcap")):
+                raise BagError(
+                    f"{path}: no metadata.yaml (a recording that was killed?): run `dp-bag recover {path}`"
+                )
             raise BagError(f"{path}: not a rosbag2 bag (no metadata.yaml in the directory)")
         return path
-    if path.suffix != ".mcap":
-        raise BagError(f"{path}: not a rosbag2 bag (give the bag directory or its .mcap file)")
-    # A bag's own .mcap: open the directory, so metadata.yaml is read too.
+    if path.suffix not in (".mcap", ".db3"):
+        raise BagError(f"{path}: not a rosbag2 bag (give the bag directory or its .mcap or .db3 file)")
+    # A bag's own storage file: open the directory, so metadata.yaml is read too.
     if (path.parent / "metadata.yaml").exists():
         return path.parent
     return path
@@ -317,57 +344,115 @@ def _stamp_ns(msg: Any) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def _read(path: Path) -> tuple[dict[str, _Raw], dict[str, tuple[str, list[int]]], list[str]]:
-    """Iterate the bag once: rows of standard topics, receive times of every topic."""
+def _namespace_map(names: set[str]) -> tuple[dict[str, str], str | None]:
+    """Auto topic map for a bag whose standard topics all sit under one namespace."""
+    if any(n in names for n in _SPEC_BY_NAME):
+        return {}, None
+    prefixes = {n[: -len(std)] for n in names for std in _SPEC_BY_NAME if n.endswith(std) and n != std}
+    if len(prefixes) > 1:
+        raise BagError(
+            f"standard topics under several namespaces ({', '.join(sorted(prefixes))}): "
+            "choose one with --namespace NS or --topic-map"
+        )
+    if not prefixes:
+        return {}, None
+    (prefix,) = prefixes
+    return {prefix + std: std for std in (*_SPEC_BY_NAME, *_RATE_ONLY)}, prefix
+
+
+def _read(
+    path: Path, topic_map: Mapping[str, str]
+) -> tuple[dict[str, _Raw], dict[str, tuple[str, int]], dict[str, list[int]], dict[str, str], list[str]]:
+    """Iterate the needed connections once: rows of standard topics, stamps of the rate-only ones."""
     raws: dict[str, _Raw] = {}
-    stamps: dict[str, tuple[str, list[int]]] = {}
+    counts: dict[str, tuple[str, int]] = {}  # bag topic -> (type, count from the index)
+    rate_stamps: dict[str, list[int]] = {}
     notes: list[str] = []
-    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        wanted: set[int] = set()
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(path) as reader:
+        names = {c.topic for c in reader.connections}
+        mapping = dict(topic_map)
+        if not mapping:
+            mapping, prefix = _namespace_map(names)
+            if prefix is not None:
+                notes.append(f"standard topics found under the namespace {prefix}: read as the standard ones")
+        wanted = []
+        std_of: dict[int, str] = {}
         for conn in reader.connections:
-            stamps.setdefault(conn.topic, (conn.msgtype, []))
-            spec = _SPEC_BY_NAME.get(conn.topic)
+            prev = counts.get(conn.topic, (conn.msgtype, 0))
+            counts[conn.topic] = (conn.msgtype, prev[1] + int(conn.msgcount))
+            std = mapping.get(conn.topic, conn.topic)
+            spec = _SPEC_BY_NAME.get(std)
             if spec is None:
+                if _RATE_ONLY.get(std) == conn.msgtype:
+                    wanted.append(conn)
+                    std_of[conn.id] = std
+                    rate_stamps.setdefault(std, [])
                 continue
             if conn.msgtype != spec.type:
                 notes.append(f"topic {conn.topic} has type {conn.msgtype}, expected {spec.type}: ignored")
                 continue
-            raws.setdefault(conn.topic, _Raw(spec))
-            wanted.add(conn.id)
-        for conn, received, rawdata in reader.messages():
-            stamps[conn.topic][1].append(received)
-            raw = raws.get(conn.topic)
-            if raw is None or conn.id not in wanted:
+            raws.setdefault(std, _Raw(spec))
+            wanted.append(conn)
+            std_of[conn.id] = std
+        for conn, received, rawdata in reader.messages(connections=wanted) if wanted else ():
+            std = std_of[conn.id]
+            try:
+                msg = typestore.deserialize_cdr(rawdata, conn.msgtype)
+            except Exception as exc:  # a damaged or foreign message: drop it, count it
+                raw = raws.get(std)
+                if raw is not None:
+                    raw.undecodable += 1
+                    raw.first_error = raw.first_error or _one_line(exc)
                 continue
-            msg = reader.deserialize(rawdata, conn.msgtype)
+            if std in rate_stamps:
+                c = msg.clock
+                rate_stamps[std].append(int(c.sec) * 1_000_000_000 + int(c.nanosec))
+                continue
+            raw = raws[std]
             try:
                 row = raw.spec.extract(msg)
-            except ValueError as exc:  # e.g. a JointState without the azimuth names
+            except (ValueError, AttributeError, TypeError) as exc:  # e.g. a JointState without the names
                 raw.bad += 1
                 raw.first_error = raw.first_error or _one_line(exc)
                 continue
             raw.stamps.append(_stamp_ns(msg))
             raw.received.append(int(received))
             raw.rows.append([float(v) for v in row])
-    return raws, stamps, notes
+    return raws, counts, rate_stamps, mapping, notes
 
 
-def _series(raw: _Raw, t0_ns: int, use_received: bool) -> Series:
-    base = np.asarray(raw.received if use_received else raw.stamps, dtype=np.int64)
+def _log_to_stamp(raws: dict[str, _Raw]) -> Callable[[np.ndarray], np.ndarray]:
+    """Map log times onto the header-stamp time base through the ground truth's pairs."""
+    odom = raws.get("/dp/vessel/odom")
+    if odom is not None:
+        st = np.asarray(odom.stamps, dtype=np.int64)
+        rc = np.asarray(odom.received, dtype=np.int64)
+        ok = st != 0
+        if np.count_nonzero(ok) >= 2:
+            order = np.argsort(rc[ok], kind="stable")
+            x, y = rc[ok][order].astype(float), st[ok][order].astype(float)
+            return lambda r: np.interp(np.asarray(r, dtype=float), x, y).astype(np.int64)
+    return lambda r: np.asarray(r, dtype=np.int64)
+
+
+def _series(raw: _Raw, t0_ns: int, base: np.ndarray) -> Series:
     values = np.asarray(raw.rows, dtype=float).reshape(len(raw.rows), len(raw.spec.columns))
     order = np.argsort(base, kind="stable")
     t = (base[order] - t0_ns).astype(float) * 1e-9
     return Series(t, values[order], raw.spec.columns)
 
 
-def load_bag(path: str | Path) -> BagData:
+def load_bag(path: str | Path, topic_map: Mapping[str, str] | None = None) -> BagData:
     """Read the standard topics of a rosbag2 bag into NED time series.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        A rosbag2 bag directory (``metadata.yaml`` + ``.mcap``) or one
-        ``.mcap`` file.
+        A rosbag2 bag directory (``metadata.yaml`` + ``.mcap`` or ``.db3``),
+        or one ``.mcap`` / ``.db3`` file.
+    topic_map : mapping, optional
+        Bag topic name -> standard name (``{"/v2/dp/vessel/odom": "/dp/vessel/odom"}``).
 
     Returns
     -------
@@ -382,46 +467,55 @@ def load_bag(path: str | Path) -> BagData:
     path = Path(path)
     opened = _bag_path(path)
     try:
-        raws, received, notes = _read(opened)
-    except BagError:
-        raise
+        raws, counts, rate_stamps, mapping, notes = _read(opened, topic_map or {})
+    except BagError as exc:
+        raise BagError(f"{path}: {exc}") from None
     except Exception as exc:  # rosbags raises many kinds on damaged files; all are "corrupt"
         raise BagError(f"{path}: cannot read bag (truncated or corrupt?): {_one_line(exc)}") from None
 
     for raw in raws.values():
+        if raw.undecodable:
+            notes.append(
+                f"{raw.spec.name}: dropped {raw.undecodable} message(s) that could not be deserialized "
+                f"({raw.first_error})"
+            )
         if raw.bad:
             notes.append(
                 f"{raw.spec.name}: dropped {raw.bad} message(s) that could not be used ({raw.first_error})"
             )
-    # Time base: header stamps, unless a topic's stamps are all zero (never set).
-    use_received = {}
+    # One time base: header stamps; zero stamps placed by their log time mapped onto it.
+    to_stamp = _log_to_stamp(raws)
+    bases: dict[str, np.ndarray] = {}
     for name, raw in raws.items():
-        use_received[name] = bool(raw.rows) and not any(raw.stamps)
-        if use_received[name]:
-            notes.append(f"{name}: header stamps are all zero; the bag receive time is used instead")
+        st = np.asarray(raw.stamps, dtype=np.int64)
+        zero = st == 0
+        if np.any(zero):
+            st = np.where(zero, to_stamp(np.asarray(raw.received, dtype=np.int64)), st)
+            notes.append(
+                f"{name}: {int(np.count_nonzero(zero))} message(s) stamped zero, placed at their log time"
+            )
+        bases[name] = st
 
-    def first(name: str) -> int | None:
-        raw = raws.get(name)
-        if raw is None or not raw.rows:
-            return None
-        return min(raw.received if use_received[name] else raw.stamps)
-
-    firsts = [f for f in (first(n) for n in raws) if f is not None]
+    firsts = [int(b.min()) for b in bases.values() if b.size]
     if not firsts:
-        have = ", ".join(sorted(received)) or "none"
+        have = ", ".join(sorted(counts)) or "none"
         raise BagError(f"{path}: no usable standard topic in the bag (topics: {have})")
-    odom_first = first("/dp/vessel/odom")
-    t0_ns = odom_first if odom_first is not None else min(firsts)
+    odom_base = bases.get("/dp/vessel/odom")
+    t0_ns = int(odom_base.min()) if odom_base is not None and odom_base.size else min(firsts)
 
     series: dict[str, Series] = {}
     missing: list[str] = []
     for spec in STANDARD_TOPICS:
         raw = raws.get(spec.name)
         if raw is None or not raw.rows:
-            state = "absent" if spec.name not in received else "no usable message"
+            if spec.key == "setpoint_user":
+                continue  # optional: the controller's set point is the one that counts
+            state = "absent" if raw is None else "no usable message"
+            if spec.key == "setpoint" and raws.get("/dp/setpoint") is not None and raws["/dp/setpoint"].rows:
+                continue  # the user's set point stands in (below)
             missing.append(f"missing topic {spec.name} ({spec.type}, {state}): {spec.used_for}")
             continue
-        s = _series(raw, t0_ns, use_received[spec.name])
+        s = _series(raw, t0_ns, bases[spec.name])
         finite = np.all(np.isfinite(s.values), axis=1)
         if not np.all(finite):
             notes.append(f"{spec.name}: dropped {int(np.sum(~finite))} message(s) with non-finite values")
@@ -430,13 +524,22 @@ def load_bag(path: str | Path) -> BagData:
             missing.append(f"missing topic {spec.name} ({spec.type}, no finite message): {spec.used_for}")
             continue
         series[spec.key] = s
+    if "setpoint" not in series and "setpoint_user" in series:
+        series["setpoint"] = series["setpoint_user"]
+        notes.append("set point from the user's /dp/setpoint (no /dp/controller/setpoint in the bag)")
 
     topics = {}
-    for name, (msgtype, times) in sorted(received.items()):
-        spec = _SPEC_BY_NAME.get(name)
+    for name, (msgtype, count) in sorted(counts.items()):
+        std = mapping.get(name, name)
+        spec = _SPEC_BY_NAME.get(std)
         s = series.get(spec.key) if spec is not None else None
-        t = s.t if s is not None else np.asarray(times, dtype=float) * 1e-9
-        topics[name] = TopicInfo(msgtype, len(times), _rate(t))
+        if s is not None:
+            rate = _rate(s.t)
+        elif std in rate_stamps:
+            rate = _rate(np.asarray(rate_stamps[std], dtype=float) * 1e-9)
+        else:
+            rate = None  # not opened: counted from the index only
+        topics[name] = TopicInfo(msgtype, count, rate)
     return BagData(opened if opened.is_dir() else path, t0_ns, series, topics, missing, notes)
 
 

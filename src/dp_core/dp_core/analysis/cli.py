@@ -62,6 +62,19 @@ def _parser() -> argparse.ArgumentParser:
         help=f"sensor YAML whose GPS datum converts fixes to NED (default {DEFAULT_SENSORS})",
     )
     p.add_argument(
+        "--topic-map",
+        action="append",
+        default=[],
+        metavar="FROM=TO",
+        help="read bag topic FROM as the standard topic TO (repeatable): /v2/dp/vessel/odom=/dp/vessel/odom",
+    )
+    p.add_argument(
+        "--namespace",
+        metavar="NS",
+        help="read the standard topics under /NS (a vessel of a namespaced graph); found automatically "
+        "when the bag holds one namespace only",
+    )
+    p.add_argument(
         "--datum",
         metavar="LAT,LON[,H]",
         help="GPS datum in degrees (and metres), instead of the one in the sensor file",
@@ -110,6 +123,23 @@ def _frame(args: argparse.Namespace, notes: list[str]) -> LocalFrame | None:
     return frame
 
 
+def _topic_map(args: argparse.Namespace) -> dict[str, str]:
+    """Bag name -> standard name from --topic-map and --namespace."""
+    from dp_core.analysis.bag import STANDARD_TOPICS
+
+    mapping: dict[str, str] = {}
+    if args.namespace:
+        ns = "/" + args.namespace.strip("/")
+        mapping.update({ns + s.name: s.name for s in STANDARD_TOPICS})
+        mapping[ns + "/clock"] = "/clock"  # harmless: /clock is global
+    for item in args.topic_map:
+        src, sep, dst = item.partition("=")
+        if not sep or not src.startswith("/") or not dst.startswith("/"):
+            raise _UsageError(f"--topic-map: expected /FROM=/TO, got {item!r}")
+        mapping[src] = dst
+    return mapping
+
+
 def _default_out(bag: Path) -> Path:
     bag_dir = bag.parent if bag.is_file() else bag
     return bag_dir.parent / f"{bag_dir.name}_analysis"
@@ -119,11 +149,13 @@ def _run(args: argparse.Namespace) -> int:
     option_notes: list[str] = []
     max_thrust = _max_thrust(args.thrusters, option_notes)
     frame = _frame(args, option_notes)
-    data = load_bag(args.bag)
+    data = load_bag(args.bag, _topic_map(args))
     for line in data.missing:
         print(f"{PROG}: {line}", file=sys.stderr)
     metrics = compute_metrics(data, args.warmup, max_thrust=max_thrust, frame=frame)
     metrics["notes"] = option_notes + metrics["notes"]
+    for line in metrics["warnings"]:
+        print(f"{PROG}: WARNING: {line}", file=sys.stderr)
     for line in metrics["notes"]:
         print(f"{PROG}: note: {line}", file=sys.stderr)
     out = args.out if args.out is not None else _default_out(args.bag)

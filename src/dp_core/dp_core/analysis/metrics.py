@@ -262,7 +262,8 @@ def compute_metrics(
         ``*_gps_m`` / ``*_gyro_deg`` counterparts with sensor noise, each
         ``{rms, p95, max, samples}`` or None; ``thrusters`` (per azimuth
         command/state mean and peak, command rate RMS, time saturated);
-        ``topics`` (type, count, rate_hz); ``missing_topics`` and ``notes``.
+        ``topics`` (type, count, rate_hz); ``missing_topics``, ``warnings`` (what makes the
+        numbers doubtful, e.g. no set point) and ``notes``.
 
     Raises
     ------
@@ -282,10 +283,15 @@ def compute_metrics(
             f"warm-up {warmup_s:g} s leaves no ground-truth sample (the bag covers {truth.t[-1]:.1f} s)"
         )
     notes = list(data.notes)
+    warnings = []
     if data.get("setpoint") is None and truth is not None:
-        notes.append("no /dp/setpoint: the first ground-truth pose is used as the set point")
+        warnings.append(
+            "no set point in the bag (neither /dp/controller/setpoint nor /dp/setpoint): the errors "
+            "below are measured from the first ground-truth pose, not from where the vessel was told to be"
+        )
+        notes.append("no set point: the first ground-truth pose is used as the set point")
     if not _has_reference(data):
-        notes.append("no /dp/setpoint and no ground truth: no error can be computed")
+        notes.append("no set point and no ground truth: no error can be computed")
     if data.get("gps") is not None and frame is None:
         notes.append("no GPS datum: the position error with sensor noise is not computed")
     if max_thrust is None:
@@ -305,5 +311,6 @@ def compute_metrics(
             for name, info in data.topics.items()
         },
         "missing_topics": list(data.missing),
+        "warnings": warnings,
         "notes": notes,
     }

@@ -91,6 +91,7 @@ def write_report(metrics: dict, figures: Sequence[str | Path], out_dir: str | Pa
     lines = [
         "# DP station-keeping report",
         "",
+        *(f"> **WARNING: {w}**\n" for w in metrics.get("warnings", ())),
         f"Bag: `{metrics['bag']}`; ground truth spans {metrics['duration_s']:.1f} s; "
         f"statistics after a warm-up of {metrics['warmup_s']:g} s.",
         "",
