@@ -317,3 +317,45 @@ def test_next_grid_instant() -> None:
         next_grid_instant(1.0, 0.0)
     with pytest.raises(ValueError):
         next_grid_instant(math.nan, 0.1)
+
+
+class _Keep:
+    def __init__(self) -> None:
+        self.msgs: list = []
+
+    def publish(self, msg) -> None:
+        self.msgs.append(msg)
+
+
+def test_estimate_carries_its_covariance_and_the_setpoint_is_republished(context) -> None:
+    from dp_interfaces import convert
+
+    node = _lqg(context)
+    try:
+        node.pub_cmd = node.pub_tau = _Recorder()
+        est, sp = _Keep(), _Keep()
+        node.pub_est, node.pub_setpoint = est, sp
+        for k in range(20):
+            if k % 10 == 0:
+                node._on_gps(_fix(node, 0.1 * k))
+            node._on_gyro(_heading(0.1 * k))
+        assert est.msgs, "no estimate published"
+        m = est.msgs[-1]
+        assert m.header.frame_id == "map" and m.child_frame_id == "base_link"
+        pose = np.asarray(m.pose.covariance).reshape(6, 6)
+        twist = np.asarray(m.twist.covariance).reshape(6, 6)
+        for cov in (pose, twist):
+            block = cov[np.ix_((0, 1, 5), (0, 1, 5))]
+            assert np.all(np.diag(block) > 0.0), block  # was all zeros
+            assert np.allclose(block, block.T)
+            assert np.all(np.linalg.eigvalsh(block) > 0.0)
+        # GPS noise 3 m: the position variance after a few fixes is of that order, not 1e6
+        assert 1e-4 < pose[0, 0] < 100.0 and 1e-4 < pose[1, 1] < 100.0
+        # The first set point (held where the first fix put the vessel) went out latched ...
+        assert len(sp.msgs) == 1
+        # ... and a user's new one is republished as it is taken
+        node._on_setpoint(convert.pose_msg([5.0, -3.0, 0.2], 0.0))
+        assert len(sp.msgs) == 2
+        assert np.allclose(convert.parse_pose(sp.msgs[-1]), [5.0, -3.0, 0.2])
+    finally:
+        node.destroy_node()

@@ -454,9 +454,8 @@ class ControllerNode(Node, ABC):
         self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, alloc.angle, thrust, t))
         self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
         eta_hat, nu_hat = ctrl.estimate
-        self.pub_est.publish(
-            convert.odometry_msg(eta_hat, nu_hat, t, *self.estimate_covariance())
-        )  # ros: + cov
+        pose_cov, twist_cov = self.estimate_covariance()  # ros: the estimate's covariance
+        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t, pose_cov=pose_cov, twist_cov=twist_cov))
         self.pub_tau.publish(convert.wrench_msg(tau_d, t))
         self.cycles += 1
         self.late_cycles += int(late)

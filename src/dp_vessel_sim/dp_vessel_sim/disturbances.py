@@ -163,7 +163,7 @@ class DisturbanceNode(Node):
         self._next_t = dict.fromkeys(DEFAULT_RATES_HZ, -math.inf)
         self._timer = self.create_timer(0.5, self._on_timer)  # sim-time watchdog
         register_update_checks(self, self._specs, self._on_update)
-        self.diagnostics.warn("no odometry yet on /dp/vessel/odom")
+        self.diagnostics.warn(f"no odometry yet on {TOPICS.odom.name}")
 
     def _on_odom_lf(self, msg: Odometry) -> None:
         eta, nu = convert.parse_odometry(msg)
