@@ -20,6 +20,7 @@ executables = {
     "vessel_plant": "dp_vessel_sim.vessel_plant:main",
     "disturbances": "dp_vessel_sim.disturbances:main",
     "bag_recorder": "dp_vessel_sim.bag_recorder:main",
+    "foxglove_bridge": "dp_vessel_sim.foxglove_bridge:main",
 }
 # Top-level config/ folders installed whole (a scenario refers to ../vessel/... etc.).
 config_folders = ("vessel", "thrusters", "sensors", "controller", "scenarios")

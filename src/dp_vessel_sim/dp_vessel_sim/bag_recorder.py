@@ -70,7 +70,6 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
 from dp_interfaces.bagfile import BagFileError, BagWriter
-from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_BASE, FRAME_GPS, FRAME_IMU, FRAME_MAP
 from dp_interfaces.node_util import (
     Diagnostics,
     ParamSpec,
@@ -79,6 +78,7 @@ from dp_interfaces.node_util import (
     prefer_sim_time,
     run_node,
 )
+from dp_interfaces.tf import TF_TYPE, TfBuilder
 from dp_interfaces.topics import QOS_LATCHED, QOS_STATE, TF, TF_STATIC, TOPICS, Topic
 
 __all__ = ["PARAMS", "BagRecorder", "RecorderError", "default_output", "main", "to_rosbags_qos"]
@@ -142,8 +142,6 @@ PARAMS = (
     ),
     ParamSpec("tf", True, "also write /tf (map -> base_link) and /tf_static (sensor frames)", read_only=True),
 )
-#: Sensor frames under base_link in /tf_static (the sensor models measure at the body origin).
-SENSOR_FRAMES = (FRAME_GPS, FRAME_IMU, FRAME_ANEMOMETER)
 #: Open chunk closed at least this often (log time, ns) and every wall second.
 CHUNK_SPAN_NS = 500_000_000
 
@@ -216,16 +214,15 @@ class BagRecorder(Node):
         self.dropped_after_error = 0
         self._diag = Diagnostics(self, str(self.path))
         self._typestore = get_typestore(Stores.ROS2_JAZZY)
-        ns = self.get_namespace().strip("/")
-        self._frame_prefix = f"{ns}/" if ns else ""
+        self._tfb = TfBuilder(self.get_namespace())
         self._tf = bool(values["tf"])
         self._tf_static_written = False
         try:
             for topic in self._topics:
                 self._add_topic(topic)
             if self._tf:
-                self._tf_channel = self._add_channel(TF, "tf2_msgs/msg/TFMessage", QOS_STATE)
-                self._tf_static_channel = self._add_channel(TF_STATIC, "tf2_msgs/msg/TFMessage", QOS_LATCHED)
+                self._tf_channel = self._add_channel(TF, TF_TYPE, QOS_STATE)
+                self._tf_static_channel = self._add_channel(TF_STATIC, TF_TYPE, QOS_LATCHED)
                 self._odom_name = TOPICS.odom.resolved(self.get_namespace())
             self._writer.flush()  # schemas and channels on disk before the first message
         except BaseException:
@@ -270,49 +267,15 @@ class BagRecorder(Node):
         self._diag.set_value(name, self.counts[name])
 
     def _write_tf(self, stamp: int, odom_cdr: bytes) -> None:
-        ts = self._typestore
-        try:
-            odom = ts.deserialize_cdr(odom_cdr, "nav_msgs/msg/Odometry")
-        except Exception:  # somebody else's garbage on the odometry topic: no transform from it
+        tf = self._tfb.from_odometry(odom_cdr)
+        if tf is None:
             return
-        tfm = ts.types["tf2_msgs/msg/TFMessage"]
-        tr = ts.types["geometry_msgs/msg/TransformStamped"]
-        tf = ts.types["geometry_msgs/msg/Transform"]
-        vec = ts.types["geometry_msgs/msg/Vector3"]
-        quat = ts.types["geometry_msgs/msg/Quaternion"]
-        hdr = ts.types["std_msgs/msg/Header"]
-        p, q = odom.pose.pose.position, odom.pose.pose.orientation
-        base = self._frame_prefix + FRAME_BASE
+        data, header_stamp = tf
         if not self._tf_static_written:
-            statics = [
-                tr(
-                    header=hdr(stamp=odom.header.stamp, frame_id=base),
-                    child_frame_id=self._frame_prefix + frame,
-                    transform=tf(
-                        translation=vec(x=0.0, y=0.0, z=0.0), rotation=quat(x=0.0, y=0.0, z=0.0, w=1.0)
-                    ),
-                )
-                for frame in SENSOR_FRAMES
-            ]
-            self._writer.write(
-                self._tf_static_channel,
-                stamp,
-                bytes(ts.serialize_cdr(tfm(transforms=statics), tfm.__msgtype__)),
-            )
+            self._writer.write(self._tf_static_channel, stamp, self._tfb.static(header_stamp))
             self.counts[TF_STATIC] += 1
             self._tf_static_written = True
-        msg = tfm(
-            transforms=[
-                tr(
-                    header=hdr(stamp=odom.header.stamp, frame_id=FRAME_MAP),
-                    child_frame_id=base,
-                    transform=tf(
-                        translation=vec(x=p.x, y=p.y, z=p.z), rotation=quat(x=q.x, y=q.y, z=q.z, w=q.w)
-                    ),
-                )
-            ]
-        )
-        self._writer.write(self._tf_channel, stamp, bytes(ts.serialize_cdr(msg, tfm.__msgtype__)))
+        self._writer.write(self._tf_channel, stamp, data)
         self.counts[TF] += 1
 
     def _flush(self) -> None:

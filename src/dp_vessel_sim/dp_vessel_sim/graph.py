@@ -175,6 +175,7 @@ def run_graph(
     follow_clock: bool = False,
     setpoint: Any = None,
     foxglove_port: int | None = None,
+    on_start: Callable[[dict[str, int]], None] | None = None,
 ) -> GraphRun:
     """Run the scenario's graph until the plant has simulated ``duration`` s.
 
@@ -210,6 +211,9 @@ def run_graph(
         Set point [north, east, psi] (default: the scenario's).
     foxglove_port : int, optional
         Also start the ``foxglove_bridge`` node on this port (127.0.0.1).
+    on_start : callable, optional
+        Called with ``{exe: pid}`` (pid = process group) once the plant is started
+        (benchmarks use it to kill a node mid-run).
     """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -339,6 +343,8 @@ def run_graph(
                 ),
             ],
         )
+        if on_start is not None:
+            on_start({p.exe: p.pid for p in group.processes})
         budget = 60.0 + 3.0 * T / rtf
         next_report = time.monotonic() + progress_period
         while plant.alive:
