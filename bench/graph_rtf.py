@@ -76,9 +76,12 @@ def command_instants(bag: Path) -> np.ndarray:
     return np.rint(np.array(sorted(stamps))).astype(int)
 
 
-def rung(rtf: float, duration: float) -> dict:
+def rung(rtf: float, duration: float, **graph_kwargs) -> dict:
+    """One rung of the ladder; ``graph_kwargs`` go to ``run_graph`` (bench/foxglove_cost.py)."""
     with tempfile.TemporaryDirectory() as tmp:
-        run = run_graph(SCENARIO, tmp, duration=duration, rtf=rtf, progress=None, measure_latency=True)
+        run = run_graph(
+            SCENARIO, tmp, duration=duration, rtf=rtf, progress=None, measure_latency=True, **graph_kwargs
+        )
         # Missed cycles from the bag (the recorder subscribes reliably): every instant
         # from the controller's first command to the end of the run has its command.
         k = command_instants(run.bag)
