@@ -255,3 +255,38 @@ def test_node_group_stops_in_reverse_order_even_on_error(monkeypatch) -> None:
         group.start("p", "second")
         raise RuntimeError("boom")
     assert order == ["second", "first"]
+
+
+def test_plant_ctrl_c_while_stepping_is_quiet(node_group) -> None:
+    """SIGINT while the plant's timer is publishing (rtf 200): no FATAL, no trace, one level per line."""
+    import re
+
+    scenario = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+    for k in range(3):
+        proc = node_group.start(
+            "dp_vessel_sim",
+            "vessel_plant",
+            ros_args=[
+                "-r",
+                f"__node:=plant_ctrl_c_{k}",
+                "-p",
+                f"scenario_file:={scenario}",
+                "-p",
+                "rtf:=200.0",
+            ],
+        )
+        name = f"[plant_ctrl_c_{k}]"  # the log file is shared by the runs: look at this one's lines
+
+        def own(proc=proc, name=name) -> str:
+            return "\n".join(line for line in proc.log_text().splitlines() if name in line or "Trace" in line)
+
+        end = time.monotonic() + START_TIMEOUT_S
+        while "no thruster command" not in own() and time.monotonic() < end:
+            assert proc.alive, proc.log_text()
+            time.sleep(0.05)
+        time.sleep(0.3 * k)
+        assert proc.stop(timeout=10.0) == 0, proc.log_text()
+        log = proc.log_text().split(f"{name}: plant", 1)[1]
+        assert "FATAL" not in log and "Traceback" not in log, log
+        # the diagnostics state change is logged at its own level, without repeating it
+        assert not re.search(r"\[(WARN|ERROR|INFO)\][^\n]*\]: (WARN|ERROR|OK): ", log), log

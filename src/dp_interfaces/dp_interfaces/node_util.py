@@ -540,15 +540,20 @@ def warn_unknown_overrides(node: Node) -> list[str]:
 def quiet_after_shutdown(node: Node, callback: Callable[..., Any]) -> Callable[..., Any]:
     """``callback`` that ends silently if it fails because the node's context was shut down.
 
-    Ctrl-C shuts the context down between two callbacks or during one; a timer
-    callback that was publishing then raises from rcl, which the executor reports as
+    Ctrl-C either raises KeyboardInterrupt inside the callback or shuts the context
+    down during it (a publish then raises from rcl); the executor reports either as
     ``[FATAL] Exception in 'timers' callback`` with a trace, although the node is
-    only stopping. Errors while the context is still up propagate unchanged.
+    only stopping. Here both end the node quietly (the context is shut down, so
+    :func:`spin` returns). Errors while the context is still up propagate unchanged.
     """
 
     def guarded(*args: Any) -> Any:
         try:
             return callback(*args)
+        except KeyboardInterrupt:
+            # Ctrl-C raised inside the callback: stop as run_node would, quietly.
+            rclpy.try_shutdown(context=node.context)
+            return None
         except Exception:
             if node.context.ok():
                 raise
