@@ -80,6 +80,8 @@ class _Client:
                             self.samples.append((time.monotonic(), cpu))
             except OSError:
                 await asyncio.sleep(0.2)  # not listening yet
+            except websockets.ConnectionClosed:
+                return  # the bridge stopped with the graph
 
     def cpu_percent(self) -> float | None:
         if len(self.samples) < 2:
@@ -123,7 +125,11 @@ def main() -> int:
     p.add_argument("--out", type=Path, default=ROOT / "results" / "foxglove_cost.json")
     a = p.parse_args()
     rtfs = [float(x) for x in a.ladder.split(",")]
-    result = {"scenario": graph_rtf.SCENARIO.stem, "duration_s_per_rung": a.duration}
+    result = {
+        "scenario": graph_rtf.SCENARIO.stem,
+        "duration_s_per_rung": a.duration,
+        "load_average_at_start": os.getloadavg(),
+    }
     for key, bridge in (("without_bridge", False), ("with_bridge", True)):
         rungs = ladder(rtfs, a.duration, bridge)
         passed = [r["rtf"] for r in rungs if r["pass"]]
@@ -131,6 +137,7 @@ def main() -> int:
     with_b = result["with_bridge"]["rungs"]
     at10 = next((r for r in with_b if r["rtf"] == 10.0), with_b[0])
     result["bridge_cpu_percent_at_rtf_10"] = at10.get("bridge_cpu_percent")
+    result["load_average_at_end"] = os.getloadavg()
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(result, indent=2) + "\n")
     summary = {

@@ -1,0 +1,47 @@
+"""The graph runner's command line: bad scenario files are one line and exit 2; the user's ROS_DOMAIN_ID."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from dp_vessel_sim import graph
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (b"\xff\xfe\x00binary", "not a UTF-8 text file"),
+        (b"scenario: [1, 2", "invalid YAML"),
+        (b"- just a list\n", "top level must be a mapping"),
+        (None, "cannot read file"),
+    ],
+)
+def test_bad_scenario_file_one_line_exit_2(tmp_path, capsys, content, reason):
+    path = tmp_path / "scenario.yaml"
+    if content is not None:
+        path.write_bytes(content)
+    assert graph.main([str(path), "--duration", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and reason in err[0] and "Traceback" not in err[0], err
+
+
+def test_users_ros_domain_id_is_honoured(monkeypatch, capsys):
+    monkeypatch.setenv("ROS_DOMAIN_ID", "42")
+    assert graph._domain_from_env() == 42
+    monkeypatch.delenv("ROS_DOMAIN_ID")
+    assert graph._domain_from_env() is None
+    monkeypatch.setenv("ROS_DOMAIN_ID", "banana")
+    scenario = REPO / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+    assert graph.main([str(scenario), "--duration", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "ROS_DOMAIN_ID" in err[0]
+
+
+def test_namespace_forms():
+    assert graph._namespace("vessel2") == "/vessel2"
+    assert graph._namespace("/vessel2/") == "/vessel2"
+    assert graph._namespace("") == "/"
