@@ -98,7 +98,7 @@ def test_every_topic_at_its_rate(bag_stamps) -> None:
         window = (t >= 10.0) & (t <= DURATION - 10.0)  # away from start-up and shutdown
         measured = window.sum() / (DURATION - 20.0)
         assert measured == pytest.approx(rate, rel=0.10), f"{topic}: {measured:.2f} Hz, configured {rate} Hz"
-    assert "/dp/setpoint" in bag_stamps
+    assert "/dp/controller/setpoint" in bag_stamps  # the set point the controller held, latched
     assert "/diagnostics" in bag_stamps
 
 
