@@ -1,6 +1,6 @@
 """The thesis experiments in one command: ``make experiments [MODE=graph]``.
 
-Runs the six experiments of DESIGN.md section 7 plus thesis Table 1, in the
+Runs the six thesis experiments plus thesis Table 1, in the
 batch simulator (default) or as the ROS node graph (``--mode graph``: one OS
 process per node, recorded to a bag, the bag analysed), and writes
 
@@ -156,7 +156,7 @@ def table1(sc: Scenario) -> tuple[dict, str, bool]:
 
 def result_from_bag(bag: Path, sc: Scenario, max_thrust: np.ndarray) -> SimResult:
     """The graph run's bag as a :class:`SimResult` on the controller's 10 Hz grid."""
-    from dp_core.analysis import load_bag
+    from dp_analysis import load_bag
 
     data = load_bag(bag)
     odom, cmd, state = data.get("odom"), data.get("command"), data.get("state")

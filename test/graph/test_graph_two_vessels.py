@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 import yaml
 
-from dp_core.analysis import load_bag
-from dp_core.vessel import wrap_angle
+from dp_analysis import load_bag
+from dp_core.frames import wrap_angle
 from dp_vessel_sim.graph import run_graph
 
 pytestmark = pytest.mark.graph

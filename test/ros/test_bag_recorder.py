@@ -30,9 +30,9 @@ from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, NavSatFix
 
-from dp_core.analysis import STANDARD_TOPICS
-from dp_interfaces.process import ExecutableNotFound, NodeProcess, ros_env, start_node
+from dp_analysis import STANDARD_TOPICS
 from dp_interfaces.topics import TOPICS
+from dp_runtime.process import ExecutableNotFound, NodeProcess, ros_env, start_node
 
 pytestmark = pytest.mark.graph
 
@@ -272,7 +272,7 @@ def test_analysis_topic_table_matches_the_graph():
 
 def test_sigkill_loses_only_the_open_chunk_and_recover_restores_the_bag(domain, tmp_path):
     """SIGKILL the recorder mid-stream (sim time from /clock); ``dp-bag recover`` makes it readable."""
-    from dp_core.analysis.bag_tool import main as bag_main
+    from dp_analysis.bag_tool import main as bag_main
 
     bag = tmp_path / "bag"
     pub = _Publisher(domain)

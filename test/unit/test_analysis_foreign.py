@@ -14,7 +14,7 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from test_analysis import MAX_THRUST, R_CIRCLE, SP0, TS, pose_stamped, run_messages, write_bag
 
-from dp_core.analysis import compute_metrics, load_bag, main
+from dp_analysis import compute_metrics, load_bag, main
 
 WARM = 10.0
 

@@ -22,8 +22,8 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2.metadata import dump_qos_v9
 from test_analysis import TS, run_messages
 
-from dp_core.analysis import load_bag
-from dp_core.analysis.bag_tool import main as bag_main
+from dp_analysis import load_bag
+from dp_analysis.bag_tool import main as bag_main
 from dp_interfaces.bagfile import BagFileError, BagWriter, recover
 
 QOS = yaml.safe_dump(
