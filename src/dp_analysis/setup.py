@@ -19,6 +19,7 @@ setup(
     entry_points={
         "console_scripts": [
             "dp-analyze = dp_analysis.cli:main",
+            "dp-bag = dp_analysis.bag_tool:main",
         ],
     },
 )
