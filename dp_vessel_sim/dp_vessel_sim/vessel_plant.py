@@ -33,8 +33,8 @@ the loop the batch simulator's; the price is the achieved rtf under load
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
-the wave-frequency motion: the disturbances node evaluates the wave and current
-loads on it, as the batch simulator does) and ``/dp/thrusters/state`` (actual
+the wave-frequency motion: the disturbances node evaluates the wave loads on it,
+as the batch simulator does) and ``/dp/thrusters/state`` (actual
 angle and thrust) at the same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
 come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
 
@@ -143,7 +143,7 @@ def _specs() -> list[ParamSpec]:
         ParamSpec(
             "disturbance_timeout_s",
             1.0,
-            "a wind/wave/current wrench older than this (sim s) is replaced by zero",
+            "a wind or wave wrench older than this (sim s) is replaced by zero",
             range=(0.05, 3600.0),
         ),
         ParamSpec(
