@@ -29,8 +29,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ("dp_core", "dp_interfaces", "dp_vessel_sim"):
-    sys.path.insert(0, str(ROOT / "src" / pkg))
+# the packages from the source tree (make experiments also runs it in the workspace)
+for pkg in ("src/dp_core", "src/dp_analysis", "dp_interfaces", "dp_runtime", "dp_vessel_sim"):
+    sys.path.insert(0, str(ROOT / pkg))
 
 import numpy as np  # noqa: E402
 

@@ -36,8 +36,7 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ("dp_core", "dp_interfaces"):
-    sys.path.insert(0, str(ROOT / "src" / pkg))
+sys.path.insert(0, str(ROOT / "src" / "dp_core"))  # the pure core is all this needs
 
 import numpy as np  # noqa: E402
 from scipy import stats as sstats  # noqa: E402
