@@ -49,6 +49,22 @@ def test_shipped_pid_has_the_lqg_wind_feedforward():
     assert ff is not None and ff == load_lqg(PID_YAML.with_name("lqg.yaml")).wind_feedforward
 
 
+def test_shipped_pid_runs_the_lqg_estimator_and_command_filter():
+    """The comparison is one of control laws: same estimator, same command low-pass."""
+    from dp_core.lqg import load_lqg
+
+    pid, lqg = load_pid(PID_YAML), load_lqg(PID_YAML.with_name("lqg.yaml"))
+    a, b = pid.estimator, lqg.estimator
+    for name in ("process_noise", "bias_change", "sigma"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert (a.bias_time, a.rate_sigma, a.initial_fixes) == (b.bias_time, b.rate_sigma, b.initial_fixes)
+    assert a.wave_model is not None and b.wave_model is not None
+    np.testing.assert_array_equal(a.wave_model.motion_std, b.wave_model.motion_std)
+    assert a.wave_model.peak_frequency == b.wave_model.peak_frequency
+    np.testing.assert_array_equal(pid.command_filter_time, lqg.command_filter_time)
+    assert np.all(pid.command_filter_time > 0.0)
+
+
 def run_closed_loop(params, eta0, setpoint, seconds, d_body=(0.0, 0.0, 0.0)):
     """Eq. 29 held over each step (ZOH via expm), kinematics rotated by R(psi); GPS 1 Hz, gyro 10 Hz."""
     A, B, _ = linear_model(M, D)
