@@ -379,7 +379,7 @@ class VesselPlant(Node):
                 )
             self.started = True
             if self.follow_clock:
-                self.k = self._clock_k  # join the other vessel's sim time where it is
+                self.plant.start_at(self._clock_k)  # join the other vessel's sim time where it is
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()

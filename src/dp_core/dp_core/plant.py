@@ -141,6 +141,17 @@ class Plant:
         """Sim time (s)."""
         return self.k * self.dt
 
+    def start_at(self, k: int) -> None:
+        """Start the clock at step ``k`` instead of 0 (a plant joining another's sim time).
+
+        Only before the first step: the state is the initial one, its time is ``k * dt``.
+        """
+        if self.k != 0:
+            raise RuntimeError(f"start_at: the plant has already stepped to k = {self.k}")
+        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
+            raise ValueError(f"k must be an integer >= 0, got {k!r}")
+        self.k = k
+
     def current_velocity(self) -> np.ndarray:
         """Current velocity over ground at the present time (m/s, NED)."""
         return np.zeros(2) if self._current is None else self._current(self.t)
