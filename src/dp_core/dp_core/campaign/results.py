@@ -159,6 +159,9 @@ def write_report(
         f"- cases: {n}, ok {n_ok}, failed {n - n_ok}",
         f"- backend: {info.get('backend', '?')}, {info.get('workers', '?')} workers, "
         f"wall {info.get('wall_s', math.nan):.1f} s this session",
+        f"- per case (mean): {info.get('case_wall_s', math.nan):.2f} s wall, "
+        f"{info.get('case_cpu_s', math.nan):.2f} s CPU; "
+        f"peak worker memory {info.get('peak_rss_mb', math.nan):.0f} MB",
         "",
         "## Metrics (cases that ran)",
         "",

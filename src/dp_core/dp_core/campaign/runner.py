@@ -155,6 +155,11 @@ def run_campaign(
     figures = write_figures(spec, cols, out_dir)
     wall = time.perf_counter() - t0
     info = {"backend": backend.name, "workers": backend.workers, "wall_s": wall}
+    recs = [journal.records[c.case_id] for c in cases if c.case_id in journal.records]
+    if recs:
+        info["case_wall_s"] = sum(r.get("wall_s", 0.0) for r in recs) / len(recs)
+        info["case_cpu_s"] = sum(r.get("cpu_s", 0.0) for r in recs) / len(recs)
+        info["peak_rss_mb"] = max(r.get("maxrss_mb", 0.0) for r in recs)
     write_report(spec, cols, out_dir, figures, info)
     failed = sum(1 for s in cols["status"] if s != "ok")
     return CampaignSummary(len(cases), ran, resumed, failed, wall, out_dir)
