@@ -43,6 +43,7 @@ from dp_core.frames import (
     tau_to_flu,
     yaw_to_quaternion,
 )
+from dp_core.thrusters import THRUSTER_NAMES
 
 __all__ = [
     "FRAME_ANEMOMETER",
@@ -70,9 +71,6 @@ FRAME_BASE = "base_link"
 FRAME_GPS = "gps_link"
 FRAME_IMU = "imu_link"
 FRAME_ANEMOMETER = "anemometer_link"
-
-# Joint names of the two azimuths, in dp_core's order (aft, forward).
-THRUSTER_NAMES = ("azimuth_aft", "azimuth_fwd")
 
 # Variance written for degrees of freedom a planar (3-DOF) model does not
 # estimate or measure (z, roll, pitch; GPS altitude): "very uncertain", the

@@ -14,8 +14,9 @@ import numpy as np
 
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
+from dp_core.metrics import evaluate
 from dp_core.paths import config_path
-from dp_core.simulate import Scenario, SimResult, evaluate, simulate
+from dp_core.simulate import Scenario, SimResult, simulate
 
 #: Default scenario, relative to the configuration folder (dp_core.paths).
 DEFAULT_SCENARIO = "scenarios/exp5_full_environment.yaml"

@@ -2,7 +2,7 @@
 
 One row per case, in case order: ``case`` (index), ``case_id``, one column per grid
 key (the value as written in the spec, its unit in report.md and the Parquet field
-metadata), ``seed``, every metric of :func:`dp_core.simulate.evaluate` (names as in
+metadata), ``seed``, every metric of :func:`dp_core.metrics.evaluate` (names as in
 ``dp-batch``'s metrics.json), ``wall_s``, ``status`` (ok | failed), ``error``.
 """
 

@@ -50,7 +50,7 @@ DEFAULT_METRICS = (
     "heading_max_deg",
     "peak_fraction",
 )
-#: metrics of :func:`dp_core.simulate.evaluate` that measure the machine, not the run
+#: metrics of :func:`dp_core.metrics.evaluate` that measure the machine, not the run
 TIMING_KEYS = frozenset({"wall_seconds", "realtime_factor"})
 _SPEC_KEYS = {"name", "scenario", "duration", "seeds", "grid", "set", "metrics"}
 
@@ -442,9 +442,10 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
 
 def _check_metrics(spec: CampaignSpec, scenario: Any, where: Section) -> None:
     """Check the spec's metric names against what :func:`evaluate` returns (a short probe run)."""
-    from dp_core.simulate import evaluate, simulate
+    from dp_core.metrics import evaluate
+    from dp_core.simulate import simulate
 
-    ctrl_dt = scenario.parts["controller_params"].dt
+    ctrl_dt = scenario.params["controller"].dt
     probe = evaluate(simulate(scenario, duration=20 * ctrl_dt), warmup=0.0)
     known = sorted(k for k in probe if k not in TIMING_KEYS)
     for m in spec.metrics:

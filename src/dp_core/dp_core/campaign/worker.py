@@ -2,9 +2,9 @@
 
 Shared set-up: the spec reaches a worker once (the pool's initializer, or one Dask
 scattered copy per worker); each worker keeps the validated :class:`Scenario` of
-every grid combination it has met (parsed YAML, vessel, thruster, sensor and
-controller files) in a small per-process cache keyed by the campaign fingerprint
-and the combination, so a case only re-seeds and builds its run.
+every grid combination it has met (the parsed YAML and parameter files) in a small
+per-process cache keyed by the campaign fingerprint and the combination, so a case
+only re-seeds and builds its run.
 
 Determinism: a case's result depends on the scenario, the grid values and its seed
 only (every random stream of a run derives from the scenario seed), never on the
@@ -42,7 +42,6 @@ def _scenario(spec: CampaignSpec, values: tuple[Any, ...]) -> Any:
     sc = _SCENARIOS.get(key)
     if sc is None:
         sc = Scenario.load(spec.scenario_path, spec.scenario_mapping(overrides))
-        sc.parts = {}  # the validation build; every run builds its own fresh state
         _SCENARIOS[key] = sc
         while len(_SCENARIOS) > _CACHE_SIZE:
             _SCENARIOS.popitem(last=False)
@@ -65,7 +64,8 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
         ``case_id, index, seed, values, status ("ok" | "failed"), metrics, wall_s,
         cpu_s, error, worker (pid), maxrss_mb`` (the worker's peak resident memory so far).
     """
-    from dp_core.simulate import evaluate, simulate
+    from dp_core.metrics import evaluate
+    from dp_core.simulate import simulate
 
     t0, c0 = time.perf_counter(), time.process_time()
     rec: dict[str, Any] = {
