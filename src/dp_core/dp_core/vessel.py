@@ -332,7 +332,7 @@ def _vec(a: Any, n: int, name: str) -> tuple[float, ...]:
         seq = a.tolist() if isinstance(a, np.ndarray) else a
         if len(seq) != n:
             raise ValueError
-        return tuple(float(x) for x in seq)
+        return tuple(map(float, seq))
     except (TypeError, ValueError):
         raise ValueError(f"{name} must have shape ({n},), got shape {np.shape(a)}") from None
 
