@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 # Package metadata and the config files the packages install into share/.
 PKG_FILES := $(wildcard */package.xml */setup.py */setup.cfg src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
-.PHONY: setup demo test bench experiments tune lint format clean
+.PHONY: setup demo test bench experiments tune fidelity capability lint format clean
 
 setup: $(VENV)/.deps-stamp install/.build-stamp
 
@@ -59,6 +59,18 @@ experiments: setup
 # LQG vs PID tuned alike on seeds 101-110, compared on held-out seeds 201-220 (2 workers).
 tune: setup
 	$(PY) tools/tune.py --workers 2
+
+# Project vs reference (ShipX, Blendermann, strip theory) -> results/fidelity.{md,json}
+fidelity: setup
+	$(PY) tools/fidelity.py
+
+# DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
+CAPABILITY_ARGS ?=
+capability: setup
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_rated.yaml \
+		--out results/capability $(CAPABILITY_ARGS)
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_thesis.yaml \
+		--out results/capability/thesis $(CAPABILITY_ARGS)
 
 bench: setup
 	$(PY) bench/batch_speed.py

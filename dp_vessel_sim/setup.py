@@ -11,6 +11,7 @@ executables = {
     "vessel_plant": "dp_vessel_sim.vessel_plant:main",
     "disturbances": "dp_vessel_sim.disturbances:main",
     "bag_recorder": "dp_vessel_sim.bag_recorder:main",
+    "foxglove_bridge": "dp_vessel_sim.foxglove_bridge:main",
 }
 
 setup(

@@ -36,12 +36,11 @@ from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu, JointState, NavSatFix
+from sensor_msgs.msg import Imu, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
@@ -244,42 +243,55 @@ class ControllerNode(Node, ABC):
         self.compute_s = 0.0
         self.redesigns = 0
 
+        validated_subscription(self, TOPICS.gps, validate.validate_navsatfix, self._on_gps, self.diagnostics)
+        validated_subscription(self, TOPICS.imu, validate.validate_imu, self._on_gyro, self.diagnostics)
         validated_subscription(
             self,
-            NavSatFix,
-            "/dp/sensors/gps/fix",
-            validate.validate_navsatfix,
-            self._on_gps,
-            self.diagnostics,
-        )
-        validated_subscription(
-            self, Imu, "/dp/sensors/gyro/imu", validate.validate_imu, self._on_gyro, self.diagnostics
-        )
-        validated_subscription(
-            self,
-            Vector3Stamped,
-            "/dp/sensors/anemometer/wind",
+            TOPICS.apparent_wind,
             lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
             self._on_wind,
             self.diagnostics,
         )
         validated_subscription(
-            self, PoseStamped, "/dp/setpoint", validate.validate_pose, self._on_setpoint, self.diagnostics
+            self, TOPICS.setpoint, validate.validate_pose, self._on_setpoint, self.diagnostics
         )
-        self.pub_cmd = self.create_publisher(
-            JointState, "/dp/thrusters/command", TOPICS["/dp/thrusters/command"].qos
-        )
-        self.pub_est = self.create_publisher(
-            Odometry, "/dp/controller/estimate", TOPICS["/dp/controller/estimate"].qos
-        )
-        self.pub_tau = self.create_publisher(
-            WrenchStamped, "/dp/controller/tau", TOPICS["/dp/controller/tau"].qos
-        )
+        self.pub_cmd = TOPICS.command.publisher(self)
+        self.pub_est = TOPICS.estimate.publisher(self)
+        self.pub_tau = TOPICS.tau.publisher(self)
+        self.pub_setpoint = TOPICS.active_setpoint.publisher(self)
+        self._published_setpoint: np.ndarray | None = None
         self._timer = self.create_timer(self.dt / 4.0, self._on_timer)
         register_update_checks(self, [*file_specs, *common, *self._weight_specs], self._on_update)
         self.add_on_set_parameters_callback(self._check_design)
         self.sensor_timeout = self.values["sensor_timeout_s"]
         self.diagnostics.warn("waiting for the first GPS and gyro fixes")
+
+    # -- active set point, republished latched; estimate covariance ------------------
+    def _publish_setpoint(self) -> None:
+        """Republish the set point in force on ``dp/controller/setpoint`` when it changed.
+
+        Transient-local, so a recorder or viewer started at any time, or after the
+        user's publisher has gone, knows what the vessel is holding.
+        """
+        sp = self.cycle.setpoint
+        if sp is None or (
+            self._published_setpoint is not None and np.array_equal(sp, self._published_setpoint)
+        ):
+            return
+        self._published_setpoint = np.array(sp, dtype=float)
+        self.pub_setpoint.publish(convert.pose_msg(sp, self.get_clock().now()))
+
+    def estimate_covariance(self) -> tuple[np.ndarray, np.ndarray]:
+        """Covariance of the estimate ``(pose 3x3 of [north, east, psi], twist 3x3 of [u, v, r])``.
+
+        From the Kalman filter's error covariance, whose position axes are aligned
+        with the estimated heading: rotated into NED here.
+        """
+        P = self.controller.estimator.covariance
+        psi = float(self.controller.estimate[0][2])
+        c, s = math.cos(psi), math.sin(psi)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return R @ P[0:3, 0:3] @ R.T, P[3:6, 3:6].copy()
 
     # -- to implement ----------------------------------------------------------------
     @abstractmethod
@@ -388,6 +400,7 @@ class ControllerNode(Node, ABC):
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         self.cycle.set_setpoint(convert.parse_pose(msg))
+        self._publish_setpoint()
         self.get_logger().info(
             f"new set point: north {self.setpoint[0]:.2f} m, east {self.setpoint[1]:.2f} m, "
             f"heading {math.degrees(self.setpoint[2]) % 360.0:.1f} deg"
@@ -430,11 +443,13 @@ class ControllerNode(Node, ABC):
             return
         if out is None:  # the estimator has not started: no command
             return
+        self._publish_setpoint()  # the first estimate's pose, until a set point is given
         # The command first: it is what the plant waits for; the rest is for recording.
         self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, out.angle, out.thrust, t))
         self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
         eta_hat, nu_hat = self.controller.estimate
-        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t))
+        pose_cov, twist_cov = self.estimate_covariance()
+        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t, pose_cov=pose_cov, twist_cov=twist_cov))
         self.pub_tau.publish(convert.wrench_msg(out.tau_demand, t))
         self.cycles += 1
         self.late_cycles += int(late)

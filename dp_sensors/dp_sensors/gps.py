@@ -28,6 +28,7 @@ from sensor_msgs.msg import NavSatFix
 from dp_core.sensors import Gps, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_GPS
+from dp_interfaces.topics import TOPICS
 from dp_runtime.node import ParamSpec, run_node
 from dp_sensors.sensor_node import SensorNode
 
@@ -38,7 +39,7 @@ class GpsNode(SensorNode):
     """GPS receiver node (node name ``gps``)."""
 
     NODE_NAME = "gps"
-    TOPIC = "/dp/sensors/gps/fix"
+    TOPIC = TOPICS.gps
     MSG_TYPE = NavSatFix
     DEFAULT_SEED = sensor_seed(0, "gps")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_GPS

@@ -32,6 +32,7 @@ from sensor_msgs.msg import Imu
 from dp_core.sensors import Gyro, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_IMU
+from dp_interfaces.topics import TOPICS
 from dp_runtime.node import ParamSpec, run_node
 from dp_sensors.sensor_node import SensorNode
 
@@ -42,7 +43,7 @@ class GyroNode(SensorNode):
     """Gyrocompass node (node name ``gyro``)."""
 
     NODE_NAME = "gyro"
-    TOPIC = "/dp/sensors/gyro/imu"
+    TOPIC = TOPICS.imu
     MSG_TYPE = Imu
     DEFAULT_SEED = sensor_seed(0, "gyro")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_IMU

@@ -49,7 +49,8 @@ STREAMS = {
 TICKS = round(SECONDS * RATE_HZ)
 SIM_T0 = 5000.0  # /clock (s) at the first tick, in the use_sim_time run
 LEAD_TICKS = 10  # ticks published before the streams start (discovery settles, /clock arrives)
-EXPECTED = {name: len(range(0, TICKS, k)) for name, (_, k) in STREAMS.items()} | {"/dp/setpoint": 1}
+SETPOINT = "/dp/controller/setpoint"  # latched, as the controller republishes its set point
+EXPECTED = {name: len(range(0, TICKS, k)) for name, (_, k) in STREAMS.items()} | {SETPOINT: 1}
 
 
 def _message(cls, k: int):
@@ -113,8 +114,8 @@ class _Publisher:
             name: self.node.create_publisher(cls, name, TOPICS[name].qos)
             for name, (cls, _) in STREAMS.items()
         }
-        self.setpoint = self.node.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
-        self.clock = self.node.create_publisher(Clock, "/clock", TOPICS["/clock"].qos)
+        self.setpoint = TOPICS.active_setpoint.publisher(self.node)
+        self.clock = TOPICS.clock.publisher(self.node)
 
     def wait_matched(self, proc: NodeProcess, timeout: float = 20.0) -> None:
         deadline = time.monotonic() + timeout
@@ -160,7 +161,7 @@ def _record(
         time.sleep(0.5)  # let the last reliable samples arrive
         hashes = {
             name: str(pub.node.get_publishers_info_by_topic(name)[0].topic_type_hash)
-            for name in (*STREAMS, "/dp/setpoint")
+            for name in (*STREAMS, SETPOINT)
         }
         os.killpg(proc.pid, stop_signal)
         assert proc.wait(10.0) == 0, proc.log_text()
@@ -180,14 +181,21 @@ def test_sigint_closes_a_complete_bag_that_every_reader_decodes(domain, tmp_path
     meta = _metadata(bag)
     assert meta["version"] == 9 and meta["storage_identifier"] == "mcap"
     by_topic = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
-    assert set(by_topic) == set(TOPICS)  # default: every topic of the graph
+    # default: every topic of the graph but the user's set point (the controller republishes it), + tf
+    assert set(by_topic) == {t.resolved() for t in TOPICS.values() if t.key != "setpoint"} | {
+        "/tf",
+        "/tf_static",
+    }
+    assert meta["ros_distro"] == "jazzy"
+    assert by_topic["/tf"]["message_count"] == EXPECTED["/dp/vessel/odom"]
+    assert by_topic["/tf_static"]["message_count"] == 1
     for name, n in EXPECTED.items():
         assert by_topic[name]["message_count"] == n, (name, proc.log_text())
         # The embedded type hash is the one the publisher advertises on DDS.
         assert by_topic[name]["topic_metadata"]["type_description_hash"] == hashes[name]
     sensor = by_topic["/dp/sensors/gps/fix"]["topic_metadata"]["offered_qos_profiles"][0]
     assert sensor["reliability"] == "best_effort"
-    latched = by_topic["/dp/setpoint"]["topic_metadata"]["offered_qos_profiles"][0]
+    latched = by_topic[SETPOINT]["topic_metadata"]["offered_qos_profiles"][0]
     assert latched["durability"] == "transient_local"
 
     # rosbags: every message decodes; counts and contents as published.
@@ -209,9 +217,16 @@ def test_sigint_closes_a_complete_bag_that_every_reader_decodes(domain, tmp_path
         summary = reader.get_summary()
         assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
         assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+        for c in summary.channels.values():  # rosbag2's MCAP channel metadata
+            assert c.metadata["topic_type_hash"].startswith("RIHS01_"), c.topic
+            if c.topic in hashes:
+                assert c.metadata["topic_type_hash"] == hashes[c.topic], c.topic
         for _, channel, _, decoded in reader.iter_decoded_messages():
             mcap_counts[channel.topic] = mcap_counts.get(channel.topic, 0) + 1
-            assert decoded.header is not None
+            if channel.topic in ("/tf", "/tf_static"):
+                assert decoded.transforms[0].header.frame_id in ("map", "base_link")
+            else:
+                assert decoded.header is not None
     assert {k: mcap_counts.get(k, 0) for k in EXPECTED} == EXPECTED
     assert "closed" in proc.log_text()
 
@@ -253,3 +268,74 @@ def test_analysis_topic_table_matches_the_graph():
     for spec in STANDARD_TOPICS:
         assert spec.name in TOPICS, spec.name
         assert TOPICS[spec.name].type == spec.type, spec.name
+
+
+def test_sigkill_loses_only_the_open_chunk_and_recover_restores_the_bag(domain, tmp_path):
+    """SIGKILL the recorder mid-stream (sim time from /clock); ``dp-bag recover`` makes it readable."""
+    from dp_analysis.bag_tool import main as bag_main
+
+    bag = tmp_path / "bag"
+    pub = _Publisher(domain)
+    proc = None
+    try:
+        proc = _start_recorder(domain, bag, tmp_path / "recorder.log", ("-p", "use_sim_time:=true"))
+        pub.wait_matched(proc)
+        pub.publish_all(sim_time=True)
+        last_sim_ns = round((SIM_T0 + (TICKS - 1) / RATE_HZ) * 1e9)
+        time.sleep(0.3)  # the messages reach the recorder (not its disk: the open chunk stays open)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(10.0)
+    finally:
+        if proc is not None:
+            proc.stop()
+        pub.close()
+    assert not (bag / "metadata.yaml").exists()
+    assert bag_main(["recover", str(bag)]) == 0
+    meta = _metadata(bag)
+    assert meta["ros_distro"] == "jazzy"
+    with AnyReader([bag]) as reader:
+        stamps = [t for c, t, _ in reader.messages() if c.topic in STREAMS]
+    with open(bag / "bag.mcap", "rb") as fh:
+        assert sum(1 for _ in make_reader(fh).iter_messages()) == meta["message_count"]
+    # Lost: at most the open chunk (0.5 s of log time) plus the /clock resolution (one tick).
+    assert stamps and (last_sim_ns - max(stamps)) * 1e-9 <= 0.5 + 1.0 / RATE_HZ + 1e-6
+
+
+def test_full_disk_one_error_no_traceback_bag_readable(domain, tmp_path):
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)], capture_output=True)
+    if res.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.decode().strip()}")
+    pub = _Publisher(domain)
+    proc = None
+    try:
+        proc = _start_recorder(domain, mnt / "bag", tmp_path / "recorder.log", ("-p", "use_sim_time:=false"))
+        pub.wait_matched(proc)
+        big = JointState()
+        big.name = ["azimuth_aft", "azimuth_fwd"]
+        big.position = [0.0] * 2000  # 16 kB per message: 2 MiB in about 130
+        big.effort = [1.0, 2.0]
+        end = time.monotonic() + 30.0
+        while "recording stopped" not in proc.log_text() and time.monotonic() < end:
+            for _ in range(20):
+                pub.pubs["/dp/thrusters/command"].publish(big)
+            time.sleep(0.05)
+        for _ in range(50):  # more after the error: dropped, counted, nothing buffered
+            pub.pubs["/dp/thrusters/command"].publish(big)
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(10.0) == 0, proc.log_text()
+        log = proc.log_text()
+        assert log.count("[ERROR]") == 1, log
+        assert "Traceback" not in log and "recording stopped" in log, log
+        with AnyReader([mnt / "bag"]) as reader:
+            n = sum(1 for c, _, _ in reader.messages() if c.topic == "/dp/thrusters/command")
+        assert n > 0
+    finally:
+        if proc is not None:
+            proc.stop()
+        pub.close()
+        subprocess.run(["umount", "-l", str(mnt)], check=False)

@@ -51,9 +51,12 @@ def test_harmonic_sum_kernel() -> None:
 
 
 def test_rk4_and_zoh_kernels() -> None:
-    k = rng.normal(size=27)
+    # C-inertia rows 1-2, M^-1, D, kx, ky, 2 kn, absolute damping flag (vessel._make_fast_step)
+    k = rng.normal(size=28)
     s = (1.0, 2.0, 0.3, 0.5, -0.2, 0.01, 1e5, -2e4, 3e6, 0.05, 0.4, -0.3)
-    np.testing.assert_allclose(vessel._rk4_step(*s, k), vessel._rk4_step.py_func(*s, k), rtol=1e-13)
+    for flag in (0.0, 1.0):
+        k[27] = flag
+        np.testing.assert_allclose(vessel._rk4_step(*s, k), vessel._rk4_step.py_func(*s, k), rtol=1e-13)
     ad, bd, u = rng.normal(size=(6, 6)), rng.normal(size=(6, 3)), rng.normal(size=3)
     x1 = rng.normal(size=6)
     x2 = x1.copy()

@@ -67,6 +67,9 @@ UNITS: dict[str, tuple[str, float]] = {
     "kN": ("force", 1000.0),
     "N*m": ("moment", 1.0),
     "kN*m": ("moment", 1000.0),
+    "W": ("power", 1.0),
+    "kW": ("power", 1000.0),
+    "MW": ("power", 1.0e6),
     "kg*m^2": ("inertia", 1.0),
     "m^2": ("area", 1.0),
     "kg/m^3": ("density", 1.0),
@@ -88,6 +91,7 @@ _DIM_DEFAULT_UNIT = {
     "rate": "1/s",
     "force": "N",
     "moment": "N*m",
+    "power": "W",
     "inertia": "kg*m^2",
     "area": "m^2",
     "density": "kg/m^3",
@@ -120,6 +124,8 @@ def load_yaml(path: str | Path) -> Section:
         text = path.read_text()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.start}): not YAML") from None
     try:
         data = yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as exc:
