@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -341,7 +342,7 @@ def test_failing_case_recorded_and_counted(tmp_path: Path, capsys: pytest.Captur
 def test_half_written_journal_line_reruns_that_case(reference: tuple[Path, dict], tmp_path: Path) -> None:
     spec, rows = reference
     out = tmp_path / "outh"
-    assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    shutil.copytree(spec.parent / "out", out)  # the finished reference campaign
     lines = (out / "journal.jsonl").read_bytes().splitlines(keepends=True)
     torn = json.loads(lines[-1])["case_id"]
     kept = [json.loads(x) for x in lines[:-1]]
