@@ -2,9 +2,9 @@
 
 Shared set-up: the spec reaches a worker once (the pool's initializer, or one Dask
 scattered copy per worker); each worker keeps the validated :class:`Scenario` of
-every grid combination it has met (parsed YAML, vessel, thruster, sensor and
-controller files) in a small per-process cache keyed by the campaign fingerprint
-and the combination, so a case only re-seeds and builds its run.
+every grid combination it has met (the parsed YAML and parameter files) in a small
+per-process cache keyed by the campaign fingerprint and the combination, so a case
+only re-seeds and builds its run.
 
 Determinism: a case's result depends on the scenario, the grid values and its seed
 only (every random stream of a run derives from the scenario seed), never on the
