@@ -5,7 +5,7 @@
 # The noise model itself (each value with unit and source) is config/sensors/pb200.yaml;
 # rate_hz, sigma_speed_percent, sigma_direction_deg and noise_enabled default to that
 # file's values and are set here only to override them.
-anemometer:
+/**/anemometer:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     # The graph runs on the plant's /clock.
     use_sim_time: true

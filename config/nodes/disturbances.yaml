@@ -1,7 +1,7 @@
 # ROS 2 parameters of the `disturbances` node (dp_vessel_sim), for --params-file:
 #   ros2 run dp_vessel_sim disturbances --ros-args --params-file config/nodes/disturbances.yaml
 # The environment (current, wind, waves) is the scenario file's environment: section.
-disturbances:
+/**/disturbances:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     use_sim_time: true
     seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)

@@ -8,7 +8,7 @@
 #     rate_hz: 5.0
 #     sigma_m: 1.5
 #     noise_enabled: false
-gps:
+/**/gps:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     # The graph runs on the plant's /clock.
     use_sim_time: true

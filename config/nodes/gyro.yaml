@@ -8,7 +8,7 @@
 #     rate_hz: 20.0
 #     sigma_deg: 0.5
 #     noise_enabled: false
-gyro:
+/**/gyro:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     # The graph runs on the plant's /clock.
     use_sim_time: true

@@ -7,7 +7,7 @@
 #     max_force_sway_n: 300000.0
 #     integral_time_yaw_s: 60.0
 #     integral: false
-lqg_controller:
+/**/lqg_controller:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     use_sim_time: true
     sensor_timeout_s: 2.0

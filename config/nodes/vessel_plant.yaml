@@ -3,7 +3,7 @@
 # Units are in the names (_hz, _s). The vessel, thrusters, plant model, dt and initial
 # pose come from the scenario file (default: the installed
 # share/dp_config/scenarios/exp6_full_environment_noise.yaml).
-vessel_plant:
+/**/vessel_plant:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     # The plant owns sim time: it publishes /clock and never listens to it.
     use_sim_time: false
