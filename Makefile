@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 # Package metadata and the config files the packages install into share/.
 PKG_FILES := $(wildcard */package.xml */setup.py */setup.cfg src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
-.PHONY: setup demo test bench experiments lint format clean
+.PHONY: setup demo test bench experiments tune fidelity capability lint format clean
 
 setup: $(VENV)/.deps-stamp install/.build-stamp
 
@@ -33,7 +33,7 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 	@tail -n 2 log/colcon-build.txt
 	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
 	@# workspace environment (what `ros2 run dp_analysis dp-analyze` runs on a ROS install).
-	@for pe in dp_analysis:dp-analyze dp_core:dp-batch; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
+	@for pe in dp_analysis:dp-analyze dp_core:dp-batch dp_core:dp-campaign; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
 		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/%s/lib/%s/%s" "$$@"\n' \
 			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$pkg" "$$pkg" "$$exe" > $(VENV)/bin/$$exe; \
 		chmod +x $(VENV)/bin/$$exe; done
@@ -56,9 +56,26 @@ MODE ?= batch
 experiments: setup
 	$(WS) python tools/experiments.py --mode $(MODE)
 
+# LQG vs PID tuned alike on seeds 101-110, compared on held-out seeds 201-220 (2 workers).
+tune: setup
+	$(PY) tools/tune.py --workers 2
+
+# Project vs reference (ShipX, Blendermann, strip theory) -> results/fidelity.{md,json}
+fidelity: setup
+	$(PY) tools/fidelity.py
+
+# DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
+CAPABILITY_ARGS ?=
+capability: setup
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_rated.yaml \
+		--out results/capability $(CAPABILITY_ARGS)
+	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_thesis.yaml \
+		--out results/capability/thesis $(CAPABILITY_ARGS)
+
 bench: setup
 	$(PY) bench/batch_speed.py
 	$(PY) bench/graph_rtf.py
+	$(PY) bench/campaign_speed.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .

@@ -216,7 +216,7 @@ TOPICS = TopicTable(
             "vessel_plant",
             ("disturbances", "bag_recorder"),
             "ground truth of the low-frequency motion alone (eq. 20 state, odom minus the "
-            "wave-frequency motion), map (ENU) / base_link (FLU): where the wave and current loads act",
+            "wave-frequency motion), map (ENU) / base_link (FLU): where the wave loads act",
         ),
         Topic(
             "thruster_state",
@@ -258,10 +258,11 @@ TOPICS = TopicTable(
             "current",
             "dp/disturbance/current",
             "geometry_msgs/msg/WrenchStamped",
-            QOS_COMMAND,
-            "disturbances",
-            ("vessel_plant",),
-            "base_link (FLU), load due to the relative velocity",
+            QOS_STATE,
+            "vessel_plant",
+            ("bag_recorder",),
+            "base_link (FLU), load the current causes (the plant applies the current itself, "
+            "through the relative velocity; published at the odometry rate for the record)",
         ),
         Topic(
             "environment_wind",

@@ -4,11 +4,7 @@ All executables are started at once (module fixture) to keep the file fast;
 each test then checks its own: the ament index gives the package prefix,
 ``lib/<pkg>/<exe>`` is an executable file, the node appears in the ROS graph
 seen from an in-test rclpy node, and stopping its process group leaves no
-process and no node behind.
-
-An executable whose module is not on disk yet is an expected failure
-(``xfail(strict=False)``), decided when the tests are collected: once the
-module exists, the test is an ordinary, strict one.
+process and no node behind.  A missing executable or node module fails.
 """
 
 from __future__ import annotations

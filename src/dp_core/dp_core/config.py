@@ -33,6 +33,10 @@ __all__ = [
 ]
 
 
+#: libyaml's safe loader when PyYAML was built with it (same result, about ten times faster)
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 class ConfigError(ValueError):
     """A configuration value is missing, malformed or out of range.
 
@@ -63,6 +67,9 @@ UNITS: dict[str, tuple[str, float]] = {
     "kN": ("force", 1000.0),
     "N*m": ("moment", 1.0),
     "kN*m": ("moment", 1000.0),
+    "W": ("power", 1.0),
+    "kW": ("power", 1000.0),
+    "MW": ("power", 1.0e6),
     "kg*m^2": ("inertia", 1.0),
     "m^2": ("area", 1.0),
     "kg/m^3": ("density", 1.0),
@@ -84,6 +91,7 @@ _DIM_DEFAULT_UNIT = {
     "rate": "1/s",
     "force": "N",
     "moment": "N*m",
+    "power": "W",
     "inertia": "kg*m^2",
     "area": "m^2",
     "density": "kg/m^3",
@@ -119,7 +127,7 @@ def load_yaml(path: str | Path) -> Section:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.start}): not YAML") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

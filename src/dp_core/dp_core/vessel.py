@@ -25,8 +25,9 @@ through ``tau``.
 Two implementations of the same right-hand side exist: a readable numpy one
 (:meth:`Vessel.nu_dot`, :meth:`Vessel.step_reference`) that follows the
 equations term by term, and a fast one (:meth:`Vessel.step`) written with
-plain Python floats on precomputed matrix entries, because numpy's per-call
-overhead dominates for 3x3 problems.  The tests require the two to agree to
+plain floats on precomputed matrix entries and compiled by numba
+(:mod:`dp_core._jit`), because numpy's per-call overhead dominates for 3x3
+problems.  The tests require the two to agree to
 1e-10.
 """
 
@@ -40,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle
 from dp_core.wave_motion import WaveFrequencyParams
@@ -138,6 +140,13 @@ class VesselParams:
     wave_frequency : WaveFrequencyParams or None
         Added mass and damping at a wave frequency, for the first-order wave motion
         (:mod:`dp_core.wave_motion`); needed only when a scenario has waves.
+    linear_damping : str
+        What the linear damping ``D`` acts on: ``"relative"`` (the thesis's eq. 20,
+        ``D nu_r``: a steady current then loads the hull with ``D v_c`` on top of the
+        cross-flow drag, 134 kN in surge at 2 kn) or ``"absolute"`` (``D nu``: ``D`` read
+        as the low-frequency radiation/wave-drift damping of the vessel's own motion, the
+        current loading the hull through the cross-flow drag ``d(nu_r)`` alone, ITTC-sized
+        in surge).  See docs/decisions.md, 2026-12-15.
     """
 
     name: str
@@ -159,8 +168,11 @@ class VesselParams:
     area_lateral_wind: float
     x_g: float
     wave_frequency: WaveFrequencyParams | None = None
+    linear_damping: str = "relative"
 
     def __post_init__(self) -> None:
+        if self.linear_damping not in LINEAR_DAMPING:
+            raise ValueError(f"linear_damping must be one of {LINEAR_DAMPING}, got {self.linear_damping!r}")
         if not isinstance(self.name, str):
             raise ValueError(f"name must be a string, got {self.name!r}")
         for key in _SCALAR_FIELDS:
@@ -195,7 +207,7 @@ class VesselParams:
             value out of range, or an inertia matrix that is not symmetric
             positive definite.
         """
-        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency"])
+        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency", "linear_damping"])
         length = {k: sec.quantity(k, "length", gt=0.0) for k in ("lpp", "loa", "beam", "draft")}
         if length["loa"] < length["lpp"]:
             raise sec.error("loa", f"must be >= lpp ({length['lpp']:g} m), got {length['loa']:g} m")
@@ -218,6 +230,7 @@ class VesselParams:
         )
         return cls(
             wave_frequency=wave_frequency,
+            linear_damping=sec.string("linear_damping", "relative", choices=list(LINEAR_DAMPING)),
             name=sec.string("name"),
             mass=mass,
             x_g=x_g,
@@ -237,6 +250,9 @@ class VesselParams:
 
 
 ErrorFactory = Callable[[str, str], Exception]
+
+#: Values of ``VesselParams.linear_damping``.
+LINEAR_DAMPING = ("relative", "absolute")
 
 
 def _validated_inertia(
@@ -323,7 +339,9 @@ def load_vessel(path: str | Path | None = None) -> VesselParams:
 # Helpers
 # ---------------------------------------------------------------------------
 def _vec(a: Any, n: int, name: str) -> tuple[float, ...]:
-    """``a`` as a tuple of ``n`` Python floats, or a clear ValueError."""
+    """``a`` as a tuple (or list) of ``n`` Python floats, or a clear ValueError."""
+    if type(a) is np.ndarray and a.shape == (n,) and a.dtype == np.float64:
+        return a.tolist()  # the common case on the hot path: already n floats
     try:
         seq = a.tolist() if isinstance(a, np.ndarray) else a
         if len(seq) != n:
@@ -350,59 +368,84 @@ def _coriolis_from_inertia(m: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 def _make_fast_step(
-    m_c: np.ndarray, minv: np.ndarray, d: np.ndarray, kx: float, ky: float, kn: float
+    m_c: np.ndarray,
+    minv: np.ndarray,
+    d: np.ndarray,
+    kx: float,
+    ky: float,
+    kn: float,
+    absolute_damping: bool = False,
 ) -> Callable[..., tuple[float, float, float, float, float, float]]:
-    """Build the float-only RK4 step as a closure over the matrix entries.
+    """Build the float-only RK4 step (:func:`_rk4_step`) on the matrix entries.
 
     ``m_c`` is the inertia that generates C(nu) (M for :class:`Vessel`, zeros
     for :class:`LinearVessel`); ``kx, ky, kn`` the drag factors of
     :meth:`Vessel.crossflow_drag` (zero for the linear model).
     """
-    c11, c12, c13, c21, c22, c23 = (float(x) for x in m_c[:2].ravel())
-    i11, i12, i13, i21, i22, i23, i31, i32, i33 = (float(x) for x in minv.ravel())
-    d11, d12, d13, d21, d22, d23, d31, d32, d33 = (float(x) for x in d.ravel())
-    kn2 = 2.0 * kn  # sin(2 gamma) V^2 = 2 u_r v_r
-    cos, sin = math.cos, math.sin
-
-    def deriv(psi, u, v, r, tx, ty, tn, vn, ve):
-        c = cos(psi)
-        s = sin(psi)
-        ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
-        vr = v - (c * ve - s * vn)
-        a1 = c11 * u + c12 * v + c13 * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
-        a2 = c21 * u + c22 * v + c23 * r
-        fx = tx + a2 * r - (d11 * ur + d12 * vr + d13 * r) - kx * ur * abs(ur)
-        fy = ty - a1 * r - (d21 * ur + d22 * vr + d23 * r) - ky * vr * abs(vr)
-        fn = tn - (a2 * u - a1 * v) - (d31 * ur + d32 * vr + d33 * r) - kn2 * ur * vr
-        return (
-            c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
-            s * u + c * v,
-            i11 * fx + i12 * fy + i13 * fn,  # nu_dot = M^-1 (...)   (eq. 18/20)
-            i21 * fx + i22 * fy + i23 * fn,
-            i31 * fx + i32 * fy + i33 * fn,
-        )
+    coef = np.ascontiguousarray(
+        np.concatenate(
+            [np.ravel(m_c[:2]), np.ravel(minv), np.ravel(d), [kx, ky, 2.0 * kn, float(absolute_damping)]]
+        ),
+        dtype=float,
+    )
+    coef.setflags(write=False)
 
     def step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve):
-        h = 0.5 * dt
-        # psi_dot = r at each stage: p1..p4 below are the stage yaw rates.
-        x1, y1, u1, v1, r1 = deriv(psi, u, v, r, tx, ty, tn, vn, ve)
-        p2 = r + h * r1
-        x2, y2, u2, v2, r2 = deriv(psi + h * r, u + h * u1, v + h * v1, p2, tx, ty, tn, vn, ve)
-        p3 = r + h * r2
-        x3, y3, u3, v3, r3 = deriv(psi + h * p2, u + h * u2, v + h * v2, p3, tx, ty, tn, vn, ve)
-        p4 = r + dt * r3
-        x4, y4, u4, v4, r4 = deriv(psi + dt * p3, u + dt * u3, v + dt * v3, p4, tx, ty, tn, vn, ve)
-        w = dt / 6.0
-        return (
-            x + w * (x1 + 2.0 * (x2 + x3) + x4),
-            y + w * (y1 + 2.0 * (y2 + y3) + y4),
-            psi + w * (r + 2.0 * (p2 + p3) + p4),
-            u + w * (u1 + 2.0 * (u2 + u3) + u4),
-            v + w * (v1 + 2.0 * (v2 + v3) + v4),
-            r + w * (r1 + 2.0 * (r2 + r3) + r4),
-        )
+        return _rk4_step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve, coef)
 
     return step
+
+
+@jit
+def _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k):
+    """Right-hand side of eq. 18/20 on floats.
+
+    ``k`` = C-inertia rows 1-2, M^-1, D, kx, ky, 2 kn, and 1.0 when D acts on the velocity
+    over ground (``linear_damping: absolute``), 0.0 when on the relative velocity.
+    """
+    c = math.cos(psi)
+    s = math.sin(psi)
+    ur = u - (c * vn + s * ve)  # nu_r = nu - R(psi)^T v_c   (eq. 21)
+    vr = v - (c * ve - s * vn)
+    if k[27] != 0.0:  # what D acts on (VesselParams.linear_damping)
+        ul, vl = u, v
+    else:
+        ul, vl = ur, vr
+    a1 = k[0] * u + k[1] * v + k[2] * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
+    a2 = k[3] * u + k[4] * v + k[5] * r
+    fx = tx + a2 * r - (k[15] * ul + k[16] * vl + k[17] * r) - k[24] * ur * abs(ur)
+    fy = ty - a1 * r - (k[18] * ul + k[19] * vl + k[20] * r) - k[25] * vr * abs(vr)
+    fn = tn - (a2 * u - a1 * v) - (k[21] * ul + k[22] * vl + k[23] * r) - k[26] * ur * vr
+    return (
+        c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
+        s * u + c * v,
+        k[6] * fx + k[7] * fy + k[8] * fn,  # nu_dot = M^-1 (...)   (eq. 18/20)
+        k[9] * fx + k[10] * fy + k[11] * fn,
+        k[12] * fx + k[13] * fy + k[14] * fn,
+    )
+
+
+@jit
+def _rk4_step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve, k):
+    """One RK4 step of :func:`_deriv` with tau and the current held (compiled when numba is there)."""
+    h = 0.5 * dt
+    # psi_dot = r at each stage: p1..p4 below are the stage yaw rates.
+    x1, y1, u1, v1, r1 = _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k)
+    p2 = r + h * r1
+    x2, y2, u2, v2, r2 = _deriv(psi + h * r, u + h * u1, v + h * v1, p2, tx, ty, tn, vn, ve, k)
+    p3 = r + h * r2
+    x3, y3, u3, v3, r3 = _deriv(psi + h * p2, u + h * u2, v + h * v2, p3, tx, ty, tn, vn, ve, k)
+    p4 = r + dt * r3
+    x4, y4, u4, v4, r4 = _deriv(psi + dt * p3, u + dt * u3, v + dt * v3, p4, tx, ty, tn, vn, ve, k)
+    w = dt / 6.0
+    return (
+        x + w * (x1 + 2.0 * (x2 + x3) + x4),
+        y + w * (y1 + 2.0 * (y2 + y3) + y4),
+        psi + w * (r + 2.0 * (p2 + p3) + p4),
+        u + w * (u1 + 2.0 * (u2 + u3) + u4),
+        v + w * (v1 + 2.0 * (v2 + v3) + v4),
+        r + w * (r1 + 2.0 * (r2 + r3) + r4),
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -449,7 +492,10 @@ class Vessel:
             half_rho * params.area_lateral_submerged * params.lpp * params.cn_max if self.nonlinear else 0.0
         )
         m_c = self.M if self.nonlinear else np.zeros((3, 3))
-        self._fast_step = _make_fast_step(m_c, self.Minv, self.D, self._kx, self._ky, self._kn)
+        self._absolute_damping = params.linear_damping == "absolute"
+        self._fast_step = _make_fast_step(
+            m_c, self.Minv, self.D, self._kx, self._ky, self._kn, self._absolute_damping
+        )
 
     # -- force terms (readable reference) -------------------------------------
     def coriolis(self, nu: np.ndarray) -> np.ndarray:
@@ -516,9 +562,10 @@ class Vessel:
     def _coriolis_force(self, nu: np.ndarray) -> np.ndarray:
         return self.coriolis(nu) @ nu
 
-    def _resistance(self, nu_r: np.ndarray) -> np.ndarray:
-        """``D nu_r + d(nu_r)``: the water-relative part of the left-hand side."""
-        return self.D @ nu_r + self.crossflow_drag(nu_r)
+    def _resistance(self, nu_r: np.ndarray, nu: np.ndarray | None = None) -> np.ndarray:
+        """``D nu_r + d(nu_r)`` (``D nu + d(nu_r)`` with ``linear_damping: absolute``)."""
+        lin = nu if (self._absolute_damping and nu is not None) else nu_r
+        return self.D @ lin + self.crossflow_drag(nu_r)
 
     # -- dynamics --------------------------------------------------------------
     def nu_dot(
@@ -531,7 +578,7 @@ class Vessel:
         nu = _array(nu, 3, "nu")
         tau = _array(tau, 3, "tau")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r))
+        return self.Minv @ (tau - self._coriolis_force(nu) - self._resistance(nu_r, nu))
 
     def eta_dot(self, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """Kinematics ``eta_dot = R(psi) nu`` (eq. 2), (3,)."""
@@ -548,7 +595,7 @@ class Vessel:
         """
         nu = _array(nu, 3, "nu")
         nu_r = self.relative_velocity(eta, nu, current_ned)
-        return self._resistance(nu) - self._resistance(nu_r)
+        return self._resistance(nu, nu) - self._resistance(nu_r, nu)
 
     def kinetic_energy(self, nu: np.ndarray) -> float:
         """Kinetic energy ``1/2 nu^T M nu`` (J) including the added mass."""
