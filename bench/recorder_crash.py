@@ -137,6 +137,12 @@ def main() -> int:
         results["one_hour_bag"] = hour
     for r in results["runs"]:
         r.pop("bag")
+    results["kill_time_reference"] = (
+        "newest ground-truth stamp the graph monitor had received when it sent SIGKILL: a lower "
+        "bound on the plant's sim time, so lost_sim_s is a lower bound too (the monitor itself "
+        "lags the plant by its delivery latency, a few ms of wall time: up to ~0.1-0.3 s of sim "
+        "time at rtf 30)"
+    )
     results["target"] = "lost_sim_s <= 1.0 at rtf 10"
     results["pass"] = all(
         r["lost_sim_s"] is not None and r["lost_sim_s"] <= 1.0 for r in results["runs"] if r["rtf"] == 10.0
