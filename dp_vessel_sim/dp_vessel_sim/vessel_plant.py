@@ -236,6 +236,7 @@ class VesselPlant(Node):
         self.diagnostics = Diagnostics(self, "plant")
         self.follow_clock = p["follow_clock"]
         self._clock_k: int | None = None  # step of the newest /clock followed
+        self._joined = False  # the follower has jumped to the clock's time
         if self.follow_clock:
             self.pub_clock = None
             TOPICS.clock.subscription(self, self._on_clock)
@@ -378,12 +379,13 @@ class VesselPlant(Node):
                     "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
-            if self.follow_clock:
-                self.k = self._clock_k  # join the other vessel's sim time where it is
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
         if self.follow_clock:
+            if not self._joined:  # join the other vessel's sim time where it is, not from 0
+                self.plant.k = max(self.k, self._clock_k)
+                self._joined = True
             due = self._clock_k
         else:
             due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)

@@ -1,0 +1,41 @@
+"""vessel_plant with follow_clock (a second vessel): no /clock of its own, steps to another plant's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from rclpy.parameter import Parameter
+
+from dp_interfaces import convert
+from dp_vessel_sim.vessel_plant import VesselPlant
+
+pytestmark = pytest.mark.ros
+
+SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+
+
+def test_follower_joins_the_clock_where_it_is_and_steps_to_it(context):
+    node = VesselPlant(
+        context=context,
+        parameter_overrides=[
+            Parameter("scenario_file", value=str(SCENARIO)),
+            Parameter("follow_clock", value=True),
+            Parameter("rtf", value=1000.0),  # pacing must play no part
+        ],
+    )
+    try:
+        assert node.pub_clock is None  # publishes no /clock
+        assert node.count_publishers("/clock") == 0
+        node._on_tick()
+        assert node.k == 0, "no /clock yet: no step"
+        node._on_clock(convert.clock_msg(12.3))
+        node._on_tick()
+        assert node.t == pytest.approx(12.3)  # joined the other vessel's sim time, not from 0
+        node._on_tick()
+        assert node.t == pytest.approx(12.3)  # the clock has not moved: nor has the plant
+        node._on_clock(convert.clock_msg(12.5))
+        node._on_tick()
+        assert node.t == pytest.approx(12.5)
+    finally:
+        node.destroy_node()
