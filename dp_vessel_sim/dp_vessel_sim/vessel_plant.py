@@ -31,6 +31,11 @@ nothing to wait for.  The default, 0.15 s (one and a half control periods), keep
 the loop the batch simulator's; the price is the achieved rtf under load
 (``docs/decisions.md``).
 
+A second vessel in the same ROS domain (its own namespace) runs with
+``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
+joining it at the time it finds it, so both vessels share one sim time; it never
+paces or holds sim time itself.
+
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
 the wave-frequency motion: the disturbances node evaluates the wave and current

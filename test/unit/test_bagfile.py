@@ -22,7 +22,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2.metadata import dump_qos_v9
 from test_analysis import TS, run_messages
 
-from dp_analysis import load_bag
+from dp_analysis import BagError, load_bag
 from dp_analysis.bag_tool import main as bag_main
 from dp_interfaces.bagfile import BagFileError, BagWriter, recover
 
@@ -121,7 +121,7 @@ def test_killed_recording_recovers_all_but_the_open_chunk(tmp_path):
     killed.mkdir()
     shutil.copy(w.mcap_path, killed / "killed.mcap")  # what the OS has: closed chunks only
     assert not (killed / "metadata.yaml").exists()
-    with pytest.raises(Exception):  # noqa: B017 (any reader error: there is no summary)
+    with pytest.raises(BagError, match="dp-bag recover"):  # one line saying what to do
         load_bag(killed)
     res = recover(killed)
     assert not res.already_complete and res.messages > 0
