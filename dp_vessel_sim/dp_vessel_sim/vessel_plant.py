@@ -271,7 +271,7 @@ class VesselPlant(Node):
         self._timer = self.create_timer(
             self._tick_period, quiet_after_shutdown(self, self._on_tick), clock=self._wall
         )
-        if self.started:
+        if self.started and not self.follow_clock:  # a follower publishes once it joined the clock
             self._publish_clock()
             self._publish_state()
         self.finished = False
@@ -370,6 +370,8 @@ class VesselPlant(Node):
             return
         if self.follow_clock and self._clock_k is None:
             return  # no /clock to follow yet
+        if self.follow_clock and not self.started:
+            self.plant.k = max(self.k, self._clock_k)  # waiting for its graph: at the clock's time
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the

@@ -25,6 +25,13 @@ def test_follower_joins_the_clock_where_it_is_and_steps_to_it(context):
         ],
     )
     try:
+        stamps = []
+
+        class _Rec:
+            def publish(self, msg) -> None:
+                stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+
+        node.pub_odom = _Rec()
         assert node.pub_clock is None  # publishes no /clock
         assert node.count_publishers("/clock") == 0
         node._on_tick()
@@ -37,5 +44,7 @@ def test_follower_joins_the_clock_where_it_is_and_steps_to_it(context):
         node._on_clock(convert.clock_msg(12.5))
         node._on_tick()
         assert node.t == pytest.approx(12.5)
+        # nothing published at t = 0 (sensors would answer it with zero stamps)
+        assert stamps and min(stamps) >= 12.3 - 1e-9, stamps
     finally:
         node.destroy_node()
