@@ -285,12 +285,27 @@ def test_bias_keeps_allocation_exact_and_feasibility_unchanged(params, bias):
         ux_fwd = b.fraction[1] * math.cos(b.angle[1])
         # The bias is all in surge and cancels: K1 dux1 = -K2 dux2.
         assert k[0] * (ux_aft - u[0]) == pytest.approx(-k[1] * (ux_fwd - u[2]), abs=1e-6 * k.sum())
-        # Where the full bias fits in both circles it is applied exactly.
-        full = np.array([u[0] + bias, u[1], u[2] - bias * k[0] / k[1], u[3]])
+        # The bias is a floor: where it fits in both circles, the aft unit pushes forward
+        # and the forward unit aft by at least ``bias`` each, with the least shift doing so.
+        t_floor = max(0.0, bias - u[0], (u[2] + bias) * k[1] / k[0])  # in aft-unit fraction
+        full = np.array([u[0] + t_floor, u[1], u[2] - t_floor * k[0] / k[1], u[3]])
         if np.all(np.hypot(full[0::2], full[1::2]) <= 1.0):
-            assert ux_aft - u[0] == pytest.approx(bias, abs=1e-9)
-            shifted += 1
+            assert ux_aft - u[0] == pytest.approx(t_floor, abs=1e-9)
+            assert ux_aft >= bias - 1e-9 and ux_fwd <= -bias + 1e-9
+            shifted += t_floor > 0.0
     assert shifted >= 200
+
+
+def test_bias_floor_keeps_each_unit_on_its_side_through_a_surge_reversal(shipped):
+    """Neither unit's surge component crosses zero, so a reversing demand does not swing it
+    round (exp6 seed 30: the forward unit's did, with a bias added to the minimum-norm split)."""
+    alloc = Allocator(shipped)
+    b = shipped.allocation_bias
+    for X in np.linspace(-6e5, 6e5, 121):
+        for Y in (-1e5, 0.0, 1e5):
+            a = alloc.allocate([X, Y, 2e6])
+            assert a.fraction[0] * math.cos(a.angle[0]) >= b - 1e-9
+            assert a.fraction[1] * math.cos(a.angle[1]) <= -b + 1e-9
 
 
 def test_bias_outside_range_is_rejected(params):
@@ -298,3 +313,70 @@ def test_bias_outside_range_is_rejected(params):
         dataclasses.replace(params, allocation_bias=0.6)
     with pytest.raises(ValueError, match="allocation_bias"):
         dataclasses.replace(params, allocation_bias=-0.1)
+
+
+# -- rate-aware allocation (module doc, step 5) ------------------------------------------
+def test_rate_aware_cuts_thrust_of_a_unit_far_from_its_angle(params):
+    """A unit that must turn 150 deg gets no thrust while it slews; tau is what is delivered."""
+    alloc = Allocator(params)
+    th = AzimuthThrusters(params)
+    tau_d = th.force([0.3, 0.3], [math.radians(80.0), math.radians(-100.0)])
+    ideal = alloc.allocate(tau_d)
+    start_angle = (ideal.angle[0], ideal.angle[1] - math.radians(150.0))
+    a = alloc.allocate(tau_d, start_angle, ideal.fraction, period=0.1)
+    assert a.slew_limited
+    np.testing.assert_allclose(a.angle, ideal.angle, atol=1e-12)  # the target stays commanded
+    assert a.fraction[0] == pytest.approx(ideal.fraction[0])  # on its angle: unchanged
+    assert a.fraction[1] == 0.0  # more than 90 deg to go: no thrust
+    # reported tau: the aft unit at its angle, the forward unit ramping down while it slews
+    half = 0.5 * params.max_slew_rate * 0.1
+    mid = start_angle[1] + half
+    f_mid = ideal.fraction[1] - 0.5 * params.max_thrust_rate * 0.1
+    expect = th.force(ideal.fraction * [1.0, 0.0], ideal.angle) + th.force([0.0, f_mid], [0.0, mid])
+    np.testing.assert_allclose(a.tau, expect, rtol=1e-9, atol=1e-6)
+    assert np.linalg.norm(a.tau - tau_d) > 0.1 * np.linalg.norm(tau_d)
+
+
+def test_rate_aware_equals_ideal_when_units_are_on_their_commands(params):
+    alloc = Allocator(params)
+    for tau in random_attainable(params, 50, seed=7) * 0.5:
+        ideal = alloc.allocate(tau)
+        a = alloc.allocate(tau, ideal.angle, ideal.fraction, period=0.1)
+        assert not a.slew_limited
+        np.testing.assert_allclose(a.fraction, ideal.fraction, atol=1e-12)
+        np.testing.assert_allclose(a.tau, ideal.tau, rtol=1e-9, atol=1e-6)
+
+
+def test_rate_aware_thrust_cut_follows_cos_power(params):
+    alloc = Allocator(params, slew_exponent=3.0)
+    th = AzimuthThrusters(params)
+    tau_d = th.force([0.5, 0.5], [0.0, 0.0])
+    err = math.radians(40.0)
+    a = alloc.allocate(tau_d, (-err, 0.0), (0.5, 0.5), period=0.1)
+    to_go = err - 0.5 * params.max_slew_rate * 0.1
+    assert a.fraction[0] == pytest.approx(0.5 * math.cos(to_go) ** 3)
+    assert a.fraction[1] == pytest.approx(0.5)
+
+
+def test_rate_aware_predicts_its_own_state_without_measurements(params):
+    """No measured state: it tracks the units from its own commands with the plant's limits."""
+    alloc = Allocator(params)
+    th = AzimuthThrusters(params)
+    tau_d = th.force([0.4, 0.4], [math.radians(90.0), math.radians(-90.0)])
+    for _ in range(200):
+        a = alloc.allocate(tau_d, period=0.1)
+        th.step(a.fraction, a.angle, 0.1)
+        f, ang = alloc.predicted_state
+        np.testing.assert_allclose(f, th.fraction, atol=1e-12)
+        np.testing.assert_allclose(ang, th.angle, atol=1e-12)
+    np.testing.assert_allclose(a.tau, tau_d, rtol=1e-9, atol=1e-3)
+
+
+def test_rate_aware_rejects_bad_period_and_exponent(params):
+    alloc = Allocator(params)
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="period"):
+            alloc.allocate([1e5, 0.0, 0.0], period=bad)
+    for bad in (0.5, 21.0):
+        with pytest.raises(ValueError, match="slew_exponent"):
+            Allocator(params, slew_exponent=bad)

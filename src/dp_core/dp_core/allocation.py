@@ -17,9 +17,15 @@ Method (extended thrust formulation, Fossen 2011 section 12.3):
    exact solution with the least departure from it (surge moved to the unit that
    has room).  Either way ``B u_a = tau_d`` exactly (to rounding), and which
    ``t`` is chosen never changes which ``tau_d`` are feasible.
-   Bias: ``t_b`` is the null-space step that makes the aft unit push forward and
-   the forward unit aft by ``allocation_bias`` of their maxima on top of the
-   minimum-norm solution (``t_b = 0`` without bias: minimum norm).  A unit
+   Bias: ``t_b`` is the smallest null-space step from the minimum-norm solution
+   (``t_b >= 0``; 0 without bias: minimum norm) after which the aft unit pushes
+   forward and the forward unit aft by at least ``allocation_bias`` of their
+   maxima each (a floor on the opposing surge components).  An earlier form
+   added the bias on top of the minimum-norm split, which left the forward unit
+   at zero surge thrust whenever the demanded surge force was about twice the
+   bias: its angle then swung round with the sign of its sway demand (exp6
+   seed 30, see step 5); with the floor neither unit's surge component crosses
+   zero while the demand is feasible, so neither swings round.  A unit
    demanded near zero thrust points wherever the (noisy) demand points, so its
    angle command swings with the sensor noise; the opposing pair of surge forces
    cancels in ``tau`` but keeps both thrust vectors long, so the same force
@@ -39,6 +45,24 @@ Method (extended thrust formulation, Fossen 2011 section 12.3):
    (up to 180 degrees) for a tiny demand reversal.  This costs at most
    ``deadband * K_i`` of force per unit, which the returned achieved ``tau``
    includes.  The null space is not used to choose angles.
+5. Actuator rates (``period`` given).  An azimuth slews at ``max_slew_rate``
+   (12 deg/s) and ramps its thrust at ``max_thrust_rate``, and it produces
+   thrust along its *actual* angle while it slews.  Steps 1-4 assume both units
+   are already where they are sent; a unit whose demanded vector swings round
+   (its demand passing near zero thrust flips the angle by up to 180 degrees)
+   would push at full thrust in the wrong direction for the ten or more seconds
+   of the slew, and a controller told that the ideal force was achieved
+   integrates the difference and diverges (exp6 seed 30: lost in two minutes;
+   with instant slewing the same seed holds; docs/decisions.md).  So, with the
+   present actual state of the units, each unit's commanded thrust is cut to
+   ``fraction_i * max(0, cos(e_i))**slew_exponent``, ``e_i`` the angle still to
+   go at the middle of the coming period (what the slew limit reaches in half a
+   period), and the returned ``tau`` is the force the units are predicted to
+   deliver on average over that period (mean angle along the slew, mean fraction
+   along the thrust ramp): the honest value for the estimator and the
+   anti-windup.  The commanded angle is the full target (the unit slews there
+   at its own rate).  Without a measured state the allocator uses its own
+   prediction of the state at the end of the previous call.
 
 :meth:`Allocator.allocate` runs on plain floats (it is called at the control rate
 in long batch runs).
@@ -51,7 +75,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core.thrusters import ThrusterParams, configuration_matrix
+from dp_core.thrusters import ThrusterParams, configuration_matrix, slew_toward, toward
 from dp_core.vessel import wrap_angle
 
 __all__ = ["Allocation", "Allocator"]
@@ -61,6 +85,9 @@ _BISECTION_STEPS = 40
 # Slack on the interval intersection test (t is in units of the unit-norm null vector, i.e.
 # fractions); absorbs rounding when the two intervals just touch.
 _FEASIBILITY_SLACK = 1e-12
+#: Default exponent of the thrust cut while a unit slews (tuned on exp6 seeds 1-50,
+#: docs/decisions.md).
+SLEW_EXPONENT = 2.0
 
 
 class Allocation(NamedTuple):
@@ -76,12 +103,16 @@ class Allocation(NamedTuple):
         The generalized force ``T_a K_a u_a`` these commands produce (N, N, N*m).
     saturated : bool
         True when ``tau_d`` was infeasible and had to be reduced.
+    slew_limited : bool
+        True when a unit's thrust was cut because it is still slewing towards
+        its commanded angle (rate-aware allocation only).
     """
 
     fraction: np.ndarray
     angle: np.ndarray
     tau: np.ndarray
     saturated: bool
+    slew_limited: bool = False
 
 
 def _vector(x: Any, n: int, what: str) -> list[float]:
@@ -112,13 +143,23 @@ class Allocator:
     deadband : float, optional
         Fraction (of each unit's maximum) below which a unit holds its current
         angle; in [0, 0.1].  0 disables it.
+    slew_exponent : float, optional
+        ``n`` of the thrust cut ``max(0, cos(e))**n`` while a unit slews (module
+        doc, step 5), in [1, 20]; only used when :meth:`allocate` gets a ``period``.
     """
 
-    def __init__(self, params: ThrusterParams, deadband: float = 0.005) -> None:
+    def __init__(
+        self, params: ThrusterParams, deadband: float = 0.005, slew_exponent: float = SLEW_EXPONENT
+    ) -> None:
         if not (0.0 <= deadband <= 0.1):
             raise ValueError(f"deadband must be in [0, 0.1], got {deadband}")
+        if not (1.0 <= slew_exponent <= 20.0):
+            raise ValueError(f"slew_exponent must be in [1, 20], got {slew_exponent}")
         self.params = params
         self.deadband = float(deadband)
+        self.slew_exponent = float(slew_exponent)
+        # predicted actual state (fractions, angles) at the end of the last rate-aware call
+        self._predicted = ((0.0, 0.0), (0.0, 0.0))
         B = configuration_matrix(params) @ np.diag(np.repeat(params.max_thrust, 2))
         if np.linalg.matrix_rank(B) != 3:
             raise ValueError("thruster configuration matrix T_a K_a must have rank 3")
@@ -130,6 +171,13 @@ class Allocator:
             null = -null  # t > 0 moves the aft unit forward (x) and, opposite, the forward unit
         # Bias step: aft unit +bias (fraction) in x, so t_b = bias / n_x1.
         self._t_bias = params.allocation_bias / float(null[0]) if params.allocation_bias > 0.0 else 0.0
+        # Bias as a floor (step 2): t >= (b - u_x1) / n_x1 keeps the aft unit's surge component
+        # >= b, t >= (-b - u_x2) / n_x2 the forward unit's <= -b (n_x2 < 0 for any geometry where
+        # the null vector splits surge between the units, which is every centreline pair).
+        b = params.allocation_bias
+        self._bias_floor = (
+            (b, 1.0 / float(null[0]), 1.0 / float(null[2])) if b > 0.0 and null[2] < -1e-9 else None
+        )
         # Per unit i the null vector has a 2-D part q_i; it is never zero (each unit's two
         # columns of B are independent, so the other unit cannot absorb the whole null
         # vector).  Along the line p + t q_i, |.| <= 1 is t in m_i -+ w_i with
@@ -175,10 +223,18 @@ class Allocator:
         iv = self._interval(u)
         if iv is None:
             return None
-        t = min(max(self._t_bias, iv[0]), iv[1])
+        t = min(max(self._bias_step(u), iv[0]), iv[1])
         if t != 0.0:
             u = [ui + t * ni for ui, ni in zip(u, self._null)]
         return u
+
+    def _bias_step(self, u: list[float]) -> float:
+        """Null-space step of the thruster bias for the minimum-norm solution ``u`` (step 2)."""
+        floor = self._bias_floor
+        if floor is None:
+            return self._t_bias
+        b, inv1, inv2 = floor
+        return max(0.0, (b - u[0]) * inv1, (-b - u[2]) * inv2)
 
     def _largest_scale(self, X: float, Y: float, N: float, base: tuple[float, float, float]) -> float:
         """Largest s in [0, 1] with ``base + s * (X, Y, N)`` feasible (``base`` feasible).
@@ -238,7 +294,26 @@ class Allocator:
         s = self._largest_scale(reach * cx, reach * cy, 0.0, (0.0, 0.0, moment))
         return s * reach
 
-    def allocate(self, tau_d: Any, current_angle: Any = None) -> Allocation:
+    @property
+    def predicted_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(fraction (2,), angle (2,))`` the units are predicted to have at the end of the
+        period of the last rate-aware :meth:`allocate` (zeros before the first)."""
+        f, a = self._predicted
+        return np.array(f), np.array(a)
+
+    def reset_state(self, fraction: Any = (0.0, 0.0), angle: Any = (0.0, 0.0)) -> None:
+        """Set the predicted actual state (e.g. from a thruster state message)."""
+        f = _vector(fraction, 2, "fraction")
+        a = _vector(angle, 2, "angle")
+        self._predicted = ((f[0], f[1]), (a[0], a[1]))
+
+    def allocate(
+        self,
+        tau_d: Any,
+        current_angle: Any = None,
+        current_fraction: Any = None,
+        period: float | None = None,
+    ) -> Allocation:
         """Thruster commands producing ``tau_d`` (or the nearest attainable, see module doc).
 
         Parameters
@@ -246,8 +321,17 @@ class Allocator:
         tau_d : array_like, shape (3,)
             Demanded ``[X, Y, N]`` (N, N, N*m), body frame.
         current_angle : array_like, shape (2,), optional
-            Present azimuth angles (rad); a unit with a demand below the deadband
-            keeps its angle.  None: always point along the demand.
+            Present (actual) azimuth angles (rad); a unit with a demand below the
+            deadband keeps its angle.  None: always point along the demand, or, with
+            ``period``, the allocator's own prediction of the angles.
+        current_fraction : array_like, shape (2,), optional
+            Present (actual) thrust fractions; with ``period`` only (None: the
+            allocator's prediction).
+        period : float, optional
+            The control period (s) the commands hold for.  Given: rate-aware
+            allocation (module doc, step 5): thrust cut while a unit slews and
+            ``tau`` the predicted mean force over the period.  None: the units are
+            assumed to reach their commands at once.
 
         Returns
         -------
@@ -259,7 +343,17 @@ class Allocator:
             Wrong shapes or non-finite input.
         """
         X, Y, N = _vector(tau_d, 3, "tau_d")
-        hold = None if current_angle is None else _vector(current_angle, 2, "current_angle")
+        if period is not None:
+            if not (math.isfinite(period) and period > 0.0):
+                raise ValueError(f"period must be finite and > 0 s, got {period}")
+            f0, a0 = self._predicted
+            if current_angle is not None:
+                a0 = tuple(_vector(current_angle, 2, "current_angle"))
+            if current_fraction is not None:
+                f0 = tuple(_vector(current_fraction, 2, "current_fraction"))
+            hold = list(a0)
+        else:
+            hold = None if current_angle is None else _vector(current_angle, 2, "current_angle")
         saturated = False
         u = self._solve(X, Y, N)
         if u is None:
@@ -285,10 +379,43 @@ class Allocator:
                 raise RuntimeError(f"allocation found no feasible point for tau_d = {tau_d!r}")
         f1, a1 = self._polar(u[0], u[1], None if hold is None else hold[0])
         f2, a2 = self._polar(u[2], u[3], None if hold is None else hold[1])
+        if period is not None:
+            return self._rate_aware((f1, f2), (a1, a2), f0, a0, period, saturated)
         # achieved force of the polar commands actually returned
         ua = (f1 * math.cos(a1), f1 * math.sin(a1), f2 * math.cos(a2), f2 * math.sin(a2))
         tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
         return Allocation(np.array((f1, f2)), np.array((a1, a2)), tau, saturated)
+
+    def _rate_aware(
+        self,
+        f: tuple[float, float],
+        a: tuple[float, float],
+        f0: tuple[float, float],
+        a0: tuple[float, float],
+        period: float,
+        saturated: bool,
+    ) -> Allocation:
+        """Thrust cut while slewing and the predicted mean force over ``period`` (step 5)."""
+        p = self.params
+        half_slew = 0.5 * p.max_slew_rate * period
+        ramp = p.max_thrust_rate * period
+        fc, ua, f_end, a_end = [], [], [], []
+        limited = False
+        for i in (0, 1):
+            a_mid = slew_toward(a0[i], a[i], half_slew)
+            c = math.cos(a[i] - a_mid)
+            g = max(0.0, c) ** self.slew_exponent if c < 1.0 - 1e-12 else 1.0
+            limited = limited or g < 1.0
+            cmd = f[i] * g
+            fe = toward(f0[i], cmd, ramp)
+            fm = 0.5 * (f0[i] + fe)
+            fc.append(cmd)
+            ua += [fm * math.cos(a_mid), fm * math.sin(a_mid)]
+            f_end.append(fe)
+            a_end.append(slew_toward(a0[i], a[i], 2.0 * half_slew))
+        self._predicted = ((f_end[0], f_end[1]), (a_end[0], a_end[1]))
+        tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+        return Allocation(np.array(fc), np.array(a), tau, saturated, limited)
 
     def _polar(self, ux: float, uy: float, hold: float | None) -> tuple[float, float]:
         f = math.hypot(ux, uy)

@@ -359,7 +359,8 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         if k % every == 0:
             tau_d = ctrl.step(gps_new, gyro_new, setpoint, wind_new)
             gps_new = gyro_new = wind_new = None
-            a = alloc.allocate(tau_d, thr.angle)
+            # rate-aware: the units' actual state, so a slewing unit is not counted on
+            a = alloc.allocate(tau_d, thr.angle, thr.fraction, ctrl_dt)
             ctrl.report_applied(a.tau, a.saturated)
             cmd_f, cmd_a, sat = a.fraction, a.angle, a.saturated
             rec_t = rec["t"]

@@ -42,6 +42,8 @@ __all__ = [
     "ThrusterParams",
     "configuration_matrix",
     "load_thrusters",
+    "slew_toward",
+    "toward",
 ]
 
 #: Names of the two units, in the order of every (2,) array in this module.
@@ -357,6 +359,18 @@ class AzimuthThrusters:
         self._a1 = _slew(self._a1, ca1, da)
         self._a2 = _slew(self._a2, ca2, da)
         return self._tau(self._f1, self._a1, self._f2, self._a2)
+
+
+def toward(x: float, target: float, max_step: float) -> float:
+    """``x`` moved towards ``target`` by at most ``max_step`` (the thrust ramp; also the
+    allocation's prediction of it)."""
+    return _toward(x, target, max_step)
+
+
+def slew_toward(angle: float, target: float, max_step: float) -> float:
+    """``angle`` turned towards ``target`` the shortest way by at most ``max_step`` (rad):
+    the azimuth slew of :meth:`AzimuthThrusters.step`, also the allocation's prediction."""
+    return _slew(angle, target, max_step)
 
 
 def _toward(x: float, target: float, max_step: float) -> float:
