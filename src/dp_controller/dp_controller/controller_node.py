@@ -432,7 +432,8 @@ class ControllerNode(Node, ABC):
         if self.setpoint is None:
             eta0, _ = ctrl.estimate
             self.setpoint = np.array(eta0)
-        alloc = self.allocator.allocate(tau_d, self.last_angle)
+        # rate-aware (dp_core.allocation step 5) from the allocator's own prediction of the units
+        alloc = self.allocator.allocate(tau_d, period=self.dt)
         ctrl.report_applied(alloc.tau, bool(alloc.saturated))
         self.last_angle = np.asarray(alloc.angle, dtype=float)
         thrust = np.asarray(alloc.fraction, dtype=float) * self.max_thrust
