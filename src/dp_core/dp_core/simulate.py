@@ -20,6 +20,7 @@ A scenario file (``config/scenarios/*.yaml``) names the parameter files it uses
       setpoint: {north: ..., east: ..., heading: ...}
       environment: {current: ..., wind: ..., waves: ...}
       evaluation: {warmup: {value: 300.0, unit: s}}
+      faults: [...]               # optional, dp_core.faults (sensor and thruster faults)
 
 Timing: the plant steps at ``dt``; GPS and gyro sample at their own periods;
 the controller runs every ``controller.dt`` with the newest readings that
@@ -40,6 +41,7 @@ import numpy as np
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.environment import Environment, WaveParams
+from dp_core.faults import Fault, SensorFaults, ThrusterFaults, parse_faults
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 from dp_core.vessel import LinearVessel, Vessel, load_vessel, wrap_angle
@@ -87,6 +89,7 @@ class Scenario:
     warmup: float
     checks: dict[str, float] = field(default_factory=dict)
     parts: dict[str, Any] = field(default_factory=dict, repr=False)
+    faults: tuple[Fault, ...] = ()
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
@@ -95,6 +98,8 @@ class Scenario:
         top = load_yaml(path)
         top.reject_unknown({"scenario"})
         sec = top.section("scenario")
+        if "base" in sec:
+            return cls._load_derived(path, sec)
         sec.reject_unknown(
             {
                 "name",
@@ -112,6 +117,7 @@ class Scenario:
                 "setpoint",
                 "environment",
                 "evaluation",
+                "faults",
             }
         )
         files_sec = sec.section("files")
@@ -153,9 +159,35 @@ class Scenario:
             environment=sec.section("environment", optional=True),
             warmup=warmup,
             checks=checks,
+            faults=parse_faults(sec),
         )
         # Fail at load, not minutes into a run: every referenced file and the
         # environment section are parsed and validated now.
+        sc.parts = build(sc)
+        return sc
+
+    @classmethod
+    def _load_derived(cls, path: Path, sec: Section) -> Scenario:
+        """A scenario written as ``base:`` (another scenario file, relative path) plus
+        a new name, description, duration, seed and/or ``faults:`` list."""
+        sec.reject_unknown({"base", "name", "description", "duration", "seed", "faults"})
+        rel = sec.string("base")
+        base_path = (path.parent / rel).resolve()
+        if not base_path.is_file():
+            raise sec.error("base", f"file not found: {rel}")
+        base = cls.load(base_path)
+        duration = sec.quantity("duration", "time", base.duration, gt=0.0)
+        if duration <= base.warmup:
+            raise sec.error("duration", f"must be longer than the warm-up ({base.warmup:g} s)")
+        sc = dataclasses.replace(
+            base,
+            path=path,
+            name=sec.string("name", base.name),
+            description=sec.string("description", base.description),
+            duration=duration,
+            seed=sec.integer("seed", base.seed, min=0),
+            faults=parse_faults(sec),
+        )
         sc.parts = build(sc)
         return sc
 
@@ -332,6 +364,12 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
     wind_new: WindReading | None = None
     last_gps = (math.nan, math.nan)
     last_gyro = math.nan
+    # Faults (dp_core.faults): readings changed or dropped as the sensor nodes send them; a
+    # reading in a wrong frame is dropped here, standing for the controller node's frame check.
+    gps_faults = SensorFaults(scenario.faults, "gps")
+    gyro_faults = SensorFaults(scenario.faults, "gyro")
+    wind_faults = SensorFaults(scenario.faults, "anemometer")
+    thr_faults = ThrusterFaults(scenario.faults)
     tau_d = np.zeros(3)
     sat = False
     j = 0
@@ -340,11 +378,23 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         t = k * dt
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
+            if r is not None and gps_faults:
+                if gps_faults.wrong_frame(t):
+                    r = None
+                else:
+                    p = gps_faults.position(t, r.north, r.east)
+                    r = None if p is None else r._replace(north=p[0], east=p[1])
             if r is not None:
                 gps_new = r
                 last_gps = (r.north, r.east)
         if k % gyro_every == 0:
             r = gyro.measure(t, eta[2], nu[2])
+            if r is not None and gyro_faults:
+                if gyro_faults.wrong_frame(t):
+                    r = None
+                else:
+                    psi_sent = gyro_faults.heading(t, r.psi)
+                    r = None if psi_sent is None else r._replace(psi=psi_sent)
             if r is not None:
                 gyro_new = r
                 last_gyro = r.psi
@@ -354,6 +404,8 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
         if use_wind and k % wind_every == 0:
             speed, angle = env.apparent_wind(t, eta, nu)
             r = anemometer.measure(t, speed, angle)
+            if r is not None and wind_faults and wind_faults.wrong_frame(t):
+                r = None
             if r is not None:
                 wind_new = r
         if k % every == 0:
@@ -382,6 +434,8 @@ def simulate(scenario: Scenario, duration: float | None = None) -> SimResult:
             saturated[j] = sat
         if k == n_steps:
             break
+        if thr_faults:
+            thr_faults.update(t, thr)
         tau_thr = thr.step(cmd_f, cmd_a, dt)
         if k % every == 0:
             rec["tau_thrusters"][j] = tau_thr

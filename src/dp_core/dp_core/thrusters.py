@@ -247,6 +247,8 @@ class AzimuthThrusters:
         self._slew = params.max_slew_rate
         self._f1 = self._f2 = 0.0
         self._a1 = self._a2 = 0.0
+        self._failure: list[str | None] = [None, None]  # set_failure (dp_core.faults)
+        self._failed = False
 
     # -- state ---------------------------------------------------------------
     @property
@@ -270,6 +272,31 @@ class AzimuthThrusters:
             raise ValueError(f"fraction must be in [0, 1], got [{f1}, {f2}]")
         self._f1, self._f2 = f1, f2
         self._a1, self._a2 = _wrap(a1), _wrap(a2)
+
+    @property
+    def failure(self) -> tuple[str | None, str | None]:
+        """Failure mode of each unit (None, ``"zero_thrust"`` or ``"stuck_angle"``)."""
+        return self._failure[0], self._failure[1]
+
+    def set_failure(self, unit: int, mode: str | None) -> None:
+        """Fail (or, with None, repair) ``unit`` (0 aft, 1 forward).
+
+        ``zero_thrust``: its thrust drops to zero at once and stays there whatever the
+        command; ``stuck_angle``: its azimuth stays where it is, its thrust still follows
+        the command.  The plant stays honest: :meth:`step` and the state report what
+        the failed unit really does.
+        """
+        if unit not in (0, 1):
+            raise ValueError(f"unit must be 0 or 1, got {unit!r}")
+        if mode not in (None, "zero_thrust", "stuck_angle"):
+            raise ValueError(f"mode must be None, 'zero_thrust' or 'stuck_angle', got {mode!r}")
+        self._failure[unit] = mode
+        self._failed = any(m is not None for m in self._failure)
+        if mode == "zero_thrust":
+            if unit == 0:
+                self._f1 = 0.0
+            else:
+                self._f2 = 0.0
 
     def configuration_matrix(self) -> np.ndarray:
         """``T_a`` (3, 4) of thesis eq. 27."""
@@ -356,8 +383,19 @@ class AzimuthThrusters:
         da = self._slew * dt
         self._f1 = _toward(self._f1, min(max(c1, 0.0), 1.0), df)
         self._f2 = _toward(self._f2, min(max(c2, 0.0), 1.0), df)
-        self._a1 = _slew(self._a1, ca1, da)
-        self._a2 = _slew(self._a2, ca2, da)
+        a1, a2 = self._a1, self._a2
+        self._a1 = _slew(a1, ca1, da)
+        self._a2 = _slew(a2, ca2, da)
+        if self._failed:
+            fail1, fail2 = self._failure
+            if fail1 == "zero_thrust":
+                self._f1 = 0.0
+            elif fail1 == "stuck_angle":
+                self._a1 = a1
+            if fail2 == "zero_thrust":
+                self._f2 = 0.0
+            elif fail2 == "stuck_angle":
+                self._a2 = a2
         return self._tau(self._f1, self._a1, self._f2, self._a2)
 
 
