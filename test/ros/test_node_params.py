@@ -16,16 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 
 from dp_controller.lqg_controller import LqgControllerNode
 from dp_controller.pid_controller import PidControllerNode
-from dp_interfaces.node_util import StartupError
-from dp_interfaces.process import ExecutableNotFound, ros_env, start_node
 from dp_interfaces.topics import TOPICS
+from dp_runtime.node import StartupError
+from dp_runtime.process import ExecutableNotFound, ros_env, start_node
 from dp_sensors.anemometer import AnemometerNode
 from dp_vessel_sim.disturbances import DisturbanceNode
 from dp_vessel_sim.vessel_plant import VesselPlant
@@ -49,9 +47,11 @@ def _lqg_one_fix() -> str:
     """The shipped lqg.yaml with the estimate starting at the first fix (the file averages
     10; these tests step the node fix by fix)."""
     text = (CONFIG / "controller" / "lqg.yaml").read_text()
-    assert "initial_fixes: 10" in text
     path = Path(tempfile.mkdtemp()) / "lqg.yaml"
-    path.write_text(text.replace("initial_fixes: 10", "initial_fixes: 1"))
+    shared = (CONFIG / "controller" / "estimator.yaml").read_text()
+    assert "initial_fixes: 10" in shared
+    path.with_name("estimator.yaml").write_text(shared.replace("initial_fixes: 10", "initial_fixes: 1"))
+    path.write_text(text)
     return str(path)
 
 
@@ -161,8 +161,8 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
     ]
     probe = rclpy.create_node("qos_probe", context=context)
     # The two ends the graph leaves to users: a set-point publisher and a /diagnostics listener.
-    probe.create_publisher(PoseStamped, "/dp/setpoint", TOPICS["/dp/setpoint"].qos)
-    probe.create_subscription(DiagnosticArray, "/diagnostics", lambda _: None, TOPICS["/diagnostics"].qos)
+    TOPICS.setpoint.publisher(probe)
+    TOPICS.diagnostics.subscription(probe, lambda _: None)
     try:
         deadline = time.monotonic() + 5.0
         checked = 0
@@ -170,7 +170,7 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
         while time.monotonic() < deadline:
             checked = 0
             seen = set()
-            for name in TOPICS:
+            for name in (t.resolved() for t in TOPICS.values()):
                 pubs = probe.get_publishers_info_by_topic(name)
                 subs = probe.get_subscriptions_info_by_topic(name)
                 for p in pubs:
@@ -308,7 +308,7 @@ def test_gps_wait_is_off_by_default(context) -> None:
 
 
 def test_next_grid_instant() -> None:
-    from dp_interfaces.node_util import next_grid_instant
+    from dp_runtime.node import next_grid_instant
 
     assert next_grid_instant(0.0, 0.5) == 0.5
     assert next_grid_instant(0.3, 0.5) == 0.5
@@ -319,3 +319,45 @@ def test_next_grid_instant() -> None:
         next_grid_instant(1.0, 0.0)
     with pytest.raises(ValueError):
         next_grid_instant(math.nan, 0.1)
+
+
+class _Keep:
+    def __init__(self) -> None:
+        self.msgs: list = []
+
+    def publish(self, msg) -> None:
+        self.msgs.append(msg)
+
+
+def test_estimate_carries_its_covariance_and_the_setpoint_is_republished(context) -> None:
+    from dp_interfaces import convert
+
+    node = _lqg(context)
+    try:
+        node.pub_cmd = node.pub_tau = _Recorder()
+        est, sp = _Keep(), _Keep()
+        node.pub_est, node.pub_setpoint = est, sp
+        for k in range(20):
+            if k % 10 == 0:
+                node._on_gps(_fix(node, 0.1 * k))
+            node._on_gyro(_heading(0.1 * k))
+        assert est.msgs, "no estimate published"
+        m = est.msgs[-1]
+        assert m.header.frame_id == "map" and m.child_frame_id == "base_link"
+        pose = np.asarray(m.pose.covariance).reshape(6, 6)
+        twist = np.asarray(m.twist.covariance).reshape(6, 6)
+        for cov in (pose, twist):
+            block = cov[np.ix_((0, 1, 5), (0, 1, 5))]
+            assert np.all(np.diag(block) > 0.0), block  # was all zeros
+            assert np.allclose(block, block.T)
+            assert np.all(np.linalg.eigvalsh(block) > 0.0)
+        # GPS noise 3 m: the position variance after a few fixes is of that order, not 1e6
+        assert 1e-4 < pose[0, 0] < 100.0 and 1e-4 < pose[1, 1] < 100.0
+        # The first set point (held where the first fix put the vessel) went out latched ...
+        assert len(sp.msgs) == 1
+        # ... and a user's new one is republished as it is taken
+        node._on_setpoint(convert.pose_msg([5.0, -3.0, 0.2], 0.0))
+        assert len(sp.msgs) == 2
+        assert np.allclose(convert.parse_pose(sp.msgs[-1]), [5.0, -3.0, 0.2])
+    finally:
+        node.destroy_node()

@@ -4,11 +4,7 @@ All executables are started at once (module fixture) to keep the file fast;
 each test then checks its own: the ament index gives the package prefix,
 ``lib/<pkg>/<exe>`` is an executable file, the node appears in the ROS graph
 seen from an in-test rclpy node, and stopping its process group leaves no
-process and no node behind.
-
-An executable whose module is not on disk yet is an expected failure
-(``xfail(strict=False)``), decided when the tests are collected: once the
-module exists, the test is an ordinary, strict one.
+process and no node behind.  A missing executable or node module fails.
 """
 
 from __future__ import annotations
@@ -23,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from dp_interfaces import process
-from dp_interfaces.process import (
+from dp_runtime import process
+from dp_runtime.process import (
     ExecutableNotFound,
     NodeGroup,
     NodeProcess,
@@ -55,22 +51,12 @@ START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-
 GONE_TIMEOUT_S = 25.0
 
 
-def _module_file(pkg: str, exe: str) -> Path:
-    return REPO / "src" / pkg / pkg / f"{exe}.py"
-
-
 def _cases() -> list:
-    cases = []
-    for pkg, exe in EXECUTABLES:
-        marks = []
-        if not _module_file(pkg, exe).is_file():
-            marks.append(pytest.mark.xfail(strict=False, reason="module not yet written"))
-        cases.append(pytest.param(pkg, exe, id=f"{pkg}/{exe}", marks=marks))
-    return cases
+    return [pytest.param(pkg, exe, id=f"{pkg}/{exe}") for pkg, exe in EXECUTABLES]
 
 
 def _params_file(install_base: Path, pkg: str, exe: str) -> Path | None:
-    path = install_base / pkg / "share" / pkg / "config" / "nodes" / f"{exe}.yaml"
+    path = install_base / "dp_config" / "share" / "dp_config" / "nodes" / f"{exe}.yaml"
     return path if path.is_file() else None
 
 
@@ -86,7 +72,10 @@ def harness(make_harness) -> Iterator:
 @pytest.fixture(scope="module")
 def started(child_env: dict[str, str], install_base: Path, tmp_path_factory) -> Iterator[dict]:
     """Start every executable that can be found; stop all at the end whatever happened."""
-    group = NodeGroup(env=child_env, log_dir=tmp_path_factory.mktemp("ros2_run_logs"))
+    # As `ros2 run` on a sourced workspace: the default files come from the dp_config package
+    # in the ament index, not from DP_CONFIG_DIR.
+    env = {k: v for k, v in child_env.items() if k != "DP_CONFIG_DIR"}
+    group = NodeGroup(env=env, log_dir=tmp_path_factory.mktemp("ros2_run_logs"))
     procs: dict[tuple[str, str], NodeProcess | Exception] = {}
     with group:
         for pkg, exe in EXECUTABLES:
@@ -174,7 +163,7 @@ def test_ros2_run_equivalent() -> None:
 def test_cli_which(child_env: dict[str, str], install_base: Path) -> None:
     env = {**child_env, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     out = subprocess.run(
-        [sys.executable, "-m", "dp_interfaces.process", "which", "dp_sensors", "gps"],
+        [sys.executable, "-m", "dp_runtime.process", "which", "dp_sensors", "gps"],
         env=env,
         capture_output=True,
         text=True,
@@ -255,3 +244,38 @@ def test_node_group_stops_in_reverse_order_even_on_error(monkeypatch) -> None:
         group.start("p", "second")
         raise RuntimeError("boom")
     assert order == ["second", "first"]
+
+
+def test_plant_ctrl_c_while_stepping_is_quiet(node_group) -> None:
+    """SIGINT while the plant's timer is publishing (rtf 200): no FATAL, no trace, one level per line."""
+    import re
+
+    scenario = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+    for k in range(3):
+        proc = node_group.start(
+            "dp_vessel_sim",
+            "vessel_plant",
+            ros_args=[
+                "-r",
+                f"__node:=plant_ctrl_c_{k}",
+                "-p",
+                f"scenario_file:={scenario}",
+                "-p",
+                "rtf:=200.0",
+            ],
+        )
+        name = f"[plant_ctrl_c_{k}]"  # the log file is shared by the runs: look at this one's lines
+
+        def own(proc=proc, name=name) -> str:
+            return "\n".join(line for line in proc.log_text().splitlines() if name in line or "Trace" in line)
+
+        end = time.monotonic() + START_TIMEOUT_S
+        while "no thruster command" not in own() and time.monotonic() < end:
+            assert proc.alive, proc.log_text()
+            time.sleep(0.05)
+        time.sleep(0.3 * k)
+        assert proc.stop(timeout=10.0) == 0, proc.log_text()
+        log = proc.log_text().split(f"{name}: plant", 1)[1]
+        assert "FATAL" not in log and "Traceback" not in log, log
+        # the diagnostics state change is logged at its own level, without repeating it
+        assert not re.search(r"\[(WARN|ERROR|INFO)\][^\n]*\]: (WARN|ERROR|OK): ", log), log

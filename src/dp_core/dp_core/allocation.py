@@ -75,8 +75,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from dp_core.frames import wrap_angle
 from dp_core.thrusters import ThrusterParams, configuration_matrix, slew_toward, toward
-from dp_core.vessel import wrap_angle
 
 __all__ = ["Allocation", "Allocator"]
 

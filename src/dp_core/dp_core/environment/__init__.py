@@ -38,6 +38,8 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         include_first_order: true
         include_second_order: true
         drift_band: {value: 0.1, unit: rad/s}   # slowly varying drift: component pairs < 0.1-0.2 rad/s apart
+        model: shipx                      # shipx | parametric (default): the wave-load tables
+        shipx_file: ../vessel/supply_shipx.npz  # model shipx: .npz copy or MSS .mat, relative path
 
 ``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
 smoothly over that time (:meth:`Environment.ramp`).
@@ -50,11 +52,13 @@ switching one part off does not change the realisation of the others.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core.config import Section
+from dp_core.config import ConfigError, Section
 from dp_core.environment.current import Current, CurrentParams
 from dp_core.environment.spectra import GUST_SPECTRA, cos2s_spreading, jonswap, spectral_moment
 from dp_core.environment.waves import (
@@ -86,6 +90,7 @@ __all__ = [
     "relative_wave_heading",
     "spectral_moment",
     "sub_seed",
+    "wave_load_model_from_section",
 ]
 
 #: Fixed keys of the sub-seeds (never change them: they define the realisations).
@@ -105,6 +110,39 @@ def _enabled_part(sec: Section, key: str) -> Section | None:
         return None
     sub = sec.section(key)
     return sub if sub.boolean("enabled", True) else None
+
+
+#: Keys of ``waves:`` that choose the load model (read here, not by :class:`WaveParams`).
+_LOAD_MODEL_KEYS = ("model", "shipx_file")
+
+
+def _sea_state_section(waves_sec: Section) -> Section:
+    """``waves_sec`` without the load-model keys (what :meth:`WaveParams.from_section` reads)."""
+    data = {k: waves_sec.raw(k) for k in waves_sec.keys() if k not in _LOAD_MODEL_KEYS}
+    return Section(data, waves_sec.file, waves_sec.prefix)
+
+
+def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
+    """The load model a ``waves:`` mapping selects (``model: parametric | shipx``).
+
+    ``shipx_file`` (needed with ``model: shipx``) is relative to the file the section
+    comes from; see :mod:`dp_core.environment.shipx`.
+    """
+    from dp_core.environment.shipx import WAVE_LOAD_MODELS, shipx_wave_loads
+
+    model = waves_sec.string("model", "parametric", choices=list(WAVE_LOAD_MODELS))
+    if model == "parametric":
+        if "shipx_file" in waves_sec:
+            raise waves_sec.error("shipx_file", "only allowed with model: shipx")
+        return ParametricWaveLoads.from_vessel(vessel_params)
+    rel = waves_sec.string("shipx_file")
+    path = (Path(waves_sec.file).parent / rel).resolve()
+    if not path.is_file():
+        raise waves_sec.error("shipx_file", f"file not found: {rel} (a ShipX .npz or MSS .mat)")
+    try:
+        return shipx_wave_loads(path)
+    except ConfigError as exc:
+        raise waves_sec.error("shipx_file", str(exc)) from None
 
 
 class EnvForces(NamedTuple):
@@ -177,14 +215,32 @@ class Environment:
         the RAOs and drift coefficients belong to the mean position and heading.
         """
         k = self.ramp(t)
-        wind = k * self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
+        ramping = k != 1.0  # after the ramp the loads are used as they are (x * 1.0 == x)
+        if self.wind is not None:
+            wind = self.wind.force(t, eta, nu)
+            if ramping:
+                wind = k * wind
+        else:
+            wind = np.zeros(3)
         if self.waves is not None:
             tau1, tau2 = self.waves.force(t, eta if wave_eta is None else wave_eta)
-            tau1, tau2 = k * tau1, k * tau2
+            if ramping:
+                tau1, tau2 = k * tau1, k * tau2
         else:
             tau1, tau2 = np.zeros(3), np.zeros(3)
-        current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
+        if self.current is not None:
+            current = self.current.velocity_ned(t)
+            if ramping:
+                current = k * current
+        else:
+            current = np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
+
+    def current_ned(self, t: float) -> np.ndarray:
+        """Current velocity over ground ``[V_n, V_e]`` (m/s) at ``t``, ramped as :meth:`forces`."""
+        if self.current is None:
+            return np.zeros(2)
+        return self.ramp(t) * self.current.velocity_ned(t)
 
     @staticmethod
     def wave_params(sec: Section) -> WaveParams | None:
@@ -194,7 +250,7 @@ class Environment:
         node only needs to know the sea state (the plant, for its wave-motion model).
         """
         waves_sec = _enabled_part(sec, "waves")
-        return None if waves_sec is None else WaveParams.from_section(waves_sec)
+        return None if waves_sec is None else WaveParams.from_section(_sea_state_section(waves_sec))
 
     def air_velocity_ned(self, t: float) -> np.ndarray:
         """Air velocity over ground ``[V_n, V_e]`` (m/s), zero without wind.
@@ -219,6 +275,7 @@ class Environment:
         vessel_params: Any,
         seed: int,
         wave_load_model: WaveLoadModel | None = None,
+        parts: Collection[str] = ("current", "wind", "waves"),
     ) -> Environment:
         """Build from a scenario's ``environment:`` mapping (see the module docstring).
 
@@ -232,22 +289,33 @@ class Environment:
         seed : int
             Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
         wave_load_model : WaveLoadModel, optional
-            RAO source for the waves; default ``ParametricWaveLoads.from_vessel(vessel_params)``.
+            RAO source for the waves; default: what ``waves.model`` selects
+            (:func:`wave_load_model_from_section`; ``parametric`` when absent).
+        parts : collection of {"current", "wind", "waves"}
+            The parts to build (the others are off); the plant needs only the current.
+            The whole section is validated either way.
         """
+        unknown = set(parts) - set(_SEED_KEYS)
+        if unknown:
+            raise ValueError(f"parts must be among {sorted(_SEED_KEYS)}, got {sorted(unknown)}")
         sec.reject_unknown({"current", "wind", "waves", "ramp"})
         ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
         current_sec, wind_sec = _enabled_part(sec, "current"), _enabled_part(sec, "wind")
         current = wind = waves = None
         if current_sec is not None:
-            current = Current(CurrentParams.from_section(current_sec), sub_seed(seed, "current"))
+            cp = CurrentParams.from_section(current_sec)
+            if "current" in parts:
+                current = Current(cp, sub_seed(seed, "current"))
         if wind_sec is not None:
-            wind = Wind(WindParams.from_section(wind_sec), vessel_params, sub_seed(seed, "wind"))
+            wp = WindParams.from_section(wind_sec)
+            if "wind" in parts:
+                wind = Wind(wp, vessel_params, sub_seed(seed, "wind"))
         params = cls.wave_params(sec)
-        if params is not None:
+        if params is not None and "waves" in parts:
             model = (
                 wave_load_model
                 if wave_load_model is not None
-                else ParametricWaveLoads.from_vessel(vessel_params)
+                else wave_load_model_from_section(_enabled_part(sec, "waves"), vessel_params)
             )
             waves = Waves(params, model, sub_seed(seed, "waves"))
         return cls(current, wind, waves, ramp_time)
