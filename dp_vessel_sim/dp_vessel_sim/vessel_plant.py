@@ -31,6 +31,11 @@ nothing to wait for.  The default, 0.15 s (one and a half control periods), keep
 the loop the batch simulator's; the price is the achieved rtf under load
 (``docs/decisions.md``).
 
+A second vessel in the same ROS domain (its own namespace) runs with
+``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
+joining it at the time it finds it, so both vessels share one sim time; it never
+paces or holds sim time itself.
+
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
 the wave-frequency motion: the disturbances node evaluates the wave loads on it,
@@ -236,6 +241,7 @@ class VesselPlant(Node):
         self.diagnostics = Diagnostics(self, "plant")
         self.follow_clock = p["follow_clock"]
         self._clock_k: int | None = None  # step of the newest /clock followed
+        self._joined = False  # the follower has jumped to the clock's time
         if self.follow_clock:
             self.pub_clock = None
             TOPICS.clock.subscription(self, self._on_clock)
@@ -265,7 +271,7 @@ class VesselPlant(Node):
         self._timer = self.create_timer(
             self._tick_period, quiet_after_shutdown(self, self._on_tick), clock=self._wall
         )
-        if self.started:
+        if self.started and not self.follow_clock:  # a follower publishes once it joined the clock
             self._publish_clock()
             self._publish_state()
         self.finished = False
@@ -364,6 +370,8 @@ class VesselPlant(Node):
             return
         if self.follow_clock and self._clock_k is None:
             return  # no /clock to follow yet
+        if self.follow_clock and not self.started:
+            self.plant.start_at(max(self.k, self._clock_k))  # waiting for its graph: at the clock's time
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the
@@ -378,12 +386,13 @@ class VesselPlant(Node):
                     "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
-            if self.follow_clock:
-                self.k = self._clock_k  # join the other vessel's sim time where it is
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
         if self.follow_clock:
+            if not self._joined:  # join the other vessel's sim time where it is, not from 0
+                self.plant.start_at(max(self.k, self._clock_k))
+                self._joined = True
             due = self._clock_k
         else:
             due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)

@@ -12,13 +12,14 @@ Two rules live here and nowhere else:
   vessel holds the pose of its first estimate (the controller's start-up
   estimate from its first GPS fixes).  The batch simulator gives the scenario's
   set point at the start; the node gives the newest ``/dp/setpoint``.
-* **Azimuth angle of the allocation.**  A unit whose demand falls inside the
-  allocation's deadband keeps an angle instead of swinging round for a tiny
-  demand reversal; that angle is the unit's *last commanded* angle.  The point of
-  the deadband is a steady command, which holding the last command gives
-  exactly; and it needs no thruster feedback, whose arrival in the node graph
-  races the sensor sample of the same instant (``docs/decisions.md``,
-  2026-12-15).
+* **Azimuth state of the allocation.**  The allocation is rate-aware
+  (:mod:`dp_core.allocation`, step 5: thrust cut while a unit slews, the force
+  reported to the controller predicted from the units' state); the state it uses
+  is its own prediction from its previous commands with the plant's rate and
+  slew limits, and a unit whose demand falls inside the deadband keeps its
+  predicted angle.  That needs no thruster feedback, whose arrival in the node
+  graph races the sensor sample of the same instant (``docs/decisions.md``,
+  2026-12-15), so the batch and the graph allocate alike.
 
 No command is produced before the estimator has started (:meth:`run` returns
 None): the plant's thrusters then stay at zero.
@@ -73,11 +74,20 @@ class ControlCycle:
         Thrust allocation of the vessel's azimuths.
     setpoint : (3,) array_like, optional
         eta_d = [north (m), east (m), heading (rad)]; None = hold the first estimate.
+    period : float, optional
+        Control period (s) for the rate-aware allocation; default the controller's
+        (``controller.estimator.dt``); None there too: the allocation assumes the
+        units reach their commands at once.
     """
 
-    def __init__(self, controller: Any, allocator: Allocator, setpoint: Any = None) -> None:
+    def __init__(
+        self, controller: Any, allocator: Allocator, setpoint: Any = None, period: float | None = None
+    ) -> None:
         self.controller = controller
         self.allocator = allocator
+        if period is None:  # the controller's period (its estimator's prediction step)
+            period = getattr(getattr(controller, "estimator", None), "dt", None)
+        self.period = None if period is None else float(period)
         self._max_thrust = np.asarray(allocator.params.max_thrust, dtype=float)
         self._setpoint: np.ndarray | None = None
         if setpoint is not None:
@@ -116,7 +126,10 @@ class ControlCycle:
         tau_d = ctrl.step(gps, gyro, self._setpoint, wind)
         if not ctrl.initialised:
             return None
-        alloc = self.allocator.allocate(tau_d, self.last_angle)
+        if self.period is not None:
+            alloc = self.allocator.allocate(tau_d, period=self.period)
+        else:
+            alloc = self.allocator.allocate(tau_d, self.last_angle)
         saturated = bool(alloc.saturated)
         ctrl.report_applied(alloc.tau, saturated)
         self.last_angle = np.asarray(alloc.angle, dtype=float)
