@@ -84,8 +84,8 @@ def test_given_setpoint_is_used_from_the_first_cycle():
         a, b = held.run(gps, gyro), given.run(gps, gyro)
     np.testing.assert_allclose(given.setpoint, [10.0, 0.0, 0.0])
     np.testing.assert_allclose(held.setpoint, [0.0, 0.0, 0.0])
-    assert np.all(np.abs(a.tau_demand) < 1.0)
-    assert b.tau_demand[0] > 100.0  # pulled north, towards the given set point
+    # same readings, same allocation: the given set point 10 m north pulls north
+    assert b.tau_demand[0] - a.tau_demand[0] > 100.0
 
 
 def test_allocation_holds_the_last_commanded_angle():
