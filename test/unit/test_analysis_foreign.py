@@ -144,3 +144,16 @@ def test_setpoint_before_the_first_pose_applies_from_the_start(tmp_path):
     data = load_bag(_write(tmp_path / "early", msgs, _wall))
     assert data.get("setpoint").t[0] == pytest.approx(0.0, abs=1e-9)
     assert np.allclose(data.get("setpoint").values[0], [SP0[0], SP0[1], math.remainder(SP0[2], 2 * math.pi)])
+
+
+def test_sim_time_from_zero_keeps_the_first_instant(tmp_path, monkeypatch):
+    # A graph's bag: sim time starts at 0 and the log time is sim time, so the messages of
+    # t = 0 carry a real zero stamp: kept at 0, no note (the user's set point at -1 s drops out).
+    import test_analysis
+
+    monkeypatch.setattr(test_analysis, "T0", 0.0)
+    msgs = [m for m in run_messages() if m[2] >= 0.0]
+    data = load_bag(_write(tmp_path / "sim0", msgs, lambda t: round(t * 1e9)))
+    assert not any("stamped zero" in n for n in data.notes)
+    assert data.t0_ns == 0
+    assert data.get("odom").t[0] == 0.0

@@ -442,6 +442,27 @@ def _series(raw: _Raw, t0_ns: int, base: np.ndarray) -> Series:
     return Series(t, values[order], raw.spec.columns)
 
 
+#: Sim time that starts at 0 has its first non-zero ground-truth stamp within this.
+_CLOCK_FROM_ZERO_NS = 1_000_000_000
+
+
+def _first_stamped_log(raws: dict[str, _Raw]) -> int:
+    """Log time before which a zero stamp is sim time's first instant, not a missing stamp.
+
+    That is the log time of the ground truth's first non-zero stamp when sim time started
+    at 0 (that stamp within a second), else -1 (every zero stamp is a missing one).
+    """
+    odom = raws.get("/dp/vessel/odom")
+    if odom is None:
+        return -1
+    st = np.asarray(odom.stamps, dtype=np.int64)
+    rc = np.asarray(odom.received, dtype=np.int64)
+    stamped = st != 0
+    if not np.any(stamped) or int(st[stamped].min()) > _CLOCK_FROM_ZERO_NS:
+        return -1
+    return int(rc[stamped].min())
+
+
 def load_bag(path: str | Path, topic_map: Mapping[str, str] | None = None) -> BagData:
     """Read the standard topics of a rosbag2 bag into NED time series.
 
@@ -484,15 +505,20 @@ def load_bag(path: str | Path, topic_map: Mapping[str, str] | None = None) -> Ba
             )
     # One time base: header stamps; zero stamps placed by their log time mapped onto it.
     to_stamp = _log_to_stamp(raws)
+    first_stamped_log = _first_stamped_log(raws)
     bases: dict[str, np.ndarray] = {}
     for name, raw in raws.items():
         st = np.asarray(raw.stamps, dtype=np.int64)
         zero = st == 0
         if np.any(zero):
-            st = np.where(zero, to_stamp(np.asarray(raw.received, dtype=np.int64)), st)
-            notes.append(
-                f"{name}: {int(np.count_nonzero(zero))} message(s) stamped zero, placed at their log time"
-            )
+            received = np.asarray(raw.received, dtype=np.int64)
+            # Sim time starts at 0: a zero stamp logged before the ground truth's first
+            # non-zero stamp is the first instant, not a missing stamp.
+            moved = zero & (received > first_stamped_log)
+            if np.any(moved):
+                st = np.where(moved, to_stamp(received), st)
+                n = int(np.count_nonzero(moved))
+                notes.append(f"{name}: {n} message(s) stamped zero, placed at their log time")
         bases[name] = st
 
     firsts = [int(b.min()) for b in bases.values() if b.size]
