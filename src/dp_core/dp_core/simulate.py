@@ -20,6 +20,10 @@ A scenario file (``config/scenarios/*.yaml``) names the parameter files it uses
       setpoint: {north: ..., east: ..., heading: ...}
       environment: {current: ..., wind: ..., waves: ...}
       evaluation: {warmup: {value: 300.0, unit: s}}
+      faults: [...]               # optional, dp_core.faults (sensor and thruster faults)
+
+A scenario may also be written as another one plus changes (``base:``, see
+:meth:`Scenario.load`), e.g. the exp6 fault cases under ``config/scenarios/faults/``.
 
 This module only schedules: the plant step is :class:`dp_core.plant.Plant`
 and the control cycle :class:`dp_core.control_cycle.ControlCycle`, the same
@@ -44,6 +48,7 @@ from dp_core.allocation import Allocator
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.control_cycle import ControlCycle
 from dp_core.environment import Environment
+from dp_core.faults import Fault, SensorFaults, ThrusterFaults, parse_faults
 from dp_core.frames import wrap_angle
 from dp_core.plant import PLANTS, PlantLoads, make_plant, make_wave_motion
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors, sensor_seed
@@ -97,6 +102,8 @@ class Scenario:
     #: Validated parameters of the referenced files ("vessel", "thrusters", "sensors",
     #: "controller"): parsed at load, nothing designed or built (:func:`build` does that).
     params: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: Sensor and thruster faults (:mod:`dp_core.faults`), from the ``faults:`` list.
+    faults: tuple[Fault, ...] = ()
 
     @classmethod
     def load(cls, path: str | Path, data: Any = None) -> Scenario:
@@ -110,6 +117,8 @@ class Scenario:
         top = load_yaml(path) if data is None else Section(data, str(path))
         top.reject_unknown({"scenario"})
         sec = top.section("scenario")
+        if "base" in sec:
+            return cls._load_derived(path, sec)
         sec.reject_unknown(
             {
                 "name",
@@ -127,6 +136,7 @@ class Scenario:
                 "setpoint",
                 "environment",
                 "evaluation",
+                "faults",
             }
         )
         files_sec = sec.section("files")
@@ -168,6 +178,7 @@ class Scenario:
             environment=sec.section("environment", optional=True),
             warmup=warmup,
             checks=checks,
+            faults=parse_faults(sec),
         )
         # Fail at load, not minutes into a run: every referenced file and the environment
         # section are parsed and validated now; nothing is designed (a node that needs only
@@ -175,6 +186,29 @@ class Scenario:
         sc.params = _load_params(sc)
         Environment.from_section(sc.environment, sc.params["vessel"], sc.seed, parts=())
         return sc
+
+    @classmethod
+    def _load_derived(cls, path: Path, sec: Section) -> Scenario:
+        """A scenario written as ``base:`` (another scenario file, path relative to this
+        one) plus a new ``name``, ``description``, ``duration``, ``seed`` and/or ``faults:``."""
+        sec.reject_unknown({"base", "name", "description", "duration", "seed", "faults"})
+        rel = sec.string("base")
+        base_path = (path.parent / rel).resolve()
+        if not base_path.is_file():
+            raise sec.error("base", f"file not found: {rel}")
+        base = cls.load(base_path)
+        duration = sec.quantity("duration", "time", base.duration, gt=0.0)
+        if duration <= base.warmup:
+            raise sec.error("duration", f"must be longer than the warm-up ({base.warmup:g} s)")
+        return dataclasses.replace(
+            base,
+            path=path,
+            name=sec.string("name", base.name),
+            description=sec.string("description", base.description),
+            duration=duration,
+            seed=sec.integer("seed", base.seed, min=0),
+            faults=parse_faults(sec),
+        )
 
 
 def _pose(sec: Section) -> np.ndarray:
@@ -354,6 +388,12 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
     wind_new: WindReading | None = None
     last_gps = (math.nan, math.nan)
     last_gyro = math.nan
+    # Faults (dp_core.faults): readings changed or dropped as the sensor nodes send them; a
+    # reading in a wrong frame is dropped here, standing for the controller node's frame check.
+    gps_faults = SensorFaults(scenario.faults, "gps")
+    gyro_faults = SensorFaults(scenario.faults, "gyro")
+    wind_faults = SensorFaults(scenario.faults, "anemometer")
+    thr_faults = ThrusterFaults(scenario.faults)
     j = 0
     wall0 = _time.perf_counter()
     for k in range(n_steps + 1):
@@ -361,11 +401,23 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
         eta, nu = plant.eta, plant.nu
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
+            if r is not None and gps_faults:
+                if gps_faults.wrong_frame(t):
+                    r = None
+                else:
+                    p = gps_faults.position(t, r.north, r.east)
+                    r = None if p is None else r._replace(north=p[0], east=p[1])
             if r is not None:
                 gps_new = r
                 last_gps = (r.north, r.east)
         if k % gyro_every == 0:
             r = gyro.measure(t, eta[2], nu[2])
+            if r is not None and gyro_faults:
+                if gyro_faults.wrong_frame(t):
+                    r = None
+                else:
+                    psi_sent = gyro_faults.heading(t, r.psi)
+                    r = None if psi_sent is None else r._replace(psi=psi_sent)
             if r is not None:
                 gyro_new = r
                 last_gyro = r.psi
@@ -375,6 +427,8 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
         if use_wind and k % wind_every == 0:
             speed, angle = env.apparent_wind(t, eta, nu)
             r = anemometer.measure(t, speed, angle)
+            if r is not None and wind_faults and wind_faults.wrong_frame(t):
+                r = None
             if r is not None:
                 wind_new = r
         if k % every == 0:
@@ -404,6 +458,8 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
             break
         if k % every == 0:
             rec["tau_current"][j] = plant.current_load()
+        if thr_faults:
+            thr_faults.update(t, thr)
         w, w2 = env_f.wind, env_f.waves_second
         tau_thr = plant.step(
             cmd_f, cmd_a, PlantLoads((w[0] + w2[0], w[1] + w2[1], w[2] + w2[2]), env_f.waves_first)
