@@ -441,3 +441,29 @@ def test_shipped_example_spec_is_valid() -> None:
     spec = load_spec(ROOT / "config" / "campaigns" / "exp6_wind_directions.yaml")
     assert spec.grid_keys == ("environment.wind.direction_from",)
     assert len(spec.cases()) == 80
+
+
+FAULTS = (
+    "  grid:\n    faults:\n      values:\n        - []\n"
+    "        - [{kind: thruster_failure, start: {value: 12, unit: s}, thruster: azimuth_aft,\n"
+    "            mode: zero_thrust}]\n"
+    "  metrics: [horizontal_max_m]\n"
+)
+
+
+def test_grid_over_a_faults_list(tmp_path: Path) -> None:
+    spec = write_spec(tmp_path, FAULTS, seeds="[1]")
+    out = tmp_path / "out"
+    assert main([str(spec), "--out", str(out), "--workers", "2"]) == 0
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    assert json.loads(rows[0]["faults"]) == []
+    assert json.loads(rows[1]["faults"])[0]["kind"] == "thruster_failure"
+    assert rows[0]["horizontal_max_m"] != rows[1]["horizontal_max_m"]
+
+
+def test_bad_fault_in_grid_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    spec = write_spec(tmp_path, FAULTS.replace("thruster_failure", "thruster_meltdown"), seeds="[1]")
+    assert main([str(spec), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{spec}: campaign.grid.faults: " in err[0], err
+    assert not (tmp_path / "o").exists()

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from dp_core.campaign.spec import CampaignSpec, Case
+from dp_core.campaign.spec import CampaignSpec, Case, value_label
 
 __all__ = ["build_table", "write_figures", "write_report", "write_table"]
 
@@ -30,7 +30,7 @@ def build_table(spec: CampaignSpec, cases: Sequence[Case], records: dict[str, di
                 metric_names.append(k)
     cols: dict[str, list] = {"case": [c.index for c, _ in rows], "case_id": [c.case_id for c, _ in rows]}
     for i, key in enumerate(spec.grid_keys):
-        cols[key] = [c.values[i] for c, _ in rows]
+        cols[key] = [value_label(c.values[i]) for c, _ in rows]
     cols["seed"] = [c.seed for c, _ in rows]
     for m in metric_names:
         cols[m] = [float(r.get("metrics", {}).get(m, math.nan)) for _, r in rows]
@@ -111,7 +111,9 @@ def write_figures(spec: CampaignSpec, cols: dict[str, list], out_dir: Path) -> l
         for key in spec.grid_keys:
             vals = [v for v, good in zip(cols[key], ok) if good]
             y = np.asarray(cols[m], dtype=float)[ok]
-            levels = list(dict.fromkeys(next(a.values for a in spec.grid if a.key == key)))
+            levels = list(
+                dict.fromkeys(value_label(v) for v in next(a.values for a in spec.grid if a.key == key))
+            )
             numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in levels)
             pos = {v: (float(v) if numeric else i) for i, v in enumerate(levels)}
             xv = np.array([pos[v] for v in vals], dtype=float)
@@ -122,7 +124,7 @@ def write_figures(spec: CampaignSpec, cols: dict[str, list], out_dir: Path) -> l
             ax.plot([pos[v] for v in levels], means, "k-", label="mean")
             ax.plot([pos[v] for v in levels], maxes, "r--", label="max")
             if not numeric:
-                ax.set_xticks([pos[v] for v in levels], [str(v) for v in levels])
+                ax.set_xticks([pos[v] for v in levels], [str(v)[:30] for v in levels])
             ax.set_xlabel(_label(spec, key))
             ax.set_ylabel(m)
             ax.grid(alpha=0.3)
@@ -154,7 +156,7 @@ def write_report(
     ]
     for a in spec.grid:
         unit = f" {a.unit}" if a.unit else ""
-        lines.append(f"- grid `{a.key}`: {', '.join(map(str, a.values))}{unit}")
+        lines.append(f"- grid `{a.key}`: {', '.join(str(value_label(v)) for v in a.values)}{unit}")
     lines += [
         f"- cases: {n}, ok {n_ok}, failed {n - n_ok}",
         f"- backend: {info.get('backend', '?')}, {info.get('workers', '?')} workers, "
@@ -184,7 +186,7 @@ def write_report(
         present = [m for m in spec.metrics if m in cols]
         lines.append(f"| {a.key} | " + " | ".join(present) + " |")
         lines.append("|---" * (len(present) + 1) + "|")
-        for v in a.values:
+        for v in map(value_label, a.values):
             sel = ok & np.array([c == v for c in cols[a.key]], dtype=bool)
             cells = []
             for m in present:

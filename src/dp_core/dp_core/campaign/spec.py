@@ -10,6 +10,8 @@ A spec file (YAML, the project's unit conventions of :mod:`dp_core.config`)::
       grid:                               # optional: dotted scenario key -> values
         environment.wind.direction_from: {values: [0, 45, 90], unit: deg}
         controller_type: {values: [lqg, pid]}
+        faults:                           # a whole YAML value per case (no unit)
+          values: [[], [{kind: gyro_dropout, start: {value: 300, unit: s}, duration: {value: 60, unit: s}}]]
       set:                                # optional: dotted scenario key -> one value, every case
         evaluation.warmup: {value: 120, unit: s}
       metrics: [horizontal_max_m, heading_max_deg]   # optional: report/figure metrics
@@ -18,7 +20,8 @@ Every grid (and ``set``) key is a dotted path below the scenario file's ``scenar
 cases are the cross product of the grid values and the seeds.  A value with a
 ``unit`` replaces the scenario's quantity (``{value: v, unit: u}``, its unit must be
 of the same dimension as the scenario's own); one without replaces a plain value
-(string, number, boolean).  File names under ``files.`` resolve against the spec
+(string, number, boolean, or a whole list or mapping such as a ``faults:`` list, which
+the results table holds as JSON text).  File names under ``files.`` resolve against the spec
 file.  The scenario path resolves against the spec file, else the working directory.
 
 Everything is checked before a case runs: every distinct combination of grid values
@@ -40,7 +43,7 @@ from typing import Any
 
 from dp_core.config import UNITS, ConfigError, Section, load_yaml
 
-__all__ = ["CampaignSpec", "Case", "GridAxis", "apply_overrides", "load_spec"]
+__all__ = ["CampaignSpec", "Case", "GridAxis", "apply_overrides", "load_spec", "value_label"]
 
 #: metrics shown in the report and figures when the spec names none (dp-batch metrics.json names)
 DEFAULT_METRICS = (
@@ -171,25 +174,29 @@ class CampaignSpec:
         return apply_overrides(self.scenario_data, overrides, str(self.scenario_path))
 
 
+_MAP = "\0map"  # marks a frozen mapping (a list of pairs stays a list)
+
+
 def _freeze(x: Any) -> Any:
-    """Hashable form of a raw YAML value (mappings as sorted item tuples)."""
+    """Hashable form of a raw YAML value (mappings as marked sorted item tuples)."""
     if isinstance(x, Mapping):
-        return tuple(sorted((k, _freeze(v)) for k, v in x.items()))
+        return (_MAP, *sorted((k, _freeze(v)) for k, v in x.items()))
     if isinstance(x, list | tuple):
         return tuple(_freeze(v) for v in x)
     return x
 
 
 def _thaw(x: Any) -> Any:
-    if (
-        isinstance(x, tuple)
-        and x
-        and all(isinstance(i, tuple) and len(i) == 2 and isinstance(i[0], str) for i in x)
-    ):
-        return {k: _thaw(v) for k, v in x}
+    if isinstance(x, tuple) and x and x[0] == _MAP:
+        return {k: _thaw(v) for k, v in x[1:]}
     if isinstance(x, tuple):
         return [_thaw(v) for v in x]
     return x
+
+
+def value_label(v: Any) -> Any:
+    """A grid value as it goes into the results table: structured values as JSON text."""
+    return json.dumps(v, sort_keys=True) if isinstance(v, Mapping | list) else v
 
 
 def apply_overrides(data: Mapping, overrides: tuple[tuple[str, Any], ...], file: str = "scenario") -> dict:
@@ -307,13 +314,13 @@ def _axis(
     elif unit is not None and str(unit) not in UNITS:
         raise grid.error(key, f"unknown unit {unit!r}; allowed units: {', '.join(UNITS)}")
     for v in values:
-        if isinstance(v, Mapping | list):
-            raise grid.error(key, f"values must be plain numbers, strings or booleans, got {v!r}")
+        if unit is not None and isinstance(v, Mapping | list):
+            raise grid.error(key, f"values with a unit must be plain numbers, got {v!r}")
         if unit is not None and (
             isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
         ):
             raise grid.error(key, f"values with a unit must be finite numbers, got {v!r}")
-    if len({json.dumps(v) for v in values}) != len(values):
+    if len({json.dumps(v, sort_keys=True) for v in values}) != len(values):
         raise grid.error(key, "repeated value")
     if key.startswith("files.") and unit is None:
         # file names in a spec are relative to the spec; the scenario needs absolute ones
