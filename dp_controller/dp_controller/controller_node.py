@@ -5,7 +5,7 @@ sensors file's datum), gyrocompass (``/dp/sensors/gyro/imu``), anemometer
 (``/dp/sensors/anemometer/wind``, apparent wind for a controller with a wind
 feed-forward; its newest reading goes into the next cycle) and the set point
 (``/dp/setpoint``, transient-local; until one arrives the vessel holds the
-position and heading of its first fix).  Publishes the azimuth commands
+pose of its first estimate, the rule of :mod:`dp_core.control_cycle`).  Publishes the azimuth commands
 (``/dp/thrusters/command``: angle and thrust in N), the Kalman estimate
 (``/dp/controller/estimate``) and the demanded force (``/dp/controller/tau``).
 
@@ -17,10 +17,11 @@ does not come, two periods late in sim time and at least 0.1 s of wall time
 later (so a busy CPU delaying delivery is not mistaken for a dropout), from a
 sim-time timer (counted as a late cycle, /diagnostics).  With
 ``wait_for_gps_fix`` an instant of the GPS grid also waits for the fix of that
-instant, at most until the next gyro sample.  Each cycle: dp_core controller
-step with the newest GPS and gyro readings since the previous cycle, thrust
-allocation, anti-windup report, publish; commands are stamped with the
-control instant.
+instant, at most until the next gyro sample.  Each cycle is
+:meth:`dp_core.control_cycle.ControlCycle.run` (controller step with the newest
+GPS and gyro readings since the previous cycle, thrust allocation, anti-windup
+report), the batch simulator's cycle; the node publishes its result, stamped
+with the control instant.
 
 Invalid inputs (NaN, wrong frame, no fix, bad quaternion) are dropped, counted
 and reported; the controller never publishes a non-finite command.
@@ -35,15 +36,15 @@ from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu, JointState, NavSatFix
+from sensor_msgs.msg import Imu, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
+from dp_core.control_cycle import ControlCycle
 from dp_core.feedforward import WindFeedForwardParams
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
@@ -218,6 +219,7 @@ class ControllerNode(Node, ABC):
         except (ValueError, ArithmeticError) as exc:
             raise StartupError(f"{self.get_name()}: controller design failed: {exc}") from None
         self.params = params
+        self.cycle = ControlCycle(self.controller, self.allocator)
 
         self.diagnostics = Diagnostics(self, "controller")
         self._gps_new: _Gps | None = None
@@ -226,10 +228,8 @@ class ControllerNode(Node, ABC):
         self.wind_readings = 0
         self._gps_time = -math.inf
         self._gyro_time = -math.inf
-        self.setpoint: np.ndarray | None = None
         self.next_tick: float | None = None
         self._overdue_since: float | None = None
-        self.last_angle = np.zeros(2)
         self.cycles = 0
         self.late_cycles = 0
         self.skipped_cycles = 0  # computed when a later gyro sample came first (one lost)
@@ -243,42 +243,55 @@ class ControllerNode(Node, ABC):
         self.compute_s = 0.0
         self.redesigns = 0
 
+        validated_subscription(self, TOPICS.gps, validate.validate_navsatfix, self._on_gps, self.diagnostics)
+        validated_subscription(self, TOPICS.imu, validate.validate_imu, self._on_gyro, self.diagnostics)
         validated_subscription(
             self,
-            NavSatFix,
-            "/dp/sensors/gps/fix",
-            validate.validate_navsatfix,
-            self._on_gps,
-            self.diagnostics,
-        )
-        validated_subscription(
-            self, Imu, "/dp/sensors/gyro/imu", validate.validate_imu, self._on_gyro, self.diagnostics
-        )
-        validated_subscription(
-            self,
-            Vector3Stamped,
-            "/dp/sensors/anemometer/wind",
+            TOPICS.apparent_wind,
             lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
             self._on_wind,
             self.diagnostics,
         )
         validated_subscription(
-            self, PoseStamped, "/dp/setpoint", validate.validate_pose, self._on_setpoint, self.diagnostics
+            self, TOPICS.setpoint, validate.validate_pose, self._on_setpoint, self.diagnostics
         )
-        self.pub_cmd = self.create_publisher(
-            JointState, "/dp/thrusters/command", TOPICS["/dp/thrusters/command"].qos
-        )
-        self.pub_est = self.create_publisher(
-            Odometry, "/dp/controller/estimate", TOPICS["/dp/controller/estimate"].qos
-        )
-        self.pub_tau = self.create_publisher(
-            WrenchStamped, "/dp/controller/tau", TOPICS["/dp/controller/tau"].qos
-        )
+        self.pub_cmd = TOPICS.command.publisher(self)
+        self.pub_est = TOPICS.estimate.publisher(self)
+        self.pub_tau = TOPICS.tau.publisher(self)
+        self.pub_setpoint = TOPICS.active_setpoint.publisher(self)
+        self._published_setpoint: np.ndarray | None = None
         self._timer = self.create_timer(self.dt / 4.0, self._on_timer)
         register_update_checks(self, [*file_specs, *common, *self._weight_specs], self._on_update)
         self.add_on_set_parameters_callback(self._check_design)
         self.sensor_timeout = self.values["sensor_timeout_s"]
         self.diagnostics.warn("waiting for the first GPS and gyro fixes")
+
+    # -- active set point, republished latched; estimate covariance ------------------
+    def _publish_setpoint(self) -> None:
+        """Republish the set point in force on ``dp/controller/setpoint`` when it changed.
+
+        Transient-local, so a recorder or viewer started at any time, or after the
+        user's publisher has gone, knows what the vessel is holding.
+        """
+        sp = self.cycle.setpoint
+        if sp is None or (
+            self._published_setpoint is not None and np.array_equal(sp, self._published_setpoint)
+        ):
+            return
+        self._published_setpoint = np.array(sp, dtype=float)
+        self.pub_setpoint.publish(convert.pose_msg(sp, self.get_clock().now()))
+
+    def estimate_covariance(self) -> tuple[np.ndarray, np.ndarray]:
+        """Covariance of the estimate ``(pose 3x3 of [north, east, psi], twist 3x3 of [u, v, r])``.
+
+        From the Kalman filter's error covariance, whose position axes are aligned
+        with the estimated heading: rotated into NED here.
+        """
+        P = self.controller.estimator.covariance
+        psi = float(self.controller.estimate[0][2])
+        c, s = math.cos(psi), math.sin(psi)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return R @ P[0:3, 0:3] @ R.T, P[3:6, 3:6].copy()
 
     # -- to implement ----------------------------------------------------------------
     @abstractmethod
@@ -380,8 +393,14 @@ class ControllerNode(Node, ABC):
             self._waiting_gps = False
             self._cycle(tk, late=skipped)
 
+    @property
+    def setpoint(self) -> np.ndarray | None:
+        """The set point in force (None before the first estimate when none was given)."""
+        return self.cycle.setpoint
+
     def _on_setpoint(self, msg: PoseStamped) -> None:
-        self.setpoint = convert.parse_pose(msg)
+        self.cycle.set_setpoint(convert.parse_pose(msg))
+        self._publish_setpoint()
         self.get_logger().info(
             f"new set point: north {self.setpoint[0]:.2f} m, east {self.setpoint[1]:.2f} m, "
             f"heading {math.degrees(self.setpoint[2]) % 360.0:.1f} deg"
@@ -417,34 +436,24 @@ class ControllerNode(Node, ABC):
         w0 = time.perf_counter()
         gps, gyro, wind = self._gps_new, self._gyro_new, self._wind_new
         self._gps_new = self._gyro_new = self._wind_new = None
-        ctrl = self.controller
-        if self.setpoint is None and ctrl.initialised:
-            eta0, _ = ctrl.estimate
-            self.setpoint = np.array(eta0)
-        sp = self.setpoint if self.setpoint is not None else np.zeros(3)
         try:
-            tau_d = ctrl.step(gps, gyro, sp, wind)
+            out = self.cycle.run(gps, gyro, wind)
         except (ValueError, FloatingPointError) as exc:
             self.diagnostics.error(f"controller step failed: {exc}")
             return
-        if not ctrl.initialised:
+        if out is None:  # the estimator has not started: no command
             return
-        if self.setpoint is None:
-            eta0, _ = ctrl.estimate
-            self.setpoint = np.array(eta0)
-        alloc = self.allocator.allocate(tau_d, self.last_angle)
-        ctrl.report_applied(alloc.tau, bool(alloc.saturated))
-        self.last_angle = np.asarray(alloc.angle, dtype=float)
-        thrust = np.asarray(alloc.fraction, dtype=float) * self.max_thrust
+        self._publish_setpoint()  # the first estimate's pose, until a set point is given
         # The command first: it is what the plant waits for; the rest is for recording.
-        self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, alloc.angle, thrust, t))
+        self.pub_cmd.publish(convert.joint_state_msg(THRUSTER_NAMES, out.angle, out.thrust, t))
         self.compute_s = 0.9 * self.compute_s + 0.1 * (time.perf_counter() - w0)
-        eta_hat, nu_hat = ctrl.estimate
-        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t))
-        self.pub_tau.publish(convert.wrench_msg(tau_d, t))
+        eta_hat, nu_hat = self.controller.estimate
+        pose_cov, twist_cov = self.estimate_covariance()
+        self.pub_est.publish(convert.odometry_msg(eta_hat, nu_hat, t, pose_cov=pose_cov, twist_cov=twist_cov))
+        self.pub_tau.publish(convert.wrench_msg(out.tau_demand, t))
         self.cycles += 1
         self.late_cycles += int(late)
-        self.saturated_cycles += int(bool(alloc.saturated))
+        self.saturated_cycles += int(out.saturated)
         age = t - max(self._gyro_time, -1e9)
         self.max_age = max(self.max_age, age)
         if gps is not None:
@@ -462,4 +471,4 @@ class ControllerNode(Node, ABC):
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")
         d.set_value("wind_readings", self.wind_readings)
         if not late:
-            d.ok("holding" if not alloc.saturated else "holding, thrusters saturated")
+            d.ok("holding" if not out.saturated else "holding, thrusters saturated")

@@ -25,9 +25,10 @@ from typing import Any
 import numpy as np
 from sensor_msgs.msg import NavSatFix
 
-from dp_core.sensors import Gps, SensorParams
+from dp_core.sensors import Gps, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_GPS
+from dp_interfaces.topics import TOPICS
 from dp_runtime.node import ParamSpec, run_node
 from dp_sensors.sensor_node import SensorNode
 
@@ -38,9 +39,9 @@ class GpsNode(SensorNode):
     """GPS receiver node (node name ``gps``)."""
 
     NODE_NAME = "gps"
-    TOPIC = "/dp/sensors/gps/fix"
+    TOPIC = TOPICS.gps
     MSG_TYPE = NavSatFix
-    DEFAULT_SEED = 11  # dp_core.simulate: seed * 1000 + 11
+    DEFAULT_SEED = sensor_seed(0, "gps")  # the stream of scenario seed 0
     DEFAULT_FRAME = FRAME_GPS
     ODOM_TIMEOUT_S = 1.0
 

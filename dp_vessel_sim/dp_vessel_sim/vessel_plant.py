@@ -1,40 +1,45 @@
 """``vessel_plant`` node: the simulated supply vessel, owner of sim time.
 
-Steps the dp_core vessel model (thesis eq. 20) and the two azimuth thrusters
-(eq. 26-27, with thrust-rate and slew-rate limits) at a fixed ``dt`` of sim
-time, paced against the wall clock by ``rtf`` (1.0 = real time), plus the
-first-order wave-frequency motion superposed on it (:mod:`dp_core.wave_motion`,
-driven by ``/dp/disturbance/waves``), and
+Steps :class:`dp_core.plant.Plant` (the vessel model of thesis eq. 20, the two
+azimuths of eq. 26-27 with their rate limits, the first-order wave-frequency
+motion driven by ``/dp/disturbance/waves``), the same plant step the batch
+simulator calls, at a fixed ``dt`` of sim time, paced against the wall clock
+by ``rtf`` (1.0 = real time).  The current acts inside every step through the
+relative velocity, from the scenario's ``environment.current`` (realisation
+``seed``, as the disturbances node's), because its load depends on the plant's
+own velocity; the plant publishes the load it causes on
+``/dp/disturbance/current`` for the record.  It
 publishes ``/clock`` at ``clock_rate_hz`` of sim time (default 5 Hz: every
 sim-time node takes every clock message, and those deliveries, not the physics,
 bound the graph's real-time factor on a small machine; no node needs finer sim
 time, since sensors, disturbances and controller stamp their outputs with the
 stamps of the messages that trigger them).  Inputs are held between messages
-(zero-order hold): the newest thruster command and the newest wind, wave-drift,
-current and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
+(zero-order hold): the newest thruster command and the newest wind, wave-drift
+and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
 disturbance wrench is replaced by zero.
 
 Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
 milliseconds of wall time, so a controller descheduled by other load on the machine
-would see its commands time out while it is only late (measured: a CPU hog beside an
-rtf-20 graph made the plant ramp the thrusters down four times in 1200 s, and a
-``make experiments MODE=graph`` run with other work on the machine drifted 90 m).
-The plant therefore holds sim time while the newest command's stamp lags it by more
+would see its commands time out while it is only late.  The plant therefore holds
+sim time while the newest command's stamp lags it by more
 than ``max_command_lag_s`` (the achieved rtf drops instead, and ``/diagnostics``
 counts the waits); after ``command_wait_timeout_s`` of wall time without a fresh
 command it stops waiting, sim time runs on and the command timeout applies, as for
 a controller that is gone.  Until the first command there is
 nothing to wait for.  The default, 0.15 s (one and a half control periods), keeps
-the loop the batch simulator's: with 0.8 s the plant ran up to 0.8 s ahead of the
-controller at rtf 20 on two cores, and exp6 (2100 s) gave 2.64 m RMS / 9.6 m max
-instead of 2.37 / 8.96 (batch 2.33 / 8.84); the price is the achieved rtf under
-load (bench/graph_rtf.py: rtf 30 passes, rtf 40 achieves 32).
+the loop the batch simulator's; the price is the achieved rtf under load
+(``docs/decisions.md``).
+
+A second vessel in the same ROS domain (its own namespace) runs with
+``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
+joining it at the time it finds it, so both vessels share one sim time; it never
+paces or holds sim time itself.
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
-the wave-frequency motion: the disturbances node evaluates the wave and current
-loads on it, as the batch simulator does) and ``/dp/thrusters/state`` (actual
+the wave-frequency motion: the disturbances node evaluates the wave loads on it,
+as the batch simulator does) and ``/dp/thrusters/state`` (actual
 angle and thrust) at the same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
 come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
 
@@ -52,7 +57,6 @@ from typing import Any
 import numpy as np
 import rclpy
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -61,9 +65,8 @@ from sensor_msgs.msg import JointState
 
 from dp_core.config import ConfigError
 from dp_core.environment import Environment
-from dp_core.simulate import PLANTS, Scenario, make_wave_motion
-from dp_core.thrusters import AzimuthThrusters, load_thrusters
-from dp_core.vessel import load_vessel
+from dp_core.plant import PlantLoads, make_plant
+from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS
@@ -74,6 +77,7 @@ from dp_runtime.node import (
     check_file,
     declare_parameters,
     installed_config,
+    quiet_after_shutdown,
     register_update_checks,
     run_node,
     validated_subscription,
@@ -83,8 +87,8 @@ __all__ = ["VesselPlant", "main"]
 
 PACKAGE = "dp_vessel_sim"
 DEFAULT_SCENARIO = "scenarios/exp6_full_environment_noise.yaml"
-#: Wrenches on the low-frequency model (eq. 20).
-DISTURBANCES = ("wind", "wave_drift", "current")
+#: Wrenches on the low-frequency model (eq. 20); the current acts inside the plant step.
+DISTURBANCES = ("wind", "wave_drift")
 #: Wrench driving the wave-frequency motion.
 WAVES = "waves"
 DEFAULT_CLOCK_RATE_HZ = 5.0
@@ -102,6 +106,13 @@ def _specs() -> list[ParamSpec]:
             "scenario YAML: vessel and thruster files, plant model, dt, initial pose",
             read_only=True,
             check=check_file,
+        ),
+        ParamSpec(
+            "seed",
+            -1,
+            "seed of the current's realisation (-1 = the scenario's seed; give the disturbances node's)",
+            range=(-1, 2**31 - 1),
+            read_only=True,
         ),
         ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
         ParamSpec(
@@ -137,7 +148,7 @@ def _specs() -> list[ParamSpec]:
         ParamSpec(
             "disturbance_timeout_s",
             1.0,
-            "a wind/wave/current wrench older than this (sim s) is replaced by zero",
+            "a wind or wave wrench older than this (sim s) is replaced by zero",
             range=(0.05, 3600.0),
         ),
         ParamSpec(
@@ -153,6 +164,13 @@ def _specs() -> list[ParamSpec]:
             30.0,
             "longest wait for wait_for_odom_subscribers (wall s); then start anyway, with a warning",
             range=(0.0, 3600.0),
+            read_only=True,
+        ),
+        ParamSpec(
+            "follow_clock",
+            False,
+            "take sim time from an existing /clock (another vessel's plant in the same domain) "
+            "instead of publishing it: step to each clock message, never pace or hold sim time",
             read_only=True,
         ),
         ParamSpec(
@@ -177,16 +195,24 @@ class VesselPlant(Node):
         p = declare_parameters(self, self._specs)
         try:
             sc = Scenario.load(p["scenario_file"])
-            vp = load_vessel(sc.files["vessel"])
-            tp = load_thrusters(sc.files["thrusters"])
-            wave_params = Environment.wave_params(sc.environment)
-            wave_motion = make_wave_motion(wave_params, vp, sc.dt, sc.files["vessel"])
+            vp, tp = sc.params["vessel"], sc.params["thrusters"]
+            seed = sc.seed if p["seed"] < 0 else p["seed"]
+            current = Environment.from_section(sc.environment, vp, seed, parts=("current",))
+            self.plant = make_plant(
+                sc.plant,
+                vp,
+                tp,
+                sc.dt,
+                wave_params=Environment.wave_params(sc.environment),
+                current_ned=current.current_ned,
+                eta0=sc.initial_eta,
+                nu0=sc.initial_nu,
+                vessel_file=sc.files["vessel"],
+            )
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.scenario = sc
-        self.vessel = PLANTS[sc.plant](vp)
-        self.wave_motion = wave_motion  # None: the scenario has no first-order waves
-        self.thrusters = AzimuthThrusters(tp)
+        self.thrusters = self.plant.thrusters
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
         self.dt = sc.dt
         self.rtf = p["rtf"]
@@ -200,11 +226,6 @@ class VesselPlant(Node):
         # Every node processes every /clock message: publish it no faster than needed.
         self.clock_every = max(1, round(1.0 / (p["clock_rate_hz"] * self.dt)))
 
-        # Low-frequency state (eq. 20); eta, nu (published) add the wave-frequency motion.
-        self.eta_lf = sc.initial_eta.copy()
-        self.nu_lf = sc.initial_nu.copy()
-        self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
-        self.k = 0  # steps done; sim time = k * dt
         self.cmd_fraction = [0.0, 0.0]
         self.cmd_angle = [float(a) for a in self.thrusters.angle]
         self.cmd_time = -math.inf
@@ -218,27 +239,25 @@ class VesselPlant(Node):
         self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
 
         self.diagnostics = Diagnostics(self, "plant")
-        self.pub_clock = self.create_publisher(ClockMsg, "/clock", TOPICS["/clock"].qos)
-        self.pub_odom = self.create_publisher(Odometry, "/dp/vessel/odom", TOPICS["/dp/vessel/odom"].qos)
-        self.pub_odom_lf = self.create_publisher(
-            Odometry, "/dp/vessel/odom_lf", TOPICS["/dp/vessel/odom_lf"].qos
-        )
-        self.pub_state = self.create_publisher(
-            JointState, "/dp/thrusters/state", TOPICS["/dp/thrusters/state"].qos
-        )
+        self.follow_clock = p["follow_clock"]
+        self._clock_k: int | None = None  # step of the newest /clock followed
+        self._joined = False  # the follower has jumped to the clock's time
+        if self.follow_clock:
+            self.pub_clock = None
+            TOPICS.clock.subscription(self, self._on_clock)
+        else:
+            self.pub_clock = TOPICS.clock.publisher(self)
+        self.pub_odom = TOPICS.odom.publisher(self)
+        self.pub_odom_lf = TOPICS.odom_lf.publisher(self)
+        self.pub_state = TOPICS.thruster_state.publisher(self)
+        self.pub_current = TOPICS.current.publisher(self)
         validated_subscription(
-            self,
-            JointState,
-            "/dp/thrusters/command",
-            validate.validate_joint_state,
-            self._on_command,
-            self.diagnostics,
+            self, TOPICS.command, validate.validate_joint_state, self._on_command, self.diagnostics
         )
         for name in (*DISTURBANCES, WAVES):
             validated_subscription(
                 self,
-                WrenchStamped,
-                f"/dp/disturbance/{name}",
+                getattr(TOPICS, name),
                 validate.validate_wrench,
                 lambda msg, name=name: self._on_wrench(name, msg),
                 self.diagnostics,
@@ -249,8 +268,10 @@ class VesselPlant(Node):
         self._anchor_wall = time.monotonic()
         self._anchor_k = 0
         self._tick_period = max(0.001, min(0.02, self.dt / self.rtf))
-        self._timer = self.create_timer(self._tick_period, self._on_tick, clock=self._wall)
-        if self.started:
+        self._timer = self.create_timer(
+            self._tick_period, quiet_after_shutdown(self, self._on_tick), clock=self._wall
+        )
+        if self.started and not self.follow_clock:  # a follower publishes once it joined the clock
             self._publish_clock()
             self._publish_state()
         self.finished = False
@@ -262,7 +283,22 @@ class VesselPlant(Node):
     @property
     def t(self) -> float:
         """Sim time (s)."""
-        return self.k * self.dt
+        return self.plant.t
+
+    @property
+    def k(self) -> int:
+        """Plant steps done."""
+        return self.plant.k
+
+    @property
+    def eta(self) -> np.ndarray:
+        """True pose (low-frequency + wave-frequency), NED."""
+        return self.plant.eta
+
+    @property
+    def nu(self) -> np.ndarray:
+        """True velocity, body."""
+        return self.plant.nu
 
     def _on_command(self, msg: JointState) -> None:
         angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
@@ -279,9 +315,12 @@ class VesselPlant(Node):
         self.cmd_time = self.t
         self.cmd_stamp = stamp_to_sec(msg.header.stamp)
 
+    def _on_clock(self, msg: ClockMsg) -> None:
+        self._clock_k = math.floor(stamp_to_sec(msg.clock) / self.dt + 1e-6)
+
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
-        if name == WAVES and self.wave_motion is None:
+        if name == WAVES and self.plant.wave_motion is None:
             if np.any(w != 0.0):  # the disturbances node sends zeros in a calm scenario
                 self.diagnostics.drop(
                     "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"
@@ -307,7 +346,7 @@ class VesselPlant(Node):
 
     # -- stepping ----------------------------------------------------------------
     def _graph_ready(self) -> bool:
-        inputs = ["/dp/thrusters/command", *(f"/dp/disturbance/{name}" for name in (*DISTURBANCES, WAVES))]
+        inputs = [TOPICS.command.name, *(getattr(TOPICS, name).name for name in (*DISTURBANCES, WAVES))]
         return self.pub_odom.get_subscription_count() >= self.wait_for_subscribers and all(
             self.count_publishers(topic) > 0 for topic in inputs
         )
@@ -329,6 +368,10 @@ class VesselPlant(Node):
     def _on_tick(self) -> None:
         if self.finished:
             return
+        if self.follow_clock and self._clock_k is None:
+            return  # no /clock to follow yet
+        if self.follow_clock and not self.started:
+            self.plant.start_at(max(self.k, self._clock_k))  # waiting for its graph: at the clock's time
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the
@@ -346,7 +389,13 @@ class VesselPlant(Node):
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
-        due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
+        if self.follow_clock:
+            if not self._joined:  # join the other vessel's sim time where it is, not from 0
+                self.plant.start_at(max(self.k, self._clock_k))
+                self._joined = True
+            due = self._clock_k
+        else:
+            due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
         n = due - self.k
         if n > MAX_CATCH_UP_STEPS:
             # Cannot keep up: run what we can and re-anchor (achieved rtf is reported).
@@ -379,38 +428,34 @@ class VesselPlant(Node):
         else:
             cmd_f = self.cmd_fraction
             self.diagnostics.ok("running")
-        tau = list(self.thrusters.step(cmd_f, self.cmd_angle, self.dt))
-        for name in DISTURBANCES:
+        lf = [0.0, 0.0, 0.0]
+        for name in DISTURBANCES:  # a stale wrench is replaced by zero
             if t - self.wrench_time[name] <= self.disturbance_timeout:
                 w = self.wrench[name]
-                tau[0] += w[0]
-                tau[1] += w[1]
-                tau[2] += w[2]
-        # Current acts through the "current" wrench (disturbances node), so the plant runs in still water.
-        self.eta_lf, self.nu_lf = self.vessel.step(self.eta_lf, self.nu_lf, tau, self.dt)
-        wm = self.wave_motion
-        if wm is None:
-            self.eta, self.nu = self.eta_lf, self.nu_lf
-        else:
-            fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
-            wm.step(self.wrench[WAVES] if fresh else _ZERO3)
-            self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
-        self.k += 1
+                lf[0] += w[0]
+                lf[1] += w[1]
+                lf[2] += w[2]
+        fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+        self.plant.step(cmd_f, self.cmd_angle, PlantLoads(lf, self.wrench[WAVES] if fresh else _ZERO3))
         if self.k % self.clock_every == 0:
             self._publish_clock()
         if self.k % self.odom_every == 0:
             self._publish_state()
 
     def _publish_clock(self) -> None:
+        if self.pub_clock is None:
+            return  # following another plant's /clock
         msg = ClockMsg()
         msg.clock = convert.time_msg(self.t)
         self.pub_clock.publish(msg)
 
     def _publish_state(self) -> None:
         t = self.t
+        plant = self.plant
         # low-frequency state first: the disturbances node computes on the odometry's arrival
-        self.pub_odom_lf.publish(convert.odometry_msg(self.eta_lf, self.nu_lf, t))
-        self.pub_odom.publish(convert.odometry_msg(self.eta, self.nu, t))
+        self.pub_odom_lf.publish(convert.odometry_msg(plant.eta_lf, plant.nu_lf, t))
+        self.pub_odom.publish(convert.odometry_msg(plant.eta, plant.nu, t))
+        self.pub_current.publish(convert.wrench_msg(plant.current_load(), t))
         thrust = np.asarray(self.thrusters.fraction) * self.max_thrust
         self.pub_state.publish(convert.joint_state_msg(THRUSTER_NAMES, self.thrusters.angle, thrust, t))
         self.diagnostics.set_value("sim_time_s", f"{t:.2f}")

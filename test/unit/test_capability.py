@@ -144,13 +144,13 @@ def test_level3_scenario_is_the_spec_environment(tmp_path):
 
     from dp_core.capability.dynamic import scenario_dict
     from dp_core.environment.waves import MssWaveLoads
-    from dp_core.simulate import Scenario
+    from dp_core.simulate import Scenario, build
 
     spec = load_spec(RATED)
     path = tmp_path / "l3.yaml"
     path.write_text(yaml.safe_dump(scenario_dict(spec, math.radians(60.0), 12.0, seed=3)))
     sc = Scenario.load(path)
-    env = sc.parts["environment"]
+    env = build(sc)["environment"]
     assert isinstance(env.waves.load_model, MssWaveLoads)
     assert env.wind.params.direction_from == pytest.approx(math.radians(60.0))
     assert env.waves.params.direction_from == pytest.approx(math.radians(60.0))

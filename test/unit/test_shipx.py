@@ -13,7 +13,7 @@ from dp_core.environment import Environment
 from dp_core.environment.shipx import load_shipx
 from dp_core.environment.waves import MssWaveLoads, ParametricWaveLoads
 from dp_core.mss import load_mss_motion_data, load_mss_wave_data
-from dp_core.simulate import Scenario
+from dp_core.simulate import Scenario, build
 from dp_core.vessel import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
@@ -45,12 +45,14 @@ def test_compact_copy_equals_mat():
 
 def test_scenario_selects_shipx_loads():
     sc = Scenario.load(SCENARIO)
-    model = sc.parts["environment"].waves.load_model
+    env_s = build(sc)["environment"]
+    model = env_s.waves.load_model
     assert isinstance(model, MssWaveLoads)
     base = Scenario.load(REPO / "config" / "scenarios" / "exp5_full_environment.yaml")
-    assert isinstance(base.parts["environment"].waves.load_model, ParametricWaveLoads)
+    env_p = build(base)["environment"]
+    assert isinstance(env_p.waves.load_model, ParametricWaveLoads)
     # same sea, different tables: mean drift differs, the sea state does not
-    w_s, w_p = sc.parts["environment"].waves, base.parts["environment"].waves
+    w_s, w_p = env_s.waves, env_p.waves
     np.testing.assert_array_equal(w_s.components.amplitude, w_p.components.amplitude)
     assert not np.allclose(w_s.mean_drift(0.0), w_p.mean_drift(0.0), rtol=0.05)
 

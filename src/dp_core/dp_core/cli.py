@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -13,8 +14,9 @@ import numpy as np
 
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
+from dp_core.metrics import evaluate
 from dp_core.paths import config_path
-from dp_core.simulate import Scenario, SimResult, evaluate, simulate
+from dp_core.simulate import Scenario, SimResult, simulate
 
 #: Default scenario, relative to the configuration folder (dp_core.paths).
 DEFAULT_SCENARIO = "scenarios/exp5_full_environment.yaml"
@@ -66,9 +68,17 @@ def plot_batch(result: SimResult, path: Path) -> Path:
     return path
 
 
-def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None) -> dict:
-    """Run one scenario, write metrics.json and overview.png into ``out_dir``."""
+def run_batch(
+    scenario_path: Path, out_dir: Path, duration: float | None = None, seed: int | None = None
+) -> dict:
+    """Run one scenario, write metrics.json and overview.png into ``out_dir``.
+
+    ``seed`` replaces the scenario's ``seed`` (the same realisation as a scenario file
+    with that seed: environment, sensors and every sub-seed derive from it).
+    """
     sc = Scenario.load(scenario_path)
+    if seed is not None:
+        sc = dataclasses.replace(sc, seed=seed)
     res = simulate(sc, duration=duration)
     metrics = evaluate(res)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -78,7 +88,7 @@ def run_batch(scenario_path: Path, out_dir: Path, duration: float | None = None)
 
 
 def batch_main(argv: list[str] | None = None) -> int:
-    """``dp-batch SCENARIO [--out DIR] [--duration S]``."""
+    """``dp-batch SCENARIO [--out DIR] [--duration S] [--seed N]``."""
     p = argparse.ArgumentParser(prog="dp-batch", description="Run a scenario in the batch simulator.")
     p.add_argument(
         "scenario",
@@ -89,12 +99,15 @@ def batch_main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/<time>-<name>)")
     p.add_argument("--duration", type=float, default=None, help="override the duration [s]")
+    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed (>= 0)")
     a = p.parse_args(argv)
+    if a.seed is not None and a.seed < 0:
+        p.error(f"--seed must be >= 0, got {a.seed}")
     try:
         if a.scenario is None:
             a.scenario = config_path(DEFAULT_SCENARIO)
         out = a.out or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{a.scenario.stem}"
-        m = run_batch(a.scenario, out, a.duration)
+        m = run_batch(a.scenario, out, a.duration, a.seed)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -141,7 +141,8 @@ def thesis_check(spec: CapabilitySpec) -> dict[str, Any]:
     """Run the spec's ``thesis_check`` scenario with the spec's thrusters (batch)."""
     import dataclasses
 
-    from dp_core.simulate import Scenario, evaluate, simulate
+    from dp_core.metrics import evaluate
+    from dp_core.simulate import Scenario, simulate
 
     sc = Scenario.load(spec.thesis_check)
     sc = dataclasses.replace(sc, files={**sc.files, "thrusters": spec.files["thrusters"]})

@@ -85,7 +85,8 @@ def scenario_dict(spec: CapabilitySpec, direction: float, wind: float, seed: int
 
 def _run(spec: CapabilitySpec, direction: float, wind: float, seed: int) -> tuple[float, float]:
     """(max horizontal error m, max heading error deg) after the warm-up of one run."""
-    from dp_core.simulate import Scenario, evaluate, simulate
+    from dp_core.metrics import evaluate
+    from dp_core.simulate import Scenario, simulate
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "scenario.yaml"

@@ -52,6 +52,7 @@ switching one part off does not change the realisation of the others.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -214,14 +215,32 @@ class Environment:
         the RAOs and drift coefficients belong to the mean position and heading.
         """
         k = self.ramp(t)
-        wind = k * self.wind.force(t, eta, nu) if self.wind is not None else np.zeros(3)
+        ramping = k != 1.0  # after the ramp the loads are used as they are (x * 1.0 == x)
+        if self.wind is not None:
+            wind = self.wind.force(t, eta, nu)
+            if ramping:
+                wind = k * wind
+        else:
+            wind = np.zeros(3)
         if self.waves is not None:
             tau1, tau2 = self.waves.force(t, eta if wave_eta is None else wave_eta)
-            tau1, tau2 = k * tau1, k * tau2
+            if ramping:
+                tau1, tau2 = k * tau1, k * tau2
         else:
             tau1, tau2 = np.zeros(3), np.zeros(3)
-        current = k * self.current.velocity_ned(t) if self.current is not None else np.zeros(2)
+        if self.current is not None:
+            current = self.current.velocity_ned(t)
+            if ramping:
+                current = k * current
+        else:
+            current = np.zeros(2)
         return EnvForces(wind, tau1 + tau2, tau1, tau2, current)
+
+    def current_ned(self, t: float) -> np.ndarray:
+        """Current velocity over ground ``[V_n, V_e]`` (m/s) at ``t``, ramped as :meth:`forces`."""
+        if self.current is None:
+            return np.zeros(2)
+        return self.ramp(t) * self.current.velocity_ned(t)
 
     @staticmethod
     def wave_params(sec: Section) -> WaveParams | None:
@@ -256,6 +275,7 @@ class Environment:
         vessel_params: Any,
         seed: int,
         wave_load_model: WaveLoadModel | None = None,
+        parts: Collection[str] = ("current", "wind", "waves"),
     ) -> Environment:
         """Build from a scenario's ``environment:`` mapping (see the module docstring).
 
@@ -271,17 +291,27 @@ class Environment:
         wave_load_model : WaveLoadModel, optional
             RAO source for the waves; default: what ``waves.model`` selects
             (:func:`wave_load_model_from_section`; ``parametric`` when absent).
+        parts : collection of {"current", "wind", "waves"}
+            The parts to build (the others are off); the plant needs only the current.
+            The whole section is validated either way.
         """
+        unknown = set(parts) - set(_SEED_KEYS)
+        if unknown:
+            raise ValueError(f"parts must be among {sorted(_SEED_KEYS)}, got {sorted(unknown)}")
         sec.reject_unknown({"current", "wind", "waves", "ramp"})
         ramp_time = sec.quantity("ramp", "time", 0.0, ge=0.0)
         current_sec, wind_sec = _enabled_part(sec, "current"), _enabled_part(sec, "wind")
         current = wind = waves = None
         if current_sec is not None:
-            current = Current(CurrentParams.from_section(current_sec), sub_seed(seed, "current"))
+            cp = CurrentParams.from_section(current_sec)
+            if "current" in parts:
+                current = Current(cp, sub_seed(seed, "current"))
         if wind_sec is not None:
-            wind = Wind(WindParams.from_section(wind_sec), vessel_params, sub_seed(seed, "wind"))
+            wp = WindParams.from_section(wind_sec)
+            if "wind" in parts:
+                wind = Wind(wp, vessel_params, sub_seed(seed, "wind"))
         params = cls.wave_params(sec)
-        if params is not None:
+        if params is not None and "waves" in parts:
             model = (
                 wave_load_model
                 if wave_load_model is not None
