@@ -11,12 +11,12 @@ controller, co-linear wind (Harris gusts), long-crested waves (the spec's load m
 and current from the direction, a 120 s start-up ramp.
 
 Runner seam: :func:`run_jobs` maps :func:`direction_limit` over the directions with a
-local :mod:`multiprocessing` pool.  The campaign runner (``dp_core.campaign``, issue 12)
-is not on main yet; when it is, ``run_jobs`` is the one function to replace.
+local :mod:`multiprocessing` pool.  The campaign runner (``dp_core.campaign``) reached
+main after this was written; ``run_jobs`` is the one function to replace with it.
 
-Not covered: the failed cases in the time domain and the transient after a thruster
-failure need fault injection and failure-aware allocation (``dp_core.faults``, issue 11),
-not on main; Level 3 rows of those cases are empty and the report says so.
+Not covered yet: the failed cases in the time domain and the transient after a thruster
+failure (a ``thruster_failure`` fault of :mod:`dp_core.faults` mid-run, its peak excursion
+and recovery); Level 3 rows of those cases are empty and the report says so.
 """
 
 from __future__ import annotations
@@ -182,8 +182,7 @@ def level3(spec: CapabilitySpec, l1: dict[str, list[Level1Result]]) -> tuple[dic
         ]
     lines += [
         "Failed cases in the time domain and the transient after a thruster failure are "
-        "**missing**: they need fault injection and failure-aware allocation (issue 11's "
-        "`dp_core.faults`), which is not on main; their Level 3 rows are empty.",
+        "**missing** (not wired to `dp_core.faults` yet); their Level 3 rows are empty.",
         "",
     ]
     return out, lines
