@@ -489,10 +489,12 @@ def load_bag(path: str | Path, topic_map: Mapping[str, str] | None = None) -> Ba
         st = np.asarray(raw.stamps, dtype=np.int64)
         zero = st == 0
         if np.any(zero):
-            st = np.where(zero, to_stamp(np.asarray(raw.received, dtype=np.int64)), st)
-            notes.append(
-                f"{name}: {int(np.count_nonzero(zero))} message(s) stamped zero, placed at their log time"
-            )
+            placed = to_stamp(np.asarray(raw.received, dtype=np.int64))
+            st = np.where(zero, placed, st)
+            # a stamp of 0 that lands at 0 anyway is sim time 0, not a missing stamp
+            moved = int(np.count_nonzero(zero & (np.abs(placed) > 1_000_000_000)))
+            if moved:
+                notes.append(f"{name}: {moved} message(s) stamped zero, placed at their log time")
         bases[name] = st
 
     firsts = [int(b.min()) for b in bases.values() if b.size]
