@@ -370,8 +370,6 @@ class VesselPlant(Node):
             return
         if self.follow_clock and self._clock_k is None:
             return  # no /clock to follow yet
-        if self.follow_clock and not self.started:
-            self.plant.k = max(self.k, self._clock_k)  # waiting for its graph: at the clock's time
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the
@@ -386,12 +384,15 @@ class VesselPlant(Node):
                     "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
+            if self.follow_clock:
+                self.plant.start_at(self._clock_k)  # join the other vessel's sim time where it is
+                self._joined = True
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
         if self.follow_clock:
-            if not self._joined:  # join the other vessel's sim time where it is, not from 0
-                self.plant.k = max(self.k, self._clock_k)
+            if not self._joined:  # started without waiting: join the clock where it is, not at 0
+                self.plant.start_at(self._clock_k)
                 self._joined = True
             due = self._clock_k
         else:
