@@ -339,3 +339,48 @@ def test_full_disk_one_error_no_traceback_bag_readable(domain, tmp_path):
             proc.stop()
         pub.close()
         subprocess.run(["umount", "-l", str(mnt)], check=False)
+
+
+def test_namespaced_recorder_records_its_vessel_and_prefixes_tf_frames(domain, tmp_path):
+    bag = tmp_path / "bag"
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    node = rclpy.create_node("v9_publisher", namespace="/v9", context=ctx)
+    other = rclpy.create_node("v8_publisher", namespace="/v8", context=ctx)
+    proc = None
+    try:
+        mine, theirs = TOPICS.odom.publisher(node), TOPICS.odom.publisher(other)
+        proc = _start_recorder(
+            domain, bag, tmp_path / "recorder.log", ("-r", "__ns:=/v9", "-p", "use_sim_time:=false")
+        )
+        deadline = time.monotonic() + 20.0
+        while mine.get_subscription_count() == 0:
+            assert proc.alive and time.monotonic() < deadline, proc.log_text()
+            time.sleep(0.05)
+        time.sleep(0.5)
+        for k in range(10):
+            mine.publish(_message(Odometry, k))
+            theirs.publish(_message(Odometry, 100 + k))
+            time.sleep(0.02)
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(10.0) == 0, proc.log_text()
+    finally:
+        if proc is not None:
+            proc.stop()
+        node.destroy_node()
+        other.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([bag], default_typestore=ts) as reader:
+        topics = {c.topic for c in reader.connections}
+        odom_x, frames = [], set()
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/v9/dp/vessel/odom":
+                odom_x.append(msg.pose.pose.position.x)
+            elif conn.topic in ("/tf", "/tf_static"):
+                frames |= {(t.header.frame_id, t.child_frame_id) for t in msg.transforms}
+    assert "/v9/dp/vessel/odom" in topics and not any(t.startswith("/v8/") for t in topics)
+    assert odom_x == [float(k) for k in range(10)]  # its own vessel only
+    assert ("map", "v9/base_link") in frames and ("v9/base_link", "v9/gps_link") in frames
