@@ -38,8 +38,8 @@ paces or holds sim time itself.
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
-the wave-frequency motion: the disturbances node evaluates the wave and current
-loads on it, as the batch simulator does) and ``/dp/thrusters/state`` (actual
+the wave-frequency motion: the disturbances node evaluates the wave loads on it,
+as the batch simulator does) and ``/dp/thrusters/state`` (actual
 angle and thrust) at the same rate.  Vessel, thruster files, plant type, ``dt`` and the initial pose
 come from ``scenario_file`` (a ``config/scenarios/*.yaml``).
 
@@ -148,7 +148,7 @@ def _specs() -> list[ParamSpec]:
         ParamSpec(
             "disturbance_timeout_s",
             1.0,
-            "a wind/wave/current wrench older than this (sim s) is replaced by zero",
+            "a wind or wave wrench older than this (sim s) is replaced by zero",
             range=(0.05, 3600.0),
         ),
         ParamSpec(
@@ -370,6 +370,8 @@ class VesselPlant(Node):
             return
         if self.follow_clock and self._clock_k is None:
             return  # no /clock to follow yet
+        if self.follow_clock and not self.started:
+            self.plant.start_at(max(self.k, self._clock_k))  # waiting for its graph: at the clock's time
         if not self.started:
             # Discovery of a new publisher takes a while (about a second of wall time on a
             # loaded machine); stepping before the subscribers have matched would run the
@@ -384,15 +386,12 @@ class VesselPlant(Node):
                     "subscribers, or no publisher on a command or wrench topic"
                 )
             self.started = True
-            if self.follow_clock:
-                self.plant.start_at(self._clock_k)  # join the other vessel's sim time where it is
-                self._joined = True
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k
             self._publish_clock()  # the initial t = 0, held back until the subscribers hear it
             self._publish_state()
         if self.follow_clock:
-            if not self._joined:  # started without waiting: join the clock where it is, not at 0
-                self.plant.start_at(self._clock_k)
+            if not self._joined:  # join the other vessel's sim time where it is, not from 0
+                self.plant.start_at(max(self.k, self._clock_k))
                 self._joined = True
             due = self._clock_k
         else:
