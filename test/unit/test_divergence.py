@@ -1,12 +1,14 @@
-"""Regression: exp6 seed 30, lost in two minutes by a rate-blind allocation (issue 11).
+"""Regression: exp6 seed 64, lost in two minutes by a rate-blind allocation (issue 11).
 
 With the allocation ignoring the azimuths' 12 deg/s slew, the forward unit's demand
 passed near zero thrust at about 70 s, its angle command swung 140 deg, and it pushed
 up to 0.8 of full thrust the wrong way for the ten seconds of the slew while the
 controller was told the ideal force had been achieved; by 131 s the vessel was 50 m
 off and it ended kilometres away.  The same seed holds with instant slewing, and with
-the rate-aware allocation (dp_core.allocation, step 5) and the bias floor (step 2),
-each of which alone holds it.  The first 180 s cover the whole event.
+the rate-aware allocation (dp_core.allocation, step 5) and the bias floor (step 2).
+That was seed 30 before the one-loop refactoring (thrusters now start from rest at the
+first command); on the present loop seed 30 only makes a 20 m excursion with the old
+allocation, and seed 64 is lost (50 m at 108 s): the first 200 s cover the event.
 """
 
 from __future__ import annotations
@@ -21,8 +23,8 @@ from dp_core.allocation import Allocator
 from dp_core.simulate import Scenario, simulate
 
 EXP6 = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
-SEED = 30
-DURATION = 180.0
+SEED = 64
+DURATION = 200.0
 
 
 def _run() -> tuple[float, float]:
@@ -32,14 +34,14 @@ def _run() -> tuple[float, float]:
     return float(np.hypot(e[:, 0], e[:, 1]).max()), float(np.degrees(np.abs(e[:, 2])).max())
 
 
-def test_exp6_seed30_holds_with_rate_aware_allocation() -> None:
+def test_exp6_seed64_holds_with_rate_aware_allocation() -> None:
     horiz, head = _run()
     print(f"\nexp6 seed {SEED}, first {DURATION:g} s: max {horiz:.2f} m, {head:.2f} deg")
     assert horiz < 15.0
     assert head < 10.0
 
 
-def test_exp6_seed30_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.MonkeyPatch) -> None:
     """The seed still exercises the mechanism: drop the rate awareness, and add the bias on
     top of the minimum-norm split as before (not as a floor), and it is lost."""
     blind = Allocator.allocate
@@ -50,4 +52,4 @@ def test_exp6_seed30_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.Mo
     monkeypatch.setattr(Allocator, "allocate", rate_blind)
     monkeypatch.setattr(Allocator, "_bias_step", lambda self, u: self._t_bias)
     horiz, _ = _run()
-    assert horiz > 40.0
+    assert horiz > 50.0

@@ -44,6 +44,7 @@ from scipy.signal import cont2discrete
 
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle as _wrap
+from dp_core.gating import ReferenceGate
 
 __all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "estimator_section", "linear_model"]
 
@@ -365,11 +366,19 @@ class KalmanEstimator:
         Noise model.
     dt : float
         Prediction period (s).
+    gate : ReferenceGate or None, optional
+        Innovation gating, freeze detection and bounded re-acquisition of the GPS and
+        heading (:mod:`dp_core.gating`); default a gate with its default settings,
+        None = every reading fused as it comes.
     """
 
-    def __init__(self, M: Any, D: Any, params: EstimatorParams, dt: float) -> None:
+    def __init__(
+        self, M: Any, D: Any, params: EstimatorParams, dt: float, gate: ReferenceGate | None = ...
+    ) -> None:
         self._M, self._D = _check_plant(M, D)
         self._design(params, dt)
+        self.gate: ReferenceGate | None = ReferenceGate() if gate is ... else gate
+        self.time = 0.0  # filter time since the start (s): predictions times dt
         self._P = self.P_steady.copy()
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
         self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
@@ -504,6 +513,9 @@ class KalmanEstimator:
         P = F @ self._P @ Ft
         P += self.Qd
         self._P = P
+        self.time += self.dt
+        if self.gate is not None:
+            self.gate.new_cycle()
         self._frame = self._psi
         # position in NED with the heading at mid-step
         pm = self._psi + 0.5 * dpsi
@@ -559,28 +571,48 @@ class KalmanEstimator:
             a, b, d = HPHt[0, 0] + r00, HPHt[0, 1] + r01, HPHt[1, 1] + r11
             det = a * d - b * b
             Sinv = np.array([[d, -b], [-b, a]]) / det
-            K = PHt @ Sinv
-            dx = K @ np.array([i0, i1])
-            P = P - K @ PHt.T
-            self._apply(dx, c, sn)
+            gate = self.gate
+            # dp_core.gating: frozen output, Mahalanobis gate (d2 = i' S^-1 i), bounded step
+            if gate is None or (
+                not gate.frozen("gps", xy)
+                and gate.accept("gps", (d * i0 * i0 - 2.0 * b * i0 * i1 + a * i1 * i1) / det, self.time)
+            ):
+                K = PHt @ Sinv
+                dx = K @ np.array([i0, i1])
+                k = 1.0 if gate is None else gate.step_scale("gps", math.hypot(dx[0], dx[1]))
+                P = P - (K @ PHt.T if k == 1.0 else k * (2.0 - k) * (K @ PHt.T))
+                self._apply(dx if k == 1.0 else k * dx, c, sn)
         if psi is not None:
             if self._nw:
                 inn = _wrap(psi - self._psi - self._s[11])
                 Ph = P[:, 2] + P[:, 14]
-                K = Ph / (Ph[2] + Ph[14] + self._sig2[2])
+                S = Ph[2] + Ph[14] + self._sig2[2]
             else:
                 inn = _wrap(psi - self._psi)
                 Ph = P[:, 2]
-                K = Ph / (Ph[2] + self._sig2[2])
-            P = P - np.outer(K, Ph)
-            self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
+                S = Ph[2] + self._sig2[2]
+            gate = self.gate
+            if gate is None or (
+                not gate.frozen("heading", (psi,)) and gate.accept("heading", inn * inn / S, self.time)
+            ):
+                K = Ph / S
+                k = 1.0
+                if gate is not None:  # bounded in heading and in the position it moves too
+                    k = min(
+                        gate.step_scale("heading", abs(K[2] * inn)),
+                        gate.step_scale("gps", abs(inn) * math.hypot(K[0], K[1])),
+                    )
+                P = P - (np.outer(K, Ph) if k == 1.0 else k * (2.0 - k) * np.outer(K, Ph))
+                self._apply(k * K * inn, math.cos(self._frame), math.sin(self._frame))
         if rate is not None and self.params.rate_sigma is not None:
             idx, hv = self._rate_idx, self._rate_hv
             inn = rate - float(hv @ self._s[self._rate_sidx])
             Ph = P[:, idx] @ hv
             K = Ph / (hv @ Ph[idx] + self.params.rate_sigma**2)
-            P = P - np.outer(K, Ph)
-            self._apply(K * inn, math.cos(self._frame), math.sin(self._frame))
+            gate = self.gate
+            k = 1.0 if gate is None else gate.step_scale("gps", abs(inn) * math.hypot(K[0], K[1]))
+            P = P - (np.outer(K, Ph) if k == 1.0 else k * (2.0 - k) * np.outer(K, Ph))
+            self._apply(k * K * inn, math.cos(self._frame), math.sin(self._frame))
         self._P = 0.5 * (P + P.T)
 
     def _apply(self, dx: np.ndarray, c: float, sn: float) -> None:

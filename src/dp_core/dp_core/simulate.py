@@ -190,7 +190,8 @@ class Scenario:
     @classmethod
     def _load_derived(cls, path: Path, sec: Section) -> Scenario:
         """A scenario written as ``base:`` (another scenario file, path relative to this
-        one) plus a new ``name``, ``description``, ``duration``, ``seed`` and/or ``faults:``."""
+        one) plus a new ``name``, ``description``, ``duration``, ``seed`` and/or ``faults:``
+        (added to the base's)."""
         sec.reject_unknown({"base", "name", "description", "duration", "seed", "faults"})
         rel = sec.string("base")
         base_path = (path.parent / rel).resolve()
@@ -207,7 +208,7 @@ class Scenario:
             description=sec.string("description", base.description),
             duration=duration,
             seed=sec.integer("seed", base.seed, min=0),
-            faults=parse_faults(sec),
+            faults=base.faults + parse_faults(sec),
         )
 
 

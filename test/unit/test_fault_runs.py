@@ -1,0 +1,79 @@
+"""Each fault kind in the batch simulator: applied, and held.
+
+The shipped exp6 cases (config/scenarios/faults/, faults at 500 s), cut to 720 s.
+
+The bounds are the goals of issue 11 for the exp6 fault cases, compared with the
+fault-free run of the same seed where the goal is "no visible effect" (< 1 m more).
+The figures of the full-length cases are ``make robustness``'s (results/robustness.md).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dp_core.simulate import Scenario, simulate
+
+EXP6 = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+FAULTS = EXP6.parent / "faults"
+START = 500.0  # the shipped fault cases start at 500 s (the bias estimate settled)
+DURATION = 720.0
+
+
+@functools.cache
+def run(case: str) -> dict[str, float]:
+    """Max horizontal (m) / heading (deg) error from START on, and the largest estimate step,
+    of a shipped fault case (``config/scenarios/faults/exp6_<case>.yaml``) cut to DURATION."""
+    import tempfile
+
+    base = FAULTS / f"exp6_{case}.yaml" if case else EXP6
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "case.yaml"
+        p.write_text(f"scenario:\n  base: {base}\n  duration: {{value: {DURATION}, unit: s}}\n")
+        sc = Scenario.load(p)
+        r = simulate(sc)
+    e = r.error_ned
+    sel = r.t >= START
+    step = np.hypot(*np.diff(r.eta_hat[:, :2], axis=0).T)
+    return {
+        "horizontal": float(np.hypot(e[sel, 0], e[sel, 1]).max()),
+        "heading": float(np.degrees(np.abs(e[sel, 2])).max()),
+        "step": float(step[r.t[1:] >= START].max()),
+        "faults": len(sc.faults),
+        "start": sc.faults[0].start if sc.faults else START,
+    }
+
+
+def test_fault_free_reference():
+    ref = run("")
+    print(f"\nfault-free: {ref}")
+    assert ref["faults"] == 0 and ref["horizontal"] < 10.0
+
+
+@pytest.mark.parametrize("kind", ["heading_spike", "gps_jump", "wrong_frame"])
+def test_rejected_faults_have_no_visible_effect(kind):
+    ref, got = run(""), run(kind)
+    print(f"\n{kind}: {got} (fault-free {ref})")
+    assert got["faults"] == 1 and got["start"] == START
+    assert got["horizontal"] < ref["horizontal"] + 1.0
+    assert got["heading"] < ref["heading"] + 1.0
+    assert got["step"] < 0.6  # the bounded re-acquisition step (0.5 m) plus a cycle's motion
+
+
+def test_gyro_dropout_held_within_10_m_and_10_deg():
+    got = run("gyro_dropout")
+    print(f"\ngyro_dropout: {got}")
+    assert got["horizontal"] < 10.0 and got["heading"] < 10.0
+
+
+@pytest.mark.parametrize("kind", ["gps_dropout", "gps_freeze"])
+def test_gps_outage_held_within_20_m_and_reacquired_smoothly(kind):
+    got = run(kind)
+    print(f"\n{kind}: {got}")
+    assert got["horizontal"] < 20.0 and got["heading"] < 10.0
+    assert got["step"] < 0.6
+    assert not math.isnan(got["step"])
