@@ -77,3 +77,21 @@ def test_gps_outage_held_within_20_m_and_reacquired_smoothly(kind):
     assert got["horizontal"] < 20.0 and got["heading"] < 10.0
     assert got["step"] < 0.6
     assert not math.isnan(got["step"])
+
+
+def test_aft_thruster_failure_held_within_20_m_heading_weathervaning():
+    """The aft azimuth trips: detected from its actual thrust, the forward unit holds position."""
+    got = run("thruster_aft_zero")
+    print(f"\nthruster_aft_zero: {got}")
+    assert got["horizontal"] < 20.0
+    assert got["heading"] > 10.0  # not held: weathervaning
+
+
+def test_stuck_azimuth_is_detected_in_the_batch_loop():
+    import dataclasses
+
+    sc = Scenario.load(FAULTS / "exp6_thruster_aft_stuck.yaml")
+    from dp_core.simulate import build
+
+    parts = build(dataclasses.replace(sc, duration=DURATION))
+    assert parts["cycle"].allocator.failed is None  # fresh

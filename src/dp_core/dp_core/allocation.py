@@ -160,6 +160,7 @@ class Allocator:
         self.slew_exponent = float(slew_exponent)
         # predicted actual state (fractions, angles) at the end of the last rate-aware call
         self._predicted = ((0.0, 0.0), (0.0, 0.0))
+        self._failed: int | None = None  # set_failed: the unit taken out of the allocation
         B = configuration_matrix(params) @ np.diag(np.repeat(params.max_thrust, 2))
         if np.linalg.matrix_rank(B) != 3:
             raise ValueError("thruster configuration matrix T_a K_a must have rank 3")
@@ -307,6 +308,32 @@ class Allocator:
         a = _vector(angle, 2, "angle")
         self._predicted = ((f[0], f[1]), (a[0], a[1]))
 
+    @property
+    def failed(self) -> int | None:
+        """The unit taken out of the allocation (0 aft, 1 forward), or None."""
+        return self._failed
+
+    def set_failed(self, unit: int | None) -> None:
+        """Take ``unit`` out (None: both in).  With one unit the allocation commands the
+        failed one to zero thrust and gives the demanded horizontal force (X, Y) to the
+        other, scaled into its thrust circle; the yaw moment is then the remaining unit's
+        lever arm times its side force, not the demand's (dp_core.thruster_monitor)."""
+        if unit not in (None, 0, 1):
+            raise ValueError(f"unit must be None, 0 or 1, got {unit!r}")
+        self._failed = unit
+
+    def _single(self, X: float, Y: float, hold: list[float] | None) -> tuple[list, list, bool]:
+        j = 1 - self._failed
+        k = float(self.params.max_thrust[j])
+        ux, uy = X / k, Y / k
+        f = math.hypot(ux, uy)
+        saturated = f > 1.0
+        if saturated:
+            ux, uy = ux / f, uy / f
+        fr, ang = [0.0, 0.0], [0.0, 0.0] if hold is None else list(hold)
+        fr[j], ang[j] = self._polar(ux, uy, None if hold is None else hold[j])
+        return fr, ang, saturated
+
     def allocate(
         self,
         tau_d: Any,
@@ -354,6 +381,14 @@ class Allocator:
             hold = list(a0)
         else:
             hold = None if current_angle is None else _vector(current_angle, 2, "current_angle")
+        if self._failed is not None:
+            fr, ang, saturated = self._single(X, Y, hold)
+            if period is not None:
+                return self._rate_aware(tuple(fr), tuple(ang), f0, a0, period, saturated)
+            ua = (fr[0] * math.cos(ang[0]), fr[0] * math.sin(ang[0]), fr[1] * math.cos(ang[1]),
+                  fr[1] * math.sin(ang[1]))  # fmt: skip
+            tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+            return Allocation(np.array(fr), np.array(ang), tau, saturated)
         saturated = False
         u = self._solve(X, Y, N)
         if u is None:

@@ -32,6 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from dp_core.allocation import Allocator
+from dp_core.thruster_monitor import ThrusterMonitor
 
 __all__ = ["ControlCycle", "CycleOutput"]
 
@@ -88,6 +89,8 @@ class ControlCycle:
         if period is None:  # the controller's period (its estimator's prediction step)
             period = getattr(getattr(controller, "estimator", None), "dt", None)
         self.period = None if period is None else float(period)
+        self.monitor = ThrusterMonitor()  # failed-azimuth detection (dp_core.thruster_monitor)
+        self.failure_message = ""
         self._max_thrust = np.asarray(allocator.params.max_thrust, dtype=float)
         self._setpoint: np.ndarray | None = None
         if setpoint is not None:
@@ -109,8 +112,14 @@ class ControlCycle:
             raise ValueError(f"setpoint must be 3 finite numbers, got {setpoint!r}")
         self._setpoint = sp
 
-    def run(self, gps: Any, gyro: Any, wind: Any = None) -> CycleOutput | None:
+    def run(self, gps: Any, gyro: Any, wind: Any = None, thruster_state: Any = None) -> CycleOutput | None:
         """One cycle with the newest readings since the previous one (each may be None).
+
+        ``thruster_state``, the units' actual ``(fraction (2,), angle (2,))`` when known
+        (the plant's in the batch, ``/dp/thrusters/state`` in the graph), is compared with
+        the allocation's prediction to detect a failed azimuth; once one is detected the
+        other holds position alone and the heading weathervanes
+        (:mod:`dp_core.thruster_monitor`).
 
         Returns
         -------
@@ -123,7 +132,23 @@ class ControlCycle:
             A malformed reading, or a non-finite controller output.
         """
         ctrl = self.controller
-        tau_d = ctrl.step(gps, gyro, self._setpoint, wind)
+        alloc_ = self.allocator
+        if thruster_state is not None and self.period is not None and ctrl.initialised:
+            for i in self.monitor.update(self.period, alloc_.predicted_state, thruster_state):
+                if alloc_.failed is None:
+                    alloc_.set_failed(i)
+                    name = ("azimuth_aft", "azimuth_fwd")[i]
+                    self.failure_message = (
+                        f"{name} failed ({self.monitor.reason[i]}): holding position on the other "
+                        "azimuth, heading weathervaning"
+                    )
+        setpoint = self._setpoint
+        if alloc_.failed is not None and ctrl.initialised:
+            # one unit: the heading is not controlled; its set point follows the estimate
+            eta_hat, _ = ctrl.estimate
+            sp = self.setpoint if self.setpoint is not None else eta_hat
+            setpoint = np.array([sp[0], sp[1], eta_hat[2]])
+        tau_d = ctrl.step(gps, gyro, setpoint, wind)
         if not ctrl.initialised:
             return None
         if self.period is not None:

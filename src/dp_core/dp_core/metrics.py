@@ -167,6 +167,9 @@ def hold_metrics(
         "heading_rms_deg": p["rms"],
         "heading_p95_deg": p["p95"],
         "heading_max_deg": p["max"],
+        # whole run, warm-up included (issue 11: a loss during the start-up counts too)
+        "horizontal_max_run_m": float(horiz.max()),
+        "heading_max_run_deg": float(np.degrees(head.max())),
         "final_horizontal_m": float(horiz[-1]),
         "final_heading_deg": float(np.degrees(head[-1])),
         "mean_fraction": float(np.nanmean(fraction[sel])),

@@ -433,7 +433,7 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
             if r is not None:
                 wind_new = r
         if k % every == 0:
-            out = cycle.run(gps_new, gyro_new, wind_new)
+            out = cycle.run(gps_new, gyro_new, wind_new, (thr.fraction, thr.angle))
             gps_new = gyro_new = wind_new = None
             rec["t"][j] = t
             rec["eta"][j] = eta

@@ -1,0 +1,319 @@
+"""``make robustness``: the storm population and the exp6 fault cases (issue 11).
+
+Storms: exp5 and exp6 over held-out seeds (default 1001-1500; the allocation was tuned
+on exp6 seeds 1-50) with the campaign runner (``dp_core.campaign``, local pool of
+``--workers`` processes; resumable: a killed run continues where it stopped), each run
+``--duration`` s including the scenario's 300 s warm-up.  Per scenario: losses (max
+horizontal error over the whole run > 50 m), the fraction of seeds within 10 m and
+5 deg after the warm-up, and p50/p95/p99/max of the maximum horizontal and heading
+errors.
+
+Faults: every ``config/scenarios/faults/exp6_*.yaml`` in the batch simulator, beside the
+fault-free exp6 run of the same seed: max horizontal/heading error during and after the
+fault, recovery time, largest estimate step, and pass/fail against the goals of the
+issue.
+
+Writes ``results/robustness.json`` and ``results/robustness.md``.
+
+    python tools/robustness.py [--seeds 500] [--first 1001] [--duration 900] [--workers 2]
+                               [--storms-only | --faults-only]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src" / "dp_core"))
+
+from dp_core.simulate import Scenario, simulate  # noqa: E402
+
+SCENARIOS = REPO / "config" / "scenarios"
+STORMS = ("exp5_full_environment", "exp6_full_environment_noise")
+FAULT_DIR = SCENARIOS / "faults"
+LOSS_M = 50.0
+BOUND_M, BOUND_DEG = 10.0, 5.0
+# Goals of issue 11 per fault case (max horizontal m, max heading deg), or "reference":
+# no visible effect, < 1 m (and 1 deg) more than the fault-free run.
+GOALS = {
+    "gyro_dropout": (10.0, 10.0),
+    "gps_dropout": (20.0, math.inf),
+    "gps_freeze": (20.0, math.inf),  # no goal in the issue: taken as the GPS dropout's
+    "heading_spike": "reference",
+    "wrong_frame": "reference",
+    "gps_jump": "reference",
+    "thruster_aft_zero": (20.0, math.inf),
+    "thruster_fwd_zero": (20.0, math.inf),
+    "thruster_aft_stuck": (20.0, math.inf),
+    "thruster_fwd_stuck": (20.0, math.inf),
+}
+
+
+# -- storms ------------------------------------------------------------------------
+def run_storms(
+    names, first: int, n: int, duration: float, workers: int, out_root: Path, run: bool = True
+) -> dict:
+    """Run each storm scenario over seeds first..first+n-1 with the campaign runner
+    (``run=False``: summarise what the campaign folders already hold)."""
+    from dp_core.campaign.backends import LocalPool
+    from dp_core.campaign.journal import Journal
+    from dp_core.campaign.runner import run_campaign
+    from dp_core.campaign.spec import load_spec
+
+    out = {}
+    for name in names:
+        d = out_root / name
+        d.mkdir(parents=True, exist_ok=True)
+        spec_file = d / "spec.yaml"
+        spec_file.write_text(
+            "campaign:\n"
+            f"  name: robustness_{name}\n"
+            f"  scenario: {SCENARIOS / (name + '.yaml')}\n"
+            f"  duration: {{value: {duration:g}, unit: s}}\n"
+            f"  seeds: {{from: {first}, to: {first + n - 1}}}\n"
+            "  metrics: [horizontal_max_m, heading_max_deg, horizontal_max_run_m]\n"
+        )
+        spec = load_spec(spec_file)
+        t0 = time.perf_counter()
+        if run:
+            with LocalPool(workers) as backend:
+                run_campaign(spec, d, backend, stream=sys.stderr)
+        recs = [r for r in Journal(d / "journal.jsonl").load().values() if r["seed"] in spec.seeds]
+        out[name] = summarise_storm(recs, duration, time.perf_counter() - t0)
+    return out
+
+
+def _pcts(x: np.ndarray) -> dict:
+    return {
+        "p50": float(np.percentile(x, 50)),
+        "p95": float(np.percentile(x, 95)),
+        "p99": float(np.percentile(x, 99)),
+        "max": float(np.max(x)),
+    }
+
+
+def summarise_storm(recs: list[dict], duration: float, wall: float) -> dict:
+    ok = [r for r in recs if r["status"] == "ok"]
+    h = np.array([r["metrics"]["horizontal_max_m"] for r in ok])
+    d = np.array([r["metrics"]["heading_max_deg"] for r in ok])
+    run_h = np.array([r["metrics"]["horizontal_max_run_m"] for r in ok])
+    within = (h <= BOUND_M) & (d <= BOUND_DEG)
+    seeds = sorted(r["seed"] for r in ok)
+    return {
+        "seeds": len(ok),
+        "seed_range": [seeds[0], seeds[-1]] if seeds else [],
+        "failed_runs": len(recs) - len(ok),
+        "duration_s": duration,
+        "losses": int(np.sum(run_h > LOSS_M)),
+        "lost_seeds": sorted(int(r["seed"]) for r, x in zip(ok, run_h, strict=True) if x > LOSS_M),
+        "within_bounds_fraction": float(np.mean(within)),
+        "beyond_10m_fraction": float(np.mean(h > BOUND_M)),
+        "beyond_5deg_fraction": float(np.mean(d > BOUND_DEG)),
+        "max_horizontal_m": _pcts(h),
+        "max_heading_deg": _pcts(d),
+        "outside_seeds": sorted(int(r["seed"]) for r, w in zip(ok, within, strict=True) if not w),
+        "wall_s": wall,
+    }
+
+
+# -- faults -------------------------------------------------------------------------
+def _series(path: Path) -> dict:
+    sc = Scenario.load(path)
+    r = simulate(sc)
+    e = r.error_ned
+    return {
+        "name": sc.name,
+        "faults": sc.faults,
+        "warmup": sc.warmup,
+        "t": r.t,
+        "h": np.hypot(e[:, 0], e[:, 1]),
+        "d": np.degrees(np.abs(e[:, 2])),
+        "step": np.r_[0.0, np.hypot(*np.diff(r.eta_hat[:, :2], axis=0).T)],
+    }
+
+
+def fault_row(case: str, run: dict, ref: dict) -> dict:
+    f = run["faults"][0]
+    t, h, d = run["t"], run["h"], run["d"]
+    during = (t >= f.start) & (t < f.end)
+    after = t >= f.end
+    normal = (t >= run["warmup"]) & (t < f.start)
+    envelope = float(ref["h"][(ref["t"] >= run["warmup"]) & (ref["t"] < f.start)].max()) + 1.0
+    # recovery: from the fault's end until the error stays inside the fault-free envelope
+    rec = math.nan
+    if after.any():
+        out_idx = np.flatnonzero(after & (h > envelope))
+        rec = 0.0 if out_idx.size == 0 else float(t[out_idx[-1]] - f.end)
+        if out_idx.size and out_idx[-1] == len(t) - 1:
+            rec = math.inf
+    sel = t >= f.start
+    ref_sel = ref["t"] >= f.start
+    row = {
+        "case": case,
+        "mode": "batch",
+        "fault": f.label,
+        "max_horizontal_m": float(h[sel].max()),
+        "max_heading_deg": float(d[sel].max()),
+        "during_max_horizontal_m": float(h[during].max()) if during.any() else math.nan,
+        "during_max_heading_deg": float(d[during].max()) if during.any() else math.nan,
+        "after_max_horizontal_m": float(h[after].max()) if after.any() else math.nan,
+        "after_max_heading_deg": float(d[after].max()) if after.any() else math.nan,
+        "before_max_horizontal_m": float(h[normal].max()),
+        "reference_max_horizontal_m": float(ref["h"][ref_sel].max()),
+        "reference_max_heading_deg": float(ref["d"][ref_sel].max()),
+        "recovery_time_s": rec,
+        "largest_estimate_step_m": float(run["step"][sel].max()),
+    }
+    goal = GOALS.get(case)
+    if goal == "reference":
+        row["goal"] = "< fault-free + 1 m / 1 deg"
+        row["pass"] = bool(
+            row["max_horizontal_m"] < row["reference_max_horizontal_m"] + 1.0
+            and row["max_heading_deg"] < row["reference_max_heading_deg"] + 1.0
+        )
+    elif goal is not None:
+        gh, gd = goal
+        row["goal"] = f"< {gh:g} m" + ("" if math.isinf(gd) else f", < {gd:g} deg")
+        row["pass"] = bool(row["max_horizontal_m"] < gh and row["max_heading_deg"] < gd)
+    else:
+        row["goal"], row["pass"] = "-", None
+    return row
+
+
+def _fault_job(path: str) -> tuple[str, dict]:
+    return path, _series(Path(path))
+
+
+def run_faults(workers: int) -> list[dict]:
+    """Every shipped exp6 fault case and the fault-free run, on a pool of ``workers``."""
+    files = sorted(FAULT_DIR.glob("exp6_*.yaml"))
+    ref_file = SCENARIOS / "exp6_full_environment_noise.yaml"
+    duration = Scenario.load(files[0]).duration
+    jobs = [str(f) for f in files]
+    with Pool(workers) as pool:  # seam: the campaign runner returns metrics, not time series
+        res = dict(pool.map(_fault_job, jobs))
+        ref = _series_ref(ref_file, duration)
+    return [fault_row(Path(p).stem.removeprefix("exp6_"), res[p], ref) for p in jobs]
+
+
+def _series_ref(path: Path, duration: float) -> dict:
+    import dataclasses
+
+    sc = dataclasses.replace(Scenario.load(path), duration=duration)
+    r = simulate(sc)
+    e = r.error_ned
+    return {"t": r.t, "h": np.hypot(e[:, 0], e[:, 1]), "d": np.degrees(np.abs(e[:, 2]))}
+
+
+# -- report ----------------------------------------------------------------------------
+def _f(x: float, nd: int = 2) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    if isinstance(x, float) and math.isinf(x):
+        return "not recovered"
+    return f"{x:.{nd}f}"
+
+
+def write_report(data: dict, out_md: Path) -> None:
+    lines = ["# Robustness (issue 11)", "", "Written by `make robustness` (`tools/robustness.py`).", ""]
+    storms = data.get("storms", {})
+    if storms:
+        lines += [
+            "## Storm population",
+            "",
+            "Batch simulator, held-out seeds (the allocation's changes were tuned on exp6 seeds "
+            "1-50). Loss: max horizontal error over the whole run > 50 m; within bounds: max "
+            "horizontal <= 10 m and max heading <= 5 deg after the 300 s warm-up. "
+            "Goal: 0 losses, >= 99 % within bounds.",
+            "",
+            "| scenario | seeds | run (s) | losses | within 10 m & 5 deg | > 10 m | > 5 deg "
+            "| max horiz. p50 / p95 / p99 / max (m) | max heading p50 / p95 / p99 / max (deg) | goal met |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for name, s in storms.items():
+            h, d = s["max_horizontal_m"], s["max_heading_deg"]
+            met = s["losses"] == 0 and s["within_bounds_fraction"] >= 0.99
+            lines.append(
+                f"| {name} | {s['seeds']} ({s['seed_range'][0]}-{s['seed_range'][1]}) | {s['duration_s']:g} "
+                f"| {s['losses']} | {100 * s['within_bounds_fraction']:.1f} % "
+                f"| {100 * s['beyond_10m_fraction']:.1f} % | {100 * s['beyond_5deg_fraction']:.1f} % "
+                f"| {h['p50']:.2f} / {h['p95']:.2f} / {h['p99']:.2f} / {h['max']:.2f} "
+                f"| {d['p50']:.2f} / {d['p95']:.2f} / {d['p99']:.2f} / {d['max']:.2f} "
+                f"| {'yes' if met else 'NO'} |"
+            )
+        lines.append("")
+        for name, s in storms.items():
+            lines.append(
+                f"- {name}: lost seeds {s['lost_seeds'] or 'none'}; outside bounds: {s['outside_seeds']}"
+            )
+        lines.append("")
+    faults = data.get("faults", [])
+    if faults:
+        lines += [
+            "## Faults (exp6, seed 6)",
+            "",
+            "Each case is `config/scenarios/faults/exp6_<case>.yaml` (fault at 500 s, 900 s run), "
+            "the same file the node graph takes. Max errors from the fault's start; 'during' and "
+            "'after' split at its end; recovery: time after its end until the horizontal error "
+            "stays inside the fault-free run's envelope (its max before the fault + 1 m); estimate "
+            "step: largest change of the position estimate between control cycles (0.1 s) from the "
+            "fault's start.",
+            "",
+            "| case | mode | fault | max horiz. (m) | max heading (deg) | during (m / deg) | after (m / deg) "
+            "| fault-free (m / deg) | recovery (s) | largest estimate step (m) | goal | pass |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in faults:
+            lines.append(
+                f"| {r['case']} | {r['mode']} | {r['fault']} | {_f(r['max_horizontal_m'])} "
+                f"| {_f(r['max_heading_deg'])} "
+                f"| {_f(r['during_max_horizontal_m'])} / {_f(r['during_max_heading_deg'])} "
+                f"| {_f(r['after_max_horizontal_m'])} / {_f(r['after_max_heading_deg'])} "
+                f"| {_f(r['reference_max_horizontal_m'])} / {_f(r['reference_max_heading_deg'])} "
+                f"| {_f(r['recovery_time_s'], 1)} | {_f(r['largest_estimate_step_m'])} | {r['goal']} "
+                f"| {'-' if r['pass'] is None else ('yes' if r['pass'] else 'NO')} |"
+            )
+        lines.append("")
+    out_md.write_text("\n".join(lines) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=500, help="seeds per storm scenario")
+    ap.add_argument("--first", type=int, default=1001, help="first seed (held out from tuning)")
+    ap.add_argument("--duration", type=float, default=900.0, help="storm run length (s), warm-up included")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--storms-only", action="store_true")
+    ap.add_argument("--faults-only", action="store_true")
+    ap.add_argument(
+        "--summarise-only", action="store_true", help="storm table from the campaign folders as they are"
+    )
+    ap.add_argument("--runs", type=Path, default=REPO / "runs" / "robustness", help="campaign folders")
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "robustness")
+    a = ap.parse_args(argv)
+    json_path, md_path = a.out.with_suffix(".json"), a.out.with_suffix(".md")
+    data = json.loads(json_path.read_text()) if json_path.exists() else {}
+    if not a.faults_only:
+        data["storms"] = run_storms(
+            STORMS, a.first, a.seeds, a.duration, a.workers, a.runs, run=not a.summarise_only
+        )
+    if not a.storms_only:
+        graph_rows = [r for r in data.get("faults", []) if r.get("mode") == "graph"]
+        data["faults"] = run_faults(a.workers) + graph_rows
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    json_path.write_text(json.dumps(data, indent=2, default=float) + "\n")
+    write_report(data, md_path)
+    print(f"wrote {json_path} and {md_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
