@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 # Package metadata and the config files the packages install into share/.
 PKG_FILES := $(wildcard */package.xml */setup.py */setup.cfg src/*/package.xml src/*/setup.py src/*/setup.cfg config/*/*.yaml)
 
-.PHONY: setup demo test bench experiments tune fidelity capability lint format clean
+.PHONY: setup demo test bench experiments tune fidelity capability robustness lint format clean
 
 setup: $(VENV)/.deps-stamp install/.build-stamp
 
@@ -63,6 +63,12 @@ tune: setup
 # Project vs reference (ShipX, Blendermann, strip theory) -> results/fidelity.{md,json}
 fidelity: setup
 	$(PY) tools/fidelity.py
+
+# Storm population (exp5/exp6, 500 held-out seeds each, 600 s runs incl. the 300 s warm-up,
+# resumable campaigns under runs/robustness/) and the exp6 fault cases -> results/robustness.{md,json}
+ROBUSTNESS_ARGS ?= --seeds 500 --first 1001 --duration 600 --workers 2
+robustness: setup
+	$(PY) tools/robustness.py $(ROBUSTNESS_ARGS)
 
 # DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
 CAPABILITY_ARGS ?=
