@@ -50,7 +50,7 @@ from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel, load_vessel
 from dp_interfaces import convert, validate
-from dp_interfaces.frames import FRAME_ANEMOMETER, THRUSTER_NAMES, stamp_to_sec
+from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_GPS, FRAME_IMU, THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS
 from dp_runtime.node import (
     Diagnostics,
@@ -243,8 +243,13 @@ class ControllerNode(Node, ABC):
         self.compute_s = 0.0
         self.redesigns = 0
 
-        validated_subscription(self, TOPICS.gps, validate.validate_navsatfix, self._on_gps, self.diagnostics)
-        validated_subscription(self, TOPICS.imu, validate.validate_imu, self._on_gyro, self.diagnostics)
+        # frame_id checked on every sensor topic (issue 11): a heading in another frame is dropped
+        gps_check, imu_check = (
+            lambda m: validate.validate_navsatfix(m, FRAME_GPS),
+            lambda m: validate.validate_imu(m, FRAME_IMU),
+        )
+        validated_subscription(self, TOPICS.gps, gps_check, self._on_gps, self.diagnostics)
+        validated_subscription(self, TOPICS.imu, imu_check, self._on_gyro, self.diagnostics)
         validated_subscription(
             self,
             TOPICS.apparent_wind,

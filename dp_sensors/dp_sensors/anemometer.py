@@ -123,7 +123,7 @@ class AnemometerNode(SensorNode):
         reading = self.model.measure(t, speed, angle)
         if reading is None:
             return None
-        return convert.apparent_wind_msg(reading.speed, reading.angle, t, frame_id=self.values["frame_id"])
+        return convert.apparent_wind_msg(reading.speed, reading.angle, t, frame_id=self.frame_id(t))
 
 
 def main(args: Sequence[str] | None = None) -> int:

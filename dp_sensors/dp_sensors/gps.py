@@ -77,11 +77,16 @@ class GpsNode(SensorNode):
         reading = self.model.measure(t, eta)
         if reading is None:
             return None
+        lat, lon = reading.lat, reading.lon
+        if self.faults and not self.faults.wrong_frame(t):  # dp_core.faults, as the batch
+            p = self.faults.position(t, reading.north, reading.east)
+            if p is None:
+                return None
+            if p != (reading.north, reading.east):
+                lat, lon, _ = self.model.frame.to_geodetic(p[0], p[1], 0.0)
         sigma = self.values["sigma_m"]
         alt = self.model.frame.h0  # the antenna is taken at the datum height (planar model)
-        return convert.navsatfix_msg(
-            reading.lat, reading.lon, alt, sigma, sigma, t, frame_id=self.values["frame_id"]
-        )
+        return convert.navsatfix_msg(lat, lon, alt, sigma, sigma, t, frame_id=self.frame_id(t))
 
 
 def main(args: Sequence[str] | None = None) -> int:

@@ -96,6 +96,11 @@ class GyroNode(SensorNode):
         reading = self.model.measure(t, float(eta[2]), float(nu[2]))  # nu: body FRD, r = NED yaw rate
         if reading is None:
             return None
+        if self.faults and not self.faults.wrong_frame(t):  # dp_core.faults, as the batch
+            psi = self.faults.heading(t, reading.psi)
+            if psi is None:
+                return None
+            reading = reading._replace(psi=psi)
         sigma = math.radians(self.values["sigma_deg"])
         rate_sigma = (
             math.radians(self.values["rate_of_turn_sigma_deg_s"]) if reading.rate is not None else None
@@ -104,7 +109,7 @@ class GyroNode(SensorNode):
             reading.psi,
             sigma,
             t,
-            frame_id=self.values["frame_id"],
+            frame_id=self.frame_id(t),
             rate_ned=reading.rate,
             sigma_rate=rate_sigma,
         )

@@ -33,6 +33,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from dp_core.config import ConfigError
+from dp_core.faults import WRONG_FRAME_ID, SensorFaults, load_faults
 from dp_core.sensors import SensorParams, load_sensors
 from dp_interfaces import convert, frames, validate
 from dp_interfaces.topics import TOPICS, Topic
@@ -98,6 +99,13 @@ class SensorNode(Node, ABC):
         except ValueError as exc:  # a file value outside the parameter's range
             raise StartupError(f"{self.get_name()}: {values['sensors_file']}: {exc}") from None
         values.update(declare_parameters(self, specs))
+        # Faults of a scenario file (dp_core.faults), applied to this sensor's messages
+        # exactly as the batch simulator applies them to its readings.
+        try:
+            faults = load_faults(values["faults_file"]) if values["faults_file"] else ()
+        except ConfigError as exc:
+            raise StartupError(f"{self.get_name()}: {exc}") from None
+        self.faults = SensorFaults(faults, self.NODE_NAME)
         self.file_params = file_params
         self.values = values
         self.model = self._build(values)
@@ -149,7 +157,19 @@ class SensorNode(Node, ABC):
                 range=(0.001, 3600.0),
             ),
             ParamSpec("frame_id", self.DEFAULT_FRAME, "frame_id of the published messages", read_only=True),
+            ParamSpec(
+                "faults_file",
+                "",
+                "scenario YAML whose faults: list (dp_core.faults) this sensor applies to its "
+                "messages ('' = none)",
+                read_only=True,
+            ),
         ]
+
+    def frame_id(self, t: float) -> str:
+        """frame_id of a message stamped ``t``: the configured one, or a wrong one during a
+        ``wrong_frame`` fault of this sensor's topic."""
+        return WRONG_FRAME_ID if self.faults.wrong_frame(t) else self.values["frame_id"]
 
     def _build(self, values: dict[str, Any]) -> Any:
         try:

@@ -135,6 +135,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
                 *_p("sensors_file", f["sensors"]),
                 *_p("seed", sensor_seed(sc.seed, "gps")),
                 *_p("noise_enabled", sc.sensor_noise),
+                *(_p("faults_file", str(sc.path.resolve())) if sc.faults else []),
             ],
         ),
         "gyro": (
@@ -144,6 +145,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
                 *_p("sensors_file", f["sensors"]),
                 *_p("seed", sensor_seed(sc.seed, "gyro")),
                 *_p("noise_enabled", sc.sensor_noise),
+                *(_p("faults_file", str(sc.path.resolve())) if sc.faults else []),
             ],
         ),
         "anemometer": (
@@ -153,6 +155,7 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
                 *_p("sensors_file", f["sensors"]),
                 *_p("seed", sensor_seed(sc.seed, "anemometer")),
                 *_p("noise_enabled", sc.sensor_noise),
+                *(_p("faults_file", str(sc.path.resolve())) if sc.faults else []),
             ],
         ),
         "disturbances": ("dp_vessel_sim", "disturbances", _p("scenario_file", str(sc.path.resolve()))),

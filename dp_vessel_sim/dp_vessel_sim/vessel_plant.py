@@ -17,7 +17,7 @@ stamps of the messages that trigger them).  Inputs are held between messages
 (zero-order hold): the newest thruster command and the newest wind, wave-drift
 and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps the
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
-disturbance wrench is replaced by zero.
+disturbance wrench is replaced by zero, with a WARN on /diagnostics naming it and its age.
 
 Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
 milliseconds of wall time, so a controller descheduled by other load on the machine
@@ -60,6 +60,7 @@ from sensor_msgs.msg import JointState
 
 from dp_core.config import ConfigError
 from dp_core.environment import Environment
+from dp_core.faults import ThrusterFaults
 from dp_core.plant import PlantLoads, make_plant
 from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
@@ -208,6 +209,9 @@ class VesselPlant(Node):
             raise StartupError(f"{self.get_name()}: {exc}") from None
         self.scenario = sc
         self.thrusters = self.plant.thrusters
+        # thruster failures of the scenario's faults: list (dp_core.faults), as in the batch
+        self.thruster_faults = ThrusterFaults(sc.faults)
+        self.stale_wrenches = 0  # plant steps with a stale disturbance wrench replaced by zero
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
         self.dt = sc.dt
         self.rtf = p["rtf"]
@@ -409,6 +413,24 @@ class VesselPlant(Node):
 
     def _step(self) -> None:
         t = self.t
+        if self.thruster_faults:
+            for unit, mode in self.thruster_faults.update(t, self.thrusters):
+                self.get_logger().warning(
+                    f"fault: {('azimuth_aft', 'azimuth_fwd')[unit]} {mode or 'repaired'} at {t:.1f} s"
+                )
+        lf = [0.0, 0.0, 0.0]
+        stale = []
+        for name in DISTURBANCES:  # a stale wrench is replaced by zero, with a WARN
+            if t - self.wrench_time[name] <= self.disturbance_timeout:
+                w = self.wrench[name]
+                lf[0] += w[0]
+                lf[1] += w[1]
+                lf[2] += w[2]
+            elif self.wrench_time[name] > -math.inf:  # had one: the disturbances node went quiet
+                stale.append(name)
+        fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+        if not fresh and self.wrench_time[WAVES] > -math.inf:
+            stale.append(WAVES)
         if t - self.cmd_time > self.command_timeout:
             cmd_f = (0.0, 0.0)
             self.diagnostics.warn(
@@ -418,15 +440,13 @@ class VesselPlant(Node):
             )
         else:
             cmd_f = self.cmd_fraction
-            self.diagnostics.ok("running")
-        lf = [0.0, 0.0, 0.0]
-        for name in DISTURBANCES:  # a stale wrench is replaced by zero
-            if t - self.wrench_time[name] <= self.disturbance_timeout:
-                w = self.wrench[name]
-                lf[0] += w[0]
-                lf[1] += w[1]
-                lf[2] += w[2]
-        fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
+            if stale:
+                self.stale_wrenches += 1
+                ages = ", ".join(f"{n} {t - self.wrench_time[n]:.1f} s" for n in stale)
+                self.diagnostics.warn(f"disturbance wrench stale, replaced by zero: {ages}")
+                self.diagnostics.set_value("stale_wrench_steps", self.stale_wrenches)
+            else:
+                self.diagnostics.ok("running")
         self.plant.step(cmd_f, self.cmd_angle, PlantLoads(lf, self.wrench[WAVES] if fresh else _ZERO3))
         if self.k % self.clock_every == 0:
             self._publish_clock()
