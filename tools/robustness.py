@@ -54,6 +54,7 @@ GOALS = {
     "thruster_fwd_zero": (20.0, math.inf),
     "thruster_aft_stuck": (20.0, math.inf),
     "thruster_fwd_stuck": (20.0, math.inf),
+    "controller_restart_takeover": (10.0, math.inf),
 }
 
 
@@ -125,13 +126,23 @@ def summarise_storm(recs: list[dict], duration: float, wall: float) -> dict:
 
 
 # -- faults -------------------------------------------------------------------------
-def _series(path: Path) -> dict:
+RESTART_AT, RESTART_DURATION = 500.0, 900.0  # as the fault cases
+
+
+def _series(path: Path, restart: str = "") -> dict:
     sc = Scenario.load(path)
-    r = simulate(sc)
+    faults = sc.faults
+    if restart:  # the controller object replaced mid-run (batch stand-in for a kill + restart)
+        from dp_core.faults import Fault
+
+        r = simulate(sc, duration=RESTART_DURATION, restart_at=RESTART_AT, takeover=restart == "takeover")
+        faults = (Fault(f"controller_restart ({restart})", RESTART_AT, 0.0),)
+    else:
+        r = simulate(sc)
     e = r.error_ned
     return {
         "name": sc.name,
-        "faults": sc.faults,
+        "faults": faults,
         "warmup": sc.warmup,
         "t": r.t,
         "h": np.hypot(e[:, 0], e[:, 1]),
@@ -188,8 +199,9 @@ def fault_row(case: str, run: dict, ref: dict) -> dict:
     return row
 
 
-def _fault_job(path: str) -> tuple[str, dict]:
-    return path, _series(Path(path))
+def _fault_job(job: str) -> tuple[str, dict]:
+    path, _, restart = job.partition("#")
+    return job, _series(Path(path), restart)
 
 
 def run_faults(workers: int) -> list[dict]:
@@ -198,10 +210,13 @@ def run_faults(workers: int) -> list[dict]:
     ref_file = SCENARIOS / "exp6_full_environment_noise.yaml"
     duration = Scenario.load(files[0]).duration
     jobs = [str(f) for f in files]
+    restarts = [f"{ref_file}#takeover", f"{ref_file}#cold"]
     with Pool(workers) as pool:  # seam: the campaign runner returns metrics, not time series
-        res = dict(pool.map(_fault_job, jobs))
+        res = dict(pool.map(_fault_job, jobs + restarts))
         ref = _series_ref(ref_file, duration)
-    return [fault_row(Path(p).stem.removeprefix("exp6_"), res[p], ref) for p in jobs]
+    rows = [fault_row(Path(p).stem.removeprefix("exp6_"), res[p], ref) for p in jobs]
+    rows += [fault_row("controller_restart_" + j.partition("#")[2], res[j], ref) for j in restarts]
+    return rows
 
 
 def _series_ref(path: Path, duration: float) -> dict:

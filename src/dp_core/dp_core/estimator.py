@@ -378,6 +378,7 @@ class KalmanEstimator:
         self._M, self._D = _check_plant(M, D)
         self._design(params, dt)
         self.gate: ReferenceGate | None = ReferenceGate() if gate is ... else gate
+        self.initial_fixes = params.initial_fixes  # fixes averaged at the start (take_over: 1)
         self.time = 0.0  # filter time since the start (s): predictions times dt
         self._P = self.P_steady.copy()
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
@@ -540,7 +541,7 @@ class KalmanEstimator:
                 acc[0:3] += (xy[0], xy[1], 1.0)
             if psi is not None:
                 acc[3:6] += (math.cos(psi), math.sin(psi), 1.0)
-            if acc[2] >= self.params.initial_fixes and acc[5] > 0.0:
+            if acc[2] >= self.initial_fixes and acc[5] > 0.0:
                 self._n, self._e = float(acc[0] / acc[2]), float(acc[1] / acc[2])
                 self._psi = _wrap(math.atan2(acc[4], acc[3]))
                 self._frame = self._psi

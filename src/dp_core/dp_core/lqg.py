@@ -379,6 +379,12 @@ class LQGController(ObserverController):
         self._xu[0:6] = xz[0:6]
         return -(self._Kfull @ xz)
 
+    def _integral_for(self, tau: np.ndarray) -> None:
+        # tau = -K_e z at zero error (least squares: K_e is singular without integral action)
+        K_e = self._gains.K_e
+        if np.any(K_e):
+            self._z[:] = np.linalg.lstsq(-K_e, tau, rcond=None)[0]
+
     def _end_of_period(self) -> None:
         if not self.params.integral:
             return

@@ -177,7 +177,31 @@ class ObserverController:
         self._lp_alpha = np.ones(3)
         self._lp_on = False
         self._hold: np.ndarray | None = None  # first estimate, the set point until one is given
+        self._takeover: np.ndarray | None = None  # take_over: thrust to start from (bumpless)
         self._design(params)
+
+    def take_over(self, tau_thrusters: Any) -> None:
+        """Start bumplessly on a vessel already on station (a restart after a crash).
+
+        ``tau_thrusters`` (3,) is the generalized force the thrusters deliver now (their
+        actual state; ``/dp/thrusters/state`` in the graph).  At the start of the estimate
+        the environment is taken to balance it: the bias estimate starts at
+        ``-tau_thrusters``, and the integral state and the command low-pass start where
+        they give ``tau_thrusters`` at zero error, so the first commands continue the old
+        ones instead of ramping up from zero.  The estimate starts on the first fix
+        (no averaging: the thrusters are not waiting idle).
+        """
+        self._takeover = np.array(_vector3("tau_thrusters", tau_thrusters))
+        self.estimator.initial_fixes = 1
+
+    def _start_from_thrust(self, tau: np.ndarray) -> None:
+        """Bias, integral and command filter consistent with ``tau`` held at zero error."""
+        self.estimator._s[3:6] = -(self._Minv @ tau)
+        self._tau_lp[:] = tau
+        self._integral_for(tau)
+
+    def _integral_for(self, tau: np.ndarray) -> None:
+        """Set the integral state so that the law gives ``tau`` at zero error (subclass)."""
 
     def _check_params(self, params: Any) -> None:
         if not isinstance(params, self.PARAMS):
@@ -302,6 +326,8 @@ class ObserverController:
             return np.zeros(3)
         if self._hold is None:
             self._hold = np.array([est._n, est._e, est._psi])
+            if self._takeover is not None:
+                self._start_from_thrust(self._takeover)
         nd, ed, psid = sp if sp is not None else self._hold.tolist()
         if self._reference is None:
             vn = ve = rd = 0.0

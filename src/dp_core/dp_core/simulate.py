@@ -320,8 +320,19 @@ def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
     }
 
 
-def simulate(scenario: Scenario, duration: float | None = None, controller_params: Any = None) -> SimResult:
+def simulate(
+    scenario: Scenario,
+    duration: float | None = None,
+    controller_params: Any = None,
+    restart_at: float | None = None,
+    takeover: bool = True,
+) -> SimResult:
     """Run ``scenario`` in process and return its time series.
+
+    ``restart_at`` (s): replace the controller and its control cycle by fresh ones at
+    that time, as a controller restarted after a crash (issue 11); with ``takeover`` the
+    new one starts from the thrusters' actual force
+    (:meth:`dp_core.observer.ObserverController.take_over`), else from zero.
 
     Parameters
     ----------
@@ -396,9 +407,16 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
     wind_faults = SensorFaults(scenario.faults, "anemometer")
     thr_faults = ThrusterFaults(scenario.faults)
     j = 0
+    k_restart = -1 if restart_at is None else round(restart_at / dt)
     wall0 = _time.perf_counter()
     for k in range(n_steps + 1):
         t = k * dt
+        if k == k_restart:  # a fresh controller process: nothing carried over but the files
+            fresh = build(scenario, controller_params)
+            cycle, ctrl = fresh["cycle"], fresh["controller"]
+            cycle.allocator.reset_state(thr.fraction, thr.angle)
+            if takeover:
+                ctrl.take_over(plant.tau_thrusters)
         eta, nu = plant.eta, plant.nu
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
