@@ -2,7 +2,7 @@
 #   ros2 run dp_vessel_sim disturbances --ros-args --params-file config/nodes/disturbances.yaml
 # The environment (wind, waves) is the scenario file's environment: section; the current
 # acts inside the vessel_plant's step (same section, same seed).
-disturbances:
+/**/disturbances:   # any namespace (-r __ns:=/vessel2)
   ros__parameters:
     use_sim_time: true
     seed: -1            # -1 = the scenario's seed (same realisation as the batch simulator)

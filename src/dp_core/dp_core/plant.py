@@ -134,12 +134,25 @@ class Plant:
             raise ValueError("eta0 and nu0 must have shape (3,)")
         self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
         self.k = 0
+        self._stepped = False
         self.tau_thrusters = np.zeros(3)  # thrust of the last step
 
     @property
     def t(self) -> float:
         """Sim time (s)."""
         return self.k * self.dt
+
+    def start_at(self, k: int) -> None:
+        """Start the clock at step ``k`` instead of 0 (a plant joining another's sim time).
+
+        Only before the first step (it may be called again while waiting): the state is
+        the initial one, its time is ``k * dt``.
+        """
+        if self._stepped:
+            raise RuntimeError(f"start_at: the plant has already stepped (k = {self.k})")
+        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
+            raise ValueError(f"k must be an integer >= 0, got {k!r}")
+        self.k = k
 
     def current_velocity(self) -> np.ndarray:
         """Current velocity over ground at the present time (m/s, NED)."""
@@ -189,6 +202,7 @@ class Plant:
             wm.step(loads.wave_first)
             self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
         self.k += 1
+        self._stepped = True
         self.tau_thrusters = tau_thr
         return tau_thr
 
