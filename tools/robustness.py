@@ -306,6 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--first", type=int, default=1001, help="first seed (held out from tuning)")
     ap.add_argument("--duration", type=float, default=900.0, help="storm run length (s), warm-up included")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--scenarios", nargs="+", default=list(STORMS), help="storm scenarios (names)")
     ap.add_argument("--storms-only", action="store_true")
     ap.add_argument("--faults-only", action="store_true")
     ap.add_argument(
@@ -318,7 +319,7 @@ def main(argv: list[str] | None = None) -> int:
     data = json.loads(json_path.read_text()) if json_path.exists() else {}
     if not a.faults_only:
         data["storms"] = run_storms(
-            STORMS, a.first, a.seeds, a.duration, a.workers, a.runs, run=not a.summarise_only
+            a.scenarios, a.first, a.seeds, a.duration, a.workers, a.runs, run=not a.summarise_only
         )
     if not a.storms_only:
         graph_rows = [r for r in data.get("faults", []) if r.get("mode") == "graph"]

@@ -61,7 +61,7 @@ def test_rejected_faults_have_no_visible_effect(kind):
     assert got["faults"] == 1 and got["start"] == START
     assert got["horizontal"] < ref["horizontal"] + 1.0
     assert got["heading"] < ref["heading"] + 1.0
-    assert got["step"] < 0.6  # the bounded re-acquisition step (0.5 m) plus a cycle's motion
+    assert got["step"] < 2.1  # the bounded re-acquisition step (2 m) plus a cycle's motion
 
 
 def test_gyro_dropout_held_within_10_m_and_10_deg():
@@ -75,7 +75,7 @@ def test_gps_outage_held_within_20_m_and_reacquired_smoothly(kind):
     got = run(kind)
     print(f"\n{kind}: {got}")
     assert got["horizontal"] < 20.0 and got["heading"] < 10.0
-    assert got["step"] < 0.6
+    assert got["step"] < 2.1
     assert not math.isnan(got["step"])
 
 

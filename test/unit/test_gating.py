@@ -86,7 +86,7 @@ def test_estimator_gates_a_50_m_jump_and_a_180_deg_spike(gated):
 
 
 def test_reacquisition_after_an_outage_is_bounded_per_cycle():
-    est = _estimator(ReferenceGate())
+    est = _estimator(ReferenceGate(GateParams(max_position_step=0.5)))
     rng = np.random.default_rng(1)
     for _ in range(1200):  # 120 s of dead reckoning: covariance grows
         est.predict(np.zeros(3))

@@ -84,8 +84,10 @@ def test_given_setpoint_is_used_from_the_first_cycle():
         a, b = held.run(gps, gyro), given.run(gps, gyro)
     np.testing.assert_allclose(given.setpoint, [10.0, 0.0, 0.0])
     np.testing.assert_allclose(held.setpoint, [0.0, 0.0, 0.0])
-    assert np.all(np.abs(a.tau_demand) < 1.0)
-    assert b.tau_demand[0] > 100.0  # pulled north, towards the given set point
+    # Held: only what the thruster bias costs while the forward unit slews half a turn to its
+    # biased angle (rate-aware allocation: the aft unit's 0.2 is reported honestly, unbalanced).
+    assert np.all(np.abs(a.tau_demand) < 1e4)
+    assert b.tau_demand[0] > a.tau_demand[0] + 100.0  # pulled north, towards the given set point
 
 
 def test_allocation_holds_the_last_commanded_angle():

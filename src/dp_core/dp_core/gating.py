@@ -19,16 +19,20 @@ The Kalman estimator (:class:`dp_core.estimator.KalmanEstimator`) asks its
   A fault shorter than ``accept_after`` is therefore bridged by dead reckoning and
   never reaches the estimate; a longer one is accepted.
 * **Freeze.**  A real receiver's fixes carry noise, so ``freeze_samples``
-  consecutive readings identical to the bit (default 3) mean a frozen output: they
-  are rejected (counted) until the reading changes.  Sensors without noise (the
-  noise-free thesis experiments) can legitimately repeat a reading on a vessel at
-  rest; a rejected repeat there costs a dead-reckoning step, nothing more.
+  consecutive readings identical to the bit mean a frozen output: they are rejected
+  (counted) until the reading changes.  Off by default (0): a sensor without noise
+  (the noise-free thesis experiments, unit tests feeding exact readings) repeats a
+  reading legitimately; the batch simulator switches it on (3) when the scenario's
+  sensors are noisy (``dp_core.simulate.build``).
 * **Bounded re-acquisition.**  After an outage the covariance has grown, and the first
   fix would move the estimate by the whole drift in one step.  The corrections of
   one control cycle (GPS, heading and rate of turn, each of which moves the position
   through the covariance) are scaled down so that together they move the position
-  estimate by at most ``max_position_step`` (default 0.5 m) and the heading by at
-  most ``max_heading_step`` (default 0.5 deg) per cycle, on top of the prediction;
+  estimate by at most ``max_position_step`` (default 2 m) and the heading by at
+  most ``max_heading_step`` (default 2 deg) per cycle, on top of the prediction;
+  the defaults are above what normal corrections do (exp6, 3 m / 2 deg sensors: the
+  largest single correction of a 600 s run moved the position 1.35 m), so only a
+  re-acquisition is slowed, to at most 2 m per GPS fix;
   the covariance update is scaled consistently (gain ``alpha K`` gives
   ``P - alpha (2 - alpha) K S K'``), so the remaining innovation is fused over the
   next fixes.
@@ -66,9 +70,9 @@ class GateParams:
     gps_threshold: float = 25.0
     heading_threshold: float = 25.0
     accept_after: float = 60.0
-    freeze_samples: int = 3
-    max_position_step: float = 0.5
-    max_heading_step: float = math.radians(0.5)
+    freeze_samples: int = 0
+    max_position_step: float = 2.0
+    max_heading_step: float = math.radians(2.0)
 
     def __post_init__(self) -> None:
         for name in ("gps_threshold", "heading_threshold", "accept_after", "max_position_step",
