@@ -31,9 +31,10 @@ install/.build-stamp: $(VENV)/.deps-stamp $(PKG_FILES)
 		--symlink-install --event-handlers console_cohesion- summary+ > log/colcon-build.txt 2>&1 \
 		|| { cat log/colcon-build.txt; exit 1; }
 	@tail -n 2 log/colcon-build.txt
-	@# dp-analyze and dp-batch on the venv's PATH: the installed console scripts, run in the
+	@# The console scripts on the venv's PATH (dp-analyze, dp-bag, dp-batch, dp-campaign,
+	@# dp-capability): the installed scripts, run in the
 	@# workspace environment (what `ros2 run dp_analysis dp-analyze` runs on a ROS install).
-	@for pe in dp_analysis:dp-analyze dp_core:dp-batch dp_core:dp-campaign; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
+	@for pe in dp_analysis:dp-analyze dp_analysis:dp-bag dp_core:dp-batch dp_core:dp-campaign dp_core:dp-capability; do pkg=$${pe%%:*}; exe=$${pe#*:}; \
 		printf '#!/usr/bin/env bash\nexport AMENT_PREFIX_PATH="%s$${AMENT_PREFIX_PATH:+:$$AMENT_PREFIX_PATH}"\nsource "%s/install/setup.bash"\nexec "%s/install/%s/lib/%s/%s" "$$@"\n' \
 			"$(CURDIR)/$(VENV)" "$(CURDIR)" "$(CURDIR)" "$$pkg" "$$pkg" "$$exe" > $(VENV)/bin/$$exe; \
 		chmod +x $(VENV)/bin/$$exe; done
@@ -73,15 +74,16 @@ robustness: setup
 # DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
 CAPABILITY_ARGS ?=
 capability: setup
-	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_rated.yaml \
-		--out results/capability $(CAPABILITY_ARGS)
-	PYTHONPATH=src/dp_core $(PY) -m dp_core.capability.cli config/capability/supply_thesis.yaml \
-		--out results/capability/thesis $(CAPABILITY_ARGS)
+	$(VENV)/bin/dp-capability config/capability/supply_rated.yaml --out results/capability $(CAPABILITY_ARGS)
+	$(VENV)/bin/dp-capability config/capability/supply_thesis.yaml --out results/capability/thesis \
+		$(CAPABILITY_ARGS)
 
 bench: setup
 	$(PY) bench/batch_speed.py
 	$(PY) bench/graph_rtf.py
 	$(PY) bench/campaign_speed.py
+	$(PY) bench/recorder_crash.py
+	$(PY) bench/foxglove_cost.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
