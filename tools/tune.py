@@ -36,8 +36,7 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ("dp_core", "dp_interfaces"):
-    sys.path.insert(0, str(ROOT / "src" / pkg))
+sys.path.insert(0, str(ROOT / "src" / "dp_core"))  # the pure core is all this needs
 
 import numpy as np  # noqa: E402
 from scipy import stats as sstats  # noqa: E402
@@ -149,12 +148,12 @@ def report(tuning: dict, budget: dict, evaluation: dict, eval_seeds: list[int], 
         "(config/controller/estimator.yaml), the same 3 s command low-pass, wind feed-forward and",
         "allocation; they differ only in the control law.",
         "",
-        f"Tuning: experiment 6, seeds {tune_seeds[0]}-{tune_seeds[-1]}; budget = the shipped LQG's means",
-        "there:",
+        f"Tuning: experiment 6, seeds {tune_seeds[0]}-{tune_seeds[-1]}. "
+        "Budget, the shipped LQG's means there:",
         f"angle-command RMS > 0.2 Hz <= {budget['hf_angle_rms_deg']:.3f} deg, mean thrust fraction <= "
-        f"{budget['mean_fraction']:.3f}. A coarse grid of one stiffness factor per controller (LQG: Bryson",
-        "position limits x s; PID: bandwidths x k, integral times / k); chosen: the lowest mean",
-        "horizontal p95 within the budget.",
+        f"{budget['mean_fraction']:.3f}.",
+        "A coarse grid of one stiffness factor per controller (LQG: Bryson position limits x s; PID:",
+        "bandwidths x k, integral times / k); chosen: the lowest mean horizontal p95 within the budget.",
         "",
         "| controller | factor | within budget | tuning p95 (m) | angle RMS > 0.2 Hz (deg) | mean thrust |",
         "|---|---|---|---|---|---|",

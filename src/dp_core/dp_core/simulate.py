@@ -190,7 +190,8 @@ class Scenario:
     @classmethod
     def _load_derived(cls, path: Path, sec: Section) -> Scenario:
         """A scenario written as ``base:`` (another scenario file, path relative to this
-        one) plus a new ``name``, ``description``, ``duration``, ``seed`` and/or ``faults:``."""
+        one) plus a new ``name``, ``description``, ``duration``, ``seed`` and/or ``faults:``
+        (added to the base's)."""
         sec.reject_unknown({"base", "name", "description", "duration", "seed", "faults"})
         rel = sec.string("base")
         base_path = (path.parent / rel).resolve()
@@ -207,7 +208,7 @@ class Scenario:
             description=sec.string("description", base.description),
             duration=duration,
             seed=sec.integer("seed", base.seed, min=0),
-            faults=parse_faults(sec),
+            faults=base.faults + parse_faults(sec),
         )
 
 
@@ -319,8 +320,19 @@ def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
     }
 
 
-def simulate(scenario: Scenario, duration: float | None = None, controller_params: Any = None) -> SimResult:
+def simulate(
+    scenario: Scenario,
+    duration: float | None = None,
+    controller_params: Any = None,
+    restart_at: float | None = None,
+    takeover: bool = True,
+) -> SimResult:
     """Run ``scenario`` in process and return its time series.
+
+    ``restart_at`` (s): replace the controller and its control cycle by fresh ones at
+    that time, as a controller restarted after a crash (issue 11); with ``takeover`` the
+    new one starts from the thrusters' actual force
+    (:meth:`dp_core.observer.ObserverController.take_over`), else from zero.
 
     Parameters
     ----------
@@ -395,9 +407,16 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
     wind_faults = SensorFaults(scenario.faults, "anemometer")
     thr_faults = ThrusterFaults(scenario.faults)
     j = 0
+    k_restart = -1 if restart_at is None else round(restart_at / dt)
     wall0 = _time.perf_counter()
     for k in range(n_steps + 1):
         t = k * dt
+        if k == k_restart:  # a fresh controller process: nothing carried over but the files
+            fresh = build(scenario, controller_params)
+            cycle, ctrl = fresh["cycle"], fresh["controller"]
+            cycle.allocator.reset_state(thr.fraction, thr.angle)
+            if takeover:
+                ctrl.take_over(plant.tau_thrusters)
         eta, nu = plant.eta, plant.nu
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
@@ -432,7 +451,7 @@ def simulate(scenario: Scenario, duration: float | None = None, controller_param
             if r is not None:
                 wind_new = r
         if k % every == 0:
-            out = cycle.run(gps_new, gyro_new, wind_new)
+            out = cycle.run(gps_new, gyro_new, wind_new, (thr.fraction, thr.angle))
             gps_new = gyro_new = wind_new = None
             rec["t"][j] = t
             rec["eta"][j] = eta
