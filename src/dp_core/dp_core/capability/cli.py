@@ -46,6 +46,8 @@ def polar_plot(
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(-1)
     for label, rows in curves.items():
+        if not rows:  # e.g. Level 3 of a case that was not run
+            continue
         d = np.radians([r["direction_deg"] for r in rows] + [rows[0]["direction_deg"]])
         v = [r["wind_speed_m_s"] for r in rows] + [rows[0]["wind_speed_m_s"]]
         ax.plot(d, v, marker=".", label=label)
@@ -186,6 +188,8 @@ def run(spec_path: Path, out: Path, level3: bool = True, check: bool = True) -> 
         data["level3"] = l3
         data["level3_report"] = report
         for case, rows in l3.items():
+            if not rows:
+                continue
             polar_plot(
                 out / f"level3_{case}.png",
                 f"{spec.name}: Level 3 over Level 1, {case}",
