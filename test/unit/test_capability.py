@@ -158,3 +158,12 @@ def test_level3_scenario_is_the_spec_environment(tmp_path):
     assert env.waves.params.hs == pytest.approx(hs) and env.waves.params.tp == pytest.approx(tp)
     assert env.current.params.speed == pytest.approx(cur)
     assert sc.files["thrusters"].name == "supply_rated.yaml" and not sc.sensor_noise and sc.seed == 3
+
+
+def test_polar_plot_skips_a_case_without_rows(tmp_path):
+    from dp_core.capability.cli import polar_plot
+
+    rows = [{"direction_deg": d, "wind_speed_m_s": 10.0} for d in range(0, 360, 10)]
+    out = tmp_path / "p.png"
+    polar_plot(out, "t", {"Level 1": rows, "Level 3": []}, np.array([5.0, 10.0, 20.0]), np.array([3, 5, 8]))
+    assert out.stat().st_size > 1000
