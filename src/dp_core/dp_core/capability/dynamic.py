@@ -170,14 +170,17 @@ def level3(spec: CapabilitySpec, l1: dict[str, list[Level1Result]]) -> tuple[dic
                          f"{ratio:.2f} | {r3['runs']} |")  # fmt: skip
         ratios = np.array([r3["wind_speed_m_s"] / max(r1.wind_speed_m_s, 1e-9)
                            for r1, r3 in zip(intact, out["intact"], strict=True)])  # fmt: skip
+        dirs = np.array([r.direction_deg for r in intact])
+        lo, hi = ratios.min(), ratios.max()
+        at = lambda v: ", ".join(f"{d:.0f}" for d in dirs[np.isclose(ratios, v)])  # noqa: E731
         lines += [
             "",
             f"Level 3 / Level 1 over the directions: median {np.median(ratios):.2f}, "
-            f"min {ratios.min():.2f}, max {ratios.max():.2f}. Where the static balance holds "
-            "only just, the dynamic excursions (slowly varying drift, gusts, the controller's "
-            "response) take the vessel out of the footprint first, so Level 3 is below Level 1; "
-            "the gap is smallest where the Level 1 limit is set by the table's top (head and "
-            "stern) and largest where the thrusters saturate statically (beam).",
+            f"min {lo:.2f} (from {at(lo)} deg), max {hi:.2f} (from {at(hi)} deg). Level 3 is below "
+            "Level 1 everywhere: the static balance leaves no margin for the slowly varying drift, "
+            "the gusts and the controller's transient response, which take the vessel out of the "
+            "footprint first. The search steps are coarse (fractions of the Level 1 speed), so "
+            "the ratios are lower bounds to within one step.",
             "",
         ]
     lines += [
