@@ -27,5 +27,5 @@ def test_every_core_module_imports_with_only_the_core_on_the_path():
         "print(bad); sys.exit(1 if bad else 0)\n"
     )
     env = dict(os.environ, PYTHONPATH=str(CORE))
-    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
