@@ -89,6 +89,7 @@ def run_storms(
                 run_campaign(spec, d, backend, stream=sys.stderr)
         recs = [r for r in Journal(d / "journal.jsonl").load().values() if r["seed"] in spec.seeds]
         out[name] = summarise_storm(recs, duration, time.perf_counter() - t0)
+        out[name]["requested_seeds"] = n
     return out
 
 
@@ -265,6 +266,12 @@ def write_report(data: dict, out_md: Path) -> None:
                 f"| {'yes' if met else 'NO'} |"
             )
         lines.append("")
+        for name, s in storms.items():
+            if s["seeds"] < s.get("requested_seeds", s["seeds"]):
+                lines.append(
+                    f"- {name}: only {s['seeds']} of the {s['requested_seeds']} requested seeds had run "
+                    "when this was written (the campaign is resumable: `make robustness` continues it)."
+                )
         for name, s in storms.items():
             lines.append(
                 f"- {name}: lost seeds {s['lost_seeds'] or 'none'}; outside bounds: {s['outside_seeds']}"
