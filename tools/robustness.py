@@ -304,6 +304,15 @@ def write_report(data: dict, out_md: Path) -> None:
                 f"| {'-' if r['pass'] is None else ('yes' if r['pass'] else 'NO')} |"
             )
         lines.append("")
+    if faults and not any(r.get("mode") == "graph" for r in faults):
+        lines += [
+            "No graph rows: the fault cases have not been run in the node graph yet (the nodes take "
+            "the same files: the sensors' `faults_file`, the plant's `scenario_file`); the "
+            "controller kill and restart is measured in the batch only (the controller object "
+            "replaced at 500 s; the batch holds the last command meanwhile, as the graph's plant "
+            "does for its 1 s command timeout only).",
+            "",
+        ]
     out_md.write_text("\n".join(lines) + "\n")
 
 
