@@ -89,6 +89,7 @@ def run_storms(
                 run_campaign(spec, d, backend, stream=sys.stderr)
         recs = [r for r in Journal(d / "journal.jsonl").load().values() if r["seed"] in spec.seeds]
         out[name] = summarise_storm(recs, duration, time.perf_counter() - t0)
+        out[name]["requested_seeds"] = n
     return out
 
 
@@ -266,6 +267,12 @@ def write_report(data: dict, out_md: Path) -> None:
             )
         lines.append("")
         for name, s in storms.items():
+            if s["seeds"] < s.get("requested_seeds", s["seeds"]):
+                lines.append(
+                    f"- {name}: only {s['seeds']} of the {s['requested_seeds']} requested seeds had run "
+                    "when this was written (the campaign is resumable: `make robustness` continues it)."
+                )
+        for name, s in storms.items():
             lines.append(
                 f"- {name}: lost seeds {s['lost_seeds'] or 'none'}; outside bounds: {s['outside_seeds']}"
             )
@@ -297,6 +304,15 @@ def write_report(data: dict, out_md: Path) -> None:
                 f"| {'-' if r['pass'] is None else ('yes' if r['pass'] else 'NO')} |"
             )
         lines.append("")
+    if faults and not any(r.get("mode") == "graph" for r in faults):
+        lines += [
+            "No graph rows: the fault cases have not been run in the node graph yet (the nodes take "
+            "the same files: the sensors' `faults_file`, the plant's `scenario_file`); the "
+            "controller kill and restart is measured in the batch only (the controller object "
+            "replaced at 500 s; the batch holds the last command meanwhile, as the graph's plant "
+            "does for its 1 s command timeout only).",
+            "",
+        ]
     out_md.write_text("\n".join(lines) + "\n")
 
 
