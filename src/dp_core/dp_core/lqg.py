@@ -45,8 +45,8 @@ from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, estim
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.observer import (
     ObserverController,
+    check_shared_params,
     command_filter_section,
-    command_filter_times,
     conditional_integration,
     reference_filter_section,
 )
@@ -179,16 +179,7 @@ class LQGParams:
         object.__setattr__(self, "Q", _positive("Q", self.Q, (6,)))
         object.__setattr__(self, "R", _positive("R", self.R, (3,)))
         object.__setattr__(self, "Qi", _positive("Qi", self.Qi, (3,)))
-        if not isinstance(self.estimator, EstimatorParams):
-            raise ValueError(f"estimator must be EstimatorParams, got {type(self.estimator).__name__}")
-        dt = float(self.dt)
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be finite and > 0 s, got {self.dt}")
-        object.__setattr__(self, "dt", dt)
-        object.__setattr__(self, "command_filter_time", command_filter_times(self.command_filter_time))
-        for name in ("integral", "anti_windup"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        check_shared_params(self)
 
     @classmethod
     def from_section(cls, sec: Section) -> LQGParams:

@@ -29,6 +29,7 @@ import numpy as np
 from dp_core.config import Section
 from dp_core.estimator import (
     DOF,
+    EstimatorParams,
     KalmanEstimator,
     _check_plant,
     _dof_quantities,
@@ -109,6 +110,30 @@ def command_filter_times(value: Any) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # anti-windup
 # ---------------------------------------------------------------------------
+def check_shared_params(params: Any) -> None:
+    """Validate, in place, the fields every controller's parameters share.
+
+    ``estimator`` (EstimatorParams), ``dt`` (finite, > 0 s), ``command_filter_time``
+    and the ``integral`` / ``anti_windup`` flags; called by the frozen parameter
+    dataclasses' ``__post_init__`` (hence ``object.__setattr__``).
+
+    Raises
+    ------
+    ValueError
+        Naming the field and what is allowed.
+    """
+    if not isinstance(params.estimator, EstimatorParams):
+        raise ValueError(f"estimator must be EstimatorParams, got {type(params.estimator).__name__}")
+    dt = float(params.dt)
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"dt must be finite and > 0 s, got {params.dt}")
+    object.__setattr__(params, "dt", dt)
+    object.__setattr__(params, "command_filter_time", command_filter_times(params.command_filter_time))
+    for name in ("integral", "anti_windup"):
+        if not isinstance(getattr(params, name), bool):
+            raise ValueError(f"{name} must be a bool, got {getattr(params, name)!r}")
+
+
 def conditional_integration(dz: np.ndarray, WG: np.ndarray, excess: np.ndarray) -> np.ndarray:
     """Zero the integral increments that would push a saturated demand further.
 

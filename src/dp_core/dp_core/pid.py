@@ -47,8 +47,8 @@ from dp_core.estimator import EstimatorParams, _check_plant, _dof_quantities, _p
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.observer import (
     ObserverController,
+    check_shared_params,
     command_filter_section,
-    command_filter_times,
     conditional_integration,
     reference_filter_section,
 )
@@ -164,16 +164,7 @@ class PIDParams:
             )
         for name in ("bandwidth", "zeta", "integral_time", "ref_omega", "ref_zeta"):
             object.__setattr__(self, name, _positive(name, getattr(self, name), (3,)))
-        if not isinstance(self.estimator, EstimatorParams):
-            raise ValueError(f"estimator must be EstimatorParams, got {type(self.estimator).__name__}")
-        dt = float(self.dt)
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be finite and > 0 s, got {self.dt}")
-        object.__setattr__(self, "dt", dt)
-        object.__setattr__(self, "command_filter_time", command_filter_times(self.command_filter_time))
-        for name in ("integral", "anti_windup"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        check_shared_params(self)
 
     @property
     def omega_n(self) -> np.ndarray:
