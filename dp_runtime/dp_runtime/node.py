@@ -1,5 +1,8 @@
 """Runtime of the project's nodes: what keeps each of them thin.
 
+About 600 lines: the pieces below are used together by every node, and the parameter
+checks, diagnostics and spin loop share the node's logger and clock handling.
+
 - :class:`ParamSpec` + :func:`declare_parameters`: every parameter declared in
   ``__init__`` with a ParameterDescriptor (description, range, read-only);
   a bad start-up value raises :class:`ParameterError`, one line naming the

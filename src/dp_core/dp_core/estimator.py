@@ -1,5 +1,8 @@
 """Kalman estimator of the DP controllers (thesis eq. 29-32), shared by the LQG and the PID.
 
+About 620 lines: the linear model, the wave model and the parameters exist for the
+filter and are read only by it.
+
 * :func:`linear_model` -- the plant linearised at nu = 0 (eq. 28-29).
 * :class:`WaveModelParams` -- Fossen's linear wave-frequency motion model (wave filtering).
 * :class:`EstimatorParams` -- process and measurement noise (eq. 30, 32), bias states,

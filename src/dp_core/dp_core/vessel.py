@@ -1,5 +1,8 @@
 """3-DOF surface-vessel model (thesis chapter 2, eq. 1-21 and 28-29).
 
+About 700 lines on purpose: the parameters with their YAML validation, the nonlinear and
+linear models and the compiled RK4 step both use; they change together.
+
 State and inputs (Fossen notation):
 
 * ``eta = [x, y, psi]``: north (m), east (m), heading (rad, clockwise from

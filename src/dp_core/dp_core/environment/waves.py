@@ -1,5 +1,9 @@
 """Irregular waves and wave loads (thesis sec. 2.2.2, eq. 22).
 
+One module of about 800 lines on purpose: the sea state, its realisation and both load
+models share the component arrays and the one compiled summation kernel; split apart,
+each part would reach into the others' arrays.
+
 Sea state
 ---------
 A JONSWAP spectrum (Hs, Tp, gamma) times a ``cos^(2s)`` spreading function around
