@@ -47,8 +47,8 @@ EXECUTABLES = [
 START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-core machine
 # A clean exit announces the participant's end, but that announcement is best effort;
 # if it is lost, the others drop the participant when its lease expires (Fast DDS
-# default lease duration: 20 s).
-GONE_TIMEOUT_S = 25.0
+# default lease duration: 20 s), checked on their own schedule: allow two leases.
+GONE_TIMEOUT_S = 45.0
 
 
 def _cases() -> list:
