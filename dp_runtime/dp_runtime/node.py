@@ -23,6 +23,7 @@ from __future__ import annotations
 import array
 import math
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -557,8 +558,12 @@ def quiet_after_shutdown(node: Node, callback: Callable[..., Any]) -> Callable[.
         try:
             return callback(*args)
         except KeyboardInterrupt:
-            # Ctrl-C raised inside the callback: stop as run_node would, quietly.
-            rclpy.try_shutdown(context=node.context)
+            # Ctrl-C raised inside the callback: stop as run_node would, quietly. rclpy's
+            # signal handler may be shutting the same context down at this moment.
+            try:
+                rclpy.try_shutdown(context=node.context)
+            except _RCLError:
+                pass
             return None
         except Exception:
             if node.context.ok():
@@ -566,6 +571,14 @@ def quiet_after_shutdown(node: Node, callback: Callable[..., Any]) -> Callable[.
             return None
 
     return guarded
+
+
+def _shutdown_on_sigint(signum: int, frame: Any) -> None:
+    """SIGINT: shut rclpy down (no KeyboardInterrupt); harmless if rclpy already did."""
+    try:
+        rclpy.try_shutdown()
+    except _RCLError:
+        pass
 
 
 def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
@@ -581,6 +594,9 @@ def run_node(node_factory: Callable[[], Node], args: Sequence[str] | None = None
         Exit status: 0 after a normal shutdown, 2 if the node refused to start
         (:class:`StartupError`, printed as one line on stderr, no traceback).
     """
+    # Ctrl-C shuts the context down (rclpy's handler, which chains to this one) instead of
+    # raising KeyboardInterrupt at whatever line Python is on, e.g. a timer callback's entry.
+    signal.signal(signal.SIGINT, _shutdown_on_sigint)
     rclpy.init(args=None if args is None else list(args))
     # The executor exists before the node, so a signal arriving while the node
     # is being built ends in ExternalShutdownException, not in a half-made executor.

@@ -133,6 +133,12 @@ class Plant:
         if self.eta_lf.shape != (3,) or self.nu_lf.shape != (3,):
             raise ValueError("eta0 and nu0 must have shape (3,)")
         self.eta, self.nu = self.eta_lf.copy(), self.nu_lf.copy()
+        # Compile the vessel's (and wave motion's) kernels now, not inside the first step:
+        # a node's first steps are then as fast as the rest, and a Ctrl-C right after start
+        # never lands in the compiler. Both calls leave the state as it is.
+        self.vessel.step(self.eta_lf, self.nu_lf, np.zeros(3), self.dt)
+        if wave_motion is not None and not (np.any(wave_motion.xi) or np.any(wave_motion.xi_dot)):
+            wave_motion.step(np.zeros(3))  # at rest with no load: stays at rest
         self.k = 0
         self._stepped = False
         self.tau_thrusters = np.zeros(3)  # thrust of the last step
