@@ -17,6 +17,18 @@ dt:
 integral: true       # eq. 35-38; false reproduces thesis fig. 17 (offset in a current)
 anti_windup: true    # conditional integration while the allocation saturates
 
+# Limit of the heading error the law acts on (dp_core.observer, shared by lqg.yaml and
+# pid.yaml so the comparison stays fair).  Beyond it the yaw demand saturates the two
+# azimuths, whose 180 deg slews (12 deg/s) under saturation sustained a growing yaw
+# oscillation after a 60 s gyro outage (docs/decisions.md, 2026-12-20).
+heading_error_limit:
+  value: 5.0
+  unit: deg
+  source: >-
+    choice: at 5 deg the LQG's proportional yaw moment is 25 MN*m, under half of the
+    55 MN*m the two 850 kN units give with their -35 / +30 m lever arms
+    (config/thrusters/azimuths.yaml); 8 deg still limit-cycled (exp6 gyro-outage sweep)
+
 # First-order low-pass 1/(T s + 1) on each DOF of the demanded force tau_d
 # (dp_core.lqg, LQGParams.command_filter_time).  The estimator passes GPS/gyro
 # noise and first-order wave motion into nu_hat; a DP controller must not answer

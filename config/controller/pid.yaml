@@ -19,6 +19,18 @@ dt:
 integral: true
 anti_windup: true    # conditional integration while the allocation saturates
 
+# Limit of the heading error the law acts on (dp_core.observer, shared by lqg.yaml and
+# pid.yaml so the comparison stays fair).  Beyond it the yaw demand saturates the two
+# azimuths, whose 180 deg slews (12 deg/s) under saturation sustained a growing yaw
+# oscillation after a 60 s gyro outage (docs/decisions.md, 2026-12-20).
+heading_error_limit:
+  value: 5.0
+  unit: deg
+  source: >-
+    choice: at 5 deg the LQG's proportional yaw moment is 25 MN*m, under half of the
+    55 MN*m the two 850 kN units give with their -35 / +30 m lever arms
+    (config/thrusters/azimuths.yaml); 8 deg still limit-cycled (exp6 gyro-outage sweep)
+
 # Wind feed-forward (dp_core.feedforward), the same as the LQG's (config/controller/lqg.yaml),
 # so that the comparison of the two is one of the feedback laws: the wind load computed from the anemometer's
 # apparent wind (config/sensors/pb200.yaml) with the controller's wind model, low-passed,

@@ -48,6 +48,7 @@ from dp_core.observer import (
     check_shared_params,
     command_filter_section,
     conditional_integration,
+    heading_error_limit_section,
     reference_filter_section,
 )
 
@@ -144,6 +145,9 @@ class LQGParams:
         demanded force [X, Y, N] (0 = off for that DOF).  Keeps GPS/gyro noise and first-order wave
         motion that the estimator passes out of the thruster commands (Fossen
         2011 ch. 11-12: a DP controller must not react to wave-frequency motion).
+    heading_error_limit : float or None
+        Limit (rad) of the heading error the law acts on (None = none; shared with the
+        other controller, :func:`dp_core.observer.heading_error_limit_section`).
     wind_feedforward : WindFeedForwardParams or None
         Wind feed-forward from the measured apparent wind (:mod:`dp_core.feedforward`);
         None = off.
@@ -161,6 +165,7 @@ class LQGParams:
     anti_windup: bool = True
     command_filter_time: Any = (0.0, 0.0, 0.0)
     wind_feedforward: WindFeedForwardParams | None = None
+    heading_error_limit: float | None = None
     reference_omega: Any = None
     reference_zeta: Any = None
 
@@ -201,6 +206,7 @@ class LQGParams:
                 "estimator",
                 "estimator_file",
                 "wind_feedforward",
+                "heading_error_limit",
             }
         )
         reg = sec.section("regulator")
@@ -226,6 +232,7 @@ class LQGParams:
                 integral=sec.boolean("integral", True),
                 dt=dt,
                 anti_windup=sec.boolean("anti_windup", True),
+                heading_error_limit=heading_error_limit_section(sec),
                 command_filter_time=filter_time,
                 wind_feedforward=wind_ff,
                 reference_omega=ref_omega,

@@ -98,6 +98,18 @@ def command_filter_section(sec: Section) -> np.ndarray:
     return np.array([tc.quantity(n, "time", 0.0, ge=0.0, le=60.0) for n in DOF])
 
 
+def heading_error_limit_section(sec: Section) -> float | None:
+    """The optional ``heading_error_limit:`` quantity (rad), or None (no limit).
+
+    The heading error fed to the control law is limited to +-this value
+    (:meth:`ObserverController._error_ned`); see the controller files for the value's
+    argument.
+    """
+    if "heading_error_limit" not in sec:
+        return None
+    return sec.quantity("heading_error_limit", "angle", gt=0.0, le=math.pi)
+
+
 def command_filter_times(value: Any) -> np.ndarray:
     """Validated read-only (3,) array of command-filter time constants (s, >= 0; 0 = off)."""
     tf = np.array(value, dtype=float)
@@ -113,8 +125,9 @@ def command_filter_times(value: Any) -> np.ndarray:
 def check_shared_params(params: Any) -> None:
     """Validate, in place, the fields every controller's parameters share.
 
-    ``estimator`` (EstimatorParams), ``dt`` (finite, > 0 s), ``command_filter_time``
-    and the ``integral`` / ``anti_windup`` flags; called by the frozen parameter
+    ``estimator`` (EstimatorParams), ``dt`` (finite, > 0 s), ``command_filter_time``,
+    ``heading_error_limit`` (rad in (0, pi], or None) and the ``integral`` /
+    ``anti_windup`` flags; called by the frozen parameter
     dataclasses' ``__post_init__`` (hence ``object.__setattr__``).
 
     Raises
@@ -132,6 +145,13 @@ def check_shared_params(params: Any) -> None:
     for name in ("integral", "anti_windup"):
         if not isinstance(getattr(params, name), bool):
             raise ValueError(f"{name} must be a bool, got {getattr(params, name)!r}")
+    limit = params.heading_error_limit
+    if limit is not None:
+        limit = float(limit)
+        if not (math.isfinite(limit) and 0.0 < limit <= math.pi):
+            got = params.heading_error_limit
+            raise ValueError(f"heading_error_limit must be in (0, pi] rad or None, got {got!r}")
+        object.__setattr__(params, "heading_error_limit", limit)
 
 
 def conditional_integration(dz: np.ndarray, WG: np.ndarray, excess: np.ndarray) -> np.ndarray:
@@ -412,6 +432,16 @@ class ObserverController:
         raise NotImplementedError
 
     def _error_ned(self, nd: float, ed: float, psid: float) -> tuple[float, float, float]:
-        """``eta_hat - eta_d`` with the heading error wrapped (m, m, rad)."""
+        """``eta_hat - eta_d`` with the heading error wrapped (m, m, rad).
+
+        The heading error is limited to +-``params.heading_error_limit`` when set: a large
+        heading error (after a gyro outage, say) then asks for a bounded yaw moment
+        instead of one that saturates the azimuths, whose slewing under saturation
+        otherwise sustains a growing yaw oscillation (``docs/decisions.md``, 2026-12-20).
+        """
         est = self.estimator
-        return est._n - nd, est._e - ed, _wrap(est._psi - psid)
+        ep = _wrap(est._psi - psid)
+        limit = self.params.heading_error_limit
+        if limit is not None:
+            ep = min(limit, max(-limit, ep))
+        return est._n - nd, est._e - ed, ep

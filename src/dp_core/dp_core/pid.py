@@ -50,6 +50,7 @@ from dp_core.observer import (
     check_shared_params,
     command_filter_section,
     conditional_integration,
+    heading_error_limit_section,
     reference_filter_section,
 )
 from dp_core.reference import reference_filter
@@ -138,6 +139,9 @@ class PIDParams:
         Control period (s).
     anti_windup : bool
         Conditional integration while the thrusters saturate.
+    heading_error_limit : float or None
+        Limit (rad) of the heading error the law acts on (None = none; shared with the
+        other controller, :func:`dp_core.observer.heading_error_limit_section`).
     wind_feedforward : WindFeedForwardParams or None
         The same wind feed-forward as the LQG's (:mod:`dp_core.feedforward`); None = off.
     command_filter_time : numpy.ndarray, shape (3,)
@@ -155,6 +159,7 @@ class PIDParams:
     dt: float = 0.1
     anti_windup: bool = True
     wind_feedforward: WindFeedForwardParams | None = None
+    heading_error_limit: float | None = None
     command_filter_time: Any = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
@@ -185,6 +190,7 @@ class PIDParams:
                 "estimator",
                 "estimator_file",
                 "wind_feedforward",
+                "heading_error_limit",
             }
         )
         pid = sec.section("pid")
@@ -202,6 +208,7 @@ class PIDParams:
                 integral=sec.boolean("integral", True),
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
                 anti_windup=sec.boolean("anti_windup", True),
+                heading_error_limit=heading_error_limit_section(sec),
                 wind_feedforward=wind_feedforward_section(sec),
                 command_filter_time=command_filter_section(sec),
             )
