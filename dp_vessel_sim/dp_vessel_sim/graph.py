@@ -72,6 +72,20 @@ class GraphRun:
     gyro_wall: dict[int, float] = field(default_factory=dict)
     command_wall: dict[int, float] = field(default_factory=dict)
     odom_wall: list[tuple[float, float]] = field(default_factory=list)  # (sim t, wall t)
+    # Controller kill and restart (``restart_controller_at``): sim time of the kill, and
+    # sim stamps of every command seen by the monitor (the outage is the gap around it).
+    restarted_at: float | None = None
+    command_stamps: list[float] = field(default_factory=list)
+
+    def command_outage_s(self) -> float:
+        """Sim time without commands around the controller restart (nan without one)."""
+        if self.restarted_at is None:
+            return math.nan
+        t = np.asarray(self.command_stamps)
+        before, after = t[t <= self.restarted_at], t[t > self.restarted_at]
+        if before.size == 0 or after.size == 0:
+            return math.inf
+        return float(after.min() - before.max())
 
     def latencies_ms(self) -> np.ndarray:
         """Gyro publication -> command latency (ms) for every command with a matching gyro stamp."""
@@ -180,6 +194,7 @@ def run_graph(
     setpoint: Any = None,
     foxglove_port: int | None = None,
     on_start: Callable[[dict[str, int]], None] | None = None,
+    restart_controller_at: float | None = None,
 ) -> GraphRun:
     """Run the scenario's graph until the plant has simulated ``duration`` s.
 
@@ -218,6 +233,12 @@ def run_graph(
     on_start : callable, optional
         Called with ``{exe: pid}`` (pid = process group) once the plant is started
         (benchmarks use it to kill a node mid-run).
+    restart_controller_at : float, optional
+        Sim time at which the controller process is killed (SIGKILL to its process group,
+        as a crash) and started again with the same arguments: the restart transient of
+        issue 11.  The sim time without commands meanwhile is
+        :meth:`GraphRun.command_outage_s` (the plant holds the last command for its
+        ``command_timeout_s``, then ramps the thrusters to zero).
     """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -285,6 +306,12 @@ def run_graph(
     if measure_latency:
         TOPICS.imu.subscription(node, on_gyro)
         TOPICS.command.subscription(node, on_command)
+    if restart_controller_at is not None:
+
+        def on_command_stamp(msg: JointState) -> None:
+            run.command_stamps.append(stamp_ns(msg) * 1e-9)
+
+        TOPICS.command.subscription(node, on_command_stamp)
 
     def spin_for(seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -355,6 +382,11 @@ def run_graph(
             spin_for(0.1)
             if inject is not None:
                 inject(node, float(state["t"]))  # type: ignore[arg-type]
+            now_t = float(state["t"])  # type: ignore[arg-type]
+            due = restart_controller_at is not None and now_t >= restart_controller_at
+            if due and run.restarted_at is None:
+                run.restarted_at = now_t
+                _restart(group, args, f"{controller}_controller", ns_args)
             if progress is not None and time.monotonic() >= next_report:
                 next_report += progress_period
                 if run.errors:
@@ -381,6 +413,19 @@ def run_graph(
             _restore_signals(previous)
     run.wall_seconds = time.monotonic() - wall0
     return run
+
+
+def _restart(
+    group: NodeGroup, args: dict[str, tuple[str, str, list[str]]], exe: str, ns_args: list[str]
+) -> None:
+    """Kill node ``exe`` as a crash would (SIGKILL to its process group) and start it again."""
+    proc = next(p for p in group.processes if p.exe == exe and p.alive)
+    if proc.pid != os.getpgrp():
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.stop(timeout=5.0)  # reaps it (and anything left in its group)
+    group.processes.remove(proc)
+    pkg, exe_, ros_args = args[exe]
+    group.start(pkg, exe_, ros_args=[*ns_args, *ros_args])
 
 
 def _missing_endpoints(node: Any, controller: str, namespace: str = "/") -> list[str]:
