@@ -66,10 +66,11 @@ fidelity: setup
 	$(PY) tools/fidelity.py
 
 # Storm population (exp5/exp6, 500 held-out seeds each, 600 s runs incl. the 300 s warm-up,
-# resumable campaigns under runs/robustness/) and the exp6 fault cases -> results/robustness.{md,json}
+# resumable campaigns under runs/robustness/) and the exp6 fault cases -> results/robustness.{md,json};
+# ROBUSTNESS_ARGS+=--graph adds the node-graph fault rows (sourced workspace, rtf 10)
 ROBUSTNESS_ARGS ?= --seeds 500 --first 1001 --duration 600 --workers 2
 robustness: setup
-	$(PY) tools/robustness.py $(ROBUSTNESS_ARGS)
+	$(WS) python tools/robustness.py $(ROBUSTNESS_ARGS)
 
 # DP capability (Level 1 static, Level 3 time domain) of the rated and the thesis azimuths
 CAPABILITY_ARGS ?=

@@ -13,10 +13,18 @@ fault-free exp6 run of the same seed: max horizontal/heading error during and af
 fault, recovery time, largest estimate step, and pass/fail against the goals of the
 issue.
 
+Graph (``--graph``): the issue's fault cases again in the node graph, one OS process per
+node (``dp_vessel_sim.graph.run_graph``, ``--graph-rtf``), from the same files, beside a
+fault-free graph run of the same seed; the controller kill and restart is a real
+SIGKILL of the controller process and a new one started with the same arguments
+(taking over from ``/dp/thrusters/state``).  Errors from the monitor's ground truth
+(``/dp/vessel/odom``), estimate steps from the bag's ``/dp/controller/estimate``.  Needs
+the workspace environment (``make robustness`` runs it there).
+
 Writes ``results/robustness.json`` and ``results/robustness.md``.
 
     python tools/robustness.py [--seeds 500] [--first 1001] [--duration 900] [--workers 2]
-                               [--storms-only | --faults-only]
+                               [--storms-only | --faults-only] [--graph [--graph-only]]
 """
 
 from __future__ import annotations
@@ -229,6 +237,101 @@ def _series_ref(path: Path, duration: float) -> dict:
     return {"t": r.t, "h": np.hypot(e[:, 0], e[:, 1]), "d": np.degrees(np.abs(e[:, 2]))}
 
 
+# -- faults in the node graph ----------------------------------------------------------
+# The issue's list: each fault file, and the controller kill + restart.
+GRAPH_CASES = (
+    "gps_dropout",
+    "gyro_dropout",
+    "gps_jump",
+    "heading_spike",
+    "wrong_frame",
+    "gps_freeze",
+    "thruster_aft_zero",
+    "thruster_fwd_zero",
+)
+
+
+def _estimate_steps(bag: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps (s) and position steps (m) between consecutive ``/dp/controller/estimate`` messages."""
+    from rosbags.highlevel import AnyReader
+
+    t, xy = [], []
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/dp/controller/estimate"]
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            t.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+            xy.append((msg.pose.pose.position.x, msg.pose.pose.position.y))
+    if not t:
+        raise RuntimeError(f"{bag}: no /dp/controller/estimate messages")
+    order = np.argsort(t)
+    t_arr, xy_arr = np.asarray(t)[order], np.asarray(xy)[order]
+    return t_arr, np.r_[0.0, np.hypot(*np.diff(xy_arr, axis=0).T)]
+
+
+def _graph_series(path: Path, out: Path, rtf: float, duration: float | None = None, restart_at=None) -> dict:
+    """One graph run as the series :func:`fault_row` takes (ground truth at the odometry rate)."""
+    from dp_vessel_sim.graph import run_graph
+
+    sc = Scenario.load(path)
+    run = run_graph(path, out, duration=duration, rtf=rtf, progress=None, restart_controller_at=restart_at)
+    bad = {exe: code for exe, code in run.exit_codes.items() if code != 0}
+    if bad:
+        raise RuntimeError(f"{path.name}: node(s) exited with {bad} (logs in {out / 'logs'})")
+    e = np.array(run.errors)
+    t_est, step = _estimate_steps(run.bag)
+    faults = sc.faults
+    if restart_at is not None:
+        from dp_core.faults import Fault
+
+        faults = (Fault("controller_restart (kill + takeover)", float(run.restarted_at), 0.0),)
+    return {
+        "name": sc.name,
+        "faults": faults,
+        "warmup": sc.warmup,
+        "t": e[:, 0],
+        "h": e[:, 1],
+        "d": np.degrees(np.abs(e[:, 2])),
+        # estimate steps on their own stamps, resampled onto the ground-truth times' range
+        "step_t": t_est,
+        "step": step,
+        "achieved_rtf": run.achieved_rtf(),
+        "command_outage_s": run.command_outage_s(),
+        "wall_s": run.wall_seconds,
+    }
+
+
+def run_graph_faults(rtf: float, out_root: Path) -> list[dict]:
+    """The issue's fault cases and the controller restart in the node graph (one after another)."""
+    ref_file = SCENARIOS / "exp6_full_environment_noise.yaml"
+    files = [FAULT_DIR / f"exp6_{c}.yaml" for c in GRAPH_CASES]
+    duration = Scenario.load(files[0]).duration
+    ref = _graph_series(ref_file, out_root / "fault_free", rtf, duration=duration)
+    rows = []
+    for case, f in zip(GRAPH_CASES, files, strict=True):
+        print(f"graph: {case} ...", file=sys.stderr, flush=True)
+        rows.append(_graph_row(case, _graph_series(f, out_root / case, rtf), ref))
+    print("graph: controller_restart_takeover ...", file=sys.stderr, flush=True)
+    run = _graph_series(ref_file, out_root / "restart", rtf, duration=RESTART_DURATION, restart_at=RESTART_AT)
+    rows.append(_graph_row("controller_restart_takeover", run, ref))
+    return rows
+
+
+def _graph_row(case: str, run: dict, ref: dict) -> dict:
+    f = run["faults"][0]
+    # fault_row reads estimate steps on the ground truth's time grid: take the largest
+    # step from the fault's start on the estimate's own stamps instead.
+    sel = run["step_t"] >= f.start
+    run = {**run, "step": np.where(run["t"] >= f.start, float(run["step"][sel].max()), 0.0)}
+    row = fault_row(case, run, ref)
+    row["mode"] = "graph"
+    row["rtf"] = float(run["achieved_rtf"])
+    row["wall_s"] = float(run["wall_s"])
+    if case.startswith("controller_restart"):
+        row["command_outage_s"] = float(run["command_outage_s"])
+    return row
+
+
 # -- report ----------------------------------------------------------------------------
 def _f(x: float, nd: int = 2) -> str:
     if x is None or (isinstance(x, float) and math.isnan(x)):
@@ -304,15 +407,29 @@ def write_report(data: dict, out_md: Path) -> None:
                 f"| {'-' if r['pass'] is None else ('yes' if r['pass'] else 'NO')} |"
             )
         lines.append("")
-    if faults and not any(r.get("mode") == "graph" for r in faults):
+    graph = [r for r in faults if r.get("mode") == "graph"]
+    if faults and not graph:
         lines += [
-            "No graph rows: the fault cases have not been run in the node graph yet (the nodes take "
-            "the same files: the sensors' `faults_file`, the plant's `scenario_file`); the "
-            "controller kill and restart is measured in the batch only (the controller object "
-            "replaced at 500 s; the batch holds the last command meanwhile, as the graph's plant "
-            "does for its 1 s command timeout only).",
+            "No graph rows: `make robustness` was run without `--graph` (the nodes take the same "
+            "files: the sensors' `faults_file`, the plant's `scenario_file`).",
             "",
         ]
+    if graph:
+        lines += [
+            "Graph rows: the same files in the node graph (one OS process per node), the "
+            "fault-free reference a graph run of the same seed; 'controller_restart_takeover' "
+            "is a SIGKILL of the controller process at 500 s and a new one started with the same "
+            "arguments, which takes over from `/dp/thrusters/state`; meanwhile the plant holds the "
+            "last command for its command timeout, then ramps the thrusters down. Achieved "
+            "real-time factor and wall time per run:",
+            "",
+        ]
+        for r in graph:
+            extra = ""
+            if "command_outage_s" in r:
+                extra = f", {r['command_outage_s']:.1f} s of sim time without commands"
+            lines.append(f"- {r['case']}: rtf {r['rtf']:.1f}, {r['wall_s']:.0f} s wall{extra}")
+        lines.append("")
     out_md.write_text("\n".join(lines) + "\n")
 
 
@@ -328,18 +445,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--summarise-only", action="store_true", help="storm table from the campaign folders as they are"
     )
+    ap.add_argument("--graph", action="store_true", help="also run the fault cases in the node graph")
+    ap.add_argument("--graph-only", action="store_true", help="only the graph fault cases")
+    ap.add_argument("--graph-rtf", type=float, default=10.0, help="real-time factor of the graph runs")
     ap.add_argument("--runs", type=Path, default=REPO / "runs" / "robustness", help="campaign folders")
     ap.add_argument("--out", type=Path, default=REPO / "results" / "robustness")
     a = ap.parse_args(argv)
     json_path, md_path = a.out.with_suffix(".json"), a.out.with_suffix(".md")
     data = json.loads(json_path.read_text()) if json_path.exists() else {}
-    if not a.faults_only:
+    if not (a.faults_only or a.graph_only):
         data["storms"] = run_storms(
             a.scenarios, a.first, a.seeds, a.duration, a.workers, a.runs, run=not a.summarise_only
         )
-    if not a.storms_only:
-        graph_rows = [r for r in data.get("faults", []) if r.get("mode") == "graph"]
-        data["faults"] = run_faults(a.workers) + graph_rows
+    old = data.get("faults", [])
+    batch_rows = [r for r in old if r.get("mode") != "graph"]
+    graph_rows = [r for r in old if r.get("mode") == "graph"]
+    if not (a.storms_only or a.graph_only):
+        batch_rows = run_faults(a.workers)
+    if a.graph or a.graph_only:
+        graph_rows = run_graph_faults(a.graph_rtf, a.runs / "graph")
+    data["faults"] = batch_rows + graph_rows
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(data, indent=2, default=float) + "\n")
     write_report(data, md_path)
