@@ -112,6 +112,38 @@ class ControlCycle:
             raise ValueError(f"setpoint must be 3 finite numbers, got {setpoint!r}")
         self._setpoint = sp
 
+    def start_from_thrusters(
+        self, fraction: Any, angle: Any, tau: Any = None, take_over: bool = True
+    ) -> None:
+        """Start on thrusters already in a state: a controller restarted after a crash.
+
+        The allocation's predicted state becomes the units' actual ``fraction`` (2,) and
+        ``angle`` (2,) (rad), so the rate-aware allocation and the failure monitor start
+        from where the units are, not from zero.  With ``take_over`` the controller starts
+        bumplessly from the force they deliver
+        (:meth:`dp_core.observer.ObserverController.take_over`): ``tau`` (3,) when known
+        (the batch: the plant's, interaction losses included), else ``T_a K_a u`` of the
+        state (the graph: ``/dp/thrusters/state`` carries no interaction loss).
+
+        Raises
+        ------
+        ValueError
+            Malformed state, or the controller has already started (too late to take over).
+        """
+        if self.controller.initialised:
+            raise ValueError("start_from_thrusters: the controller has already started")
+        f = np.array(fraction, dtype=float)
+        a = np.array(angle, dtype=float)
+        if f.shape != (2,) or a.shape != (2,) or not (np.all(np.isfinite(f)) and np.all(np.isfinite(a))):
+            raise ValueError(f"fraction and angle must be 2 finite numbers each, got {fraction!r}, {angle!r}")
+        self.allocator.reset_state(f, a)
+        self.last_angle = a.copy()
+        if take_over:
+            if tau is None:
+                u = np.stack([f * np.cos(a), f * np.sin(a)], axis=1).ravel()  # [ux1, uy1, ux2, uy2]
+                tau = self.allocator.B @ u
+            self.controller.take_over(tau)
+
     def run(self, gps: Any, gyro: Any, wind: Any = None, thruster_state: Any = None) -> CycleOutput | None:
         """One cycle with the newest readings since the previous one (each may be None).
 

@@ -336,7 +336,8 @@ def simulate(
     ``restart_at`` (s): replace the controller and its control cycle by fresh ones at
     that time, as a controller restarted after a crash (issue 11); with ``takeover`` the
     new one starts from the thrusters' actual force
-    (:meth:`dp_core.observer.ObserverController.take_over`), else from zero.
+    (:meth:`dp_core.control_cycle.ControlCycle.start_from_thrusters`, as the controller
+    node), else from zero.
 
     Parameters
     ----------
@@ -418,9 +419,7 @@ def simulate(
         if k == k_restart:  # a fresh controller process: nothing carried over but the files
             fresh = build(scenario, controller_params)
             cycle, ctrl = fresh["cycle"], fresh["controller"]
-            cycle.allocator.reset_state(thr.fraction, thr.angle)
-            if takeover:
-                ctrl.take_over(plant.tau_thrusters)
+            cycle.start_from_thrusters(thr.fraction, thr.angle, plant.tau_thrusters, take_over=takeover)
         eta, nu = plant.eta, plant.nu
         if k % gps_every == 0:
             r = gps.measure(t, eta, geodetic=False)
