@@ -12,10 +12,15 @@ pose of its first estimate, the rule of :mod:`dp_core.control_cycle`).  Publishe
 Timing: control instants are fixed on sim time, every ``control_period_s``,
 aligned with the gyro samples.  An instant is computed as soon as the gyro
 sample stamped at it arrives (so the command uses a measurement of its own
-instant and the wall-clock latency is one message hop), or, if that sample
-does not come, two periods late in sim time and at least 0.1 s of wall time
-later (so a busy CPU delaying delivery is not mistaken for a dropout), from a
-sim-time timer (counted as a late cycle, /diagnostics).  With
+instant and the wall-clock latency is one message hop).  If that sample does not
+come while sim time (the newest of the node's clock and the stamps it has
+received, the thrusters' state included) is a period past the instant, for 0.1 s of
+wall time (so a busy CPU delaying delivery is not mistaken for a dropout), the gyro
+is out: the overdue instants are computed without it, and from then on every
+instant as soon as sim time reaches it (the plant's ``/dp/thrusters/state`` of that
+instant, or the wall-clock check that also watches for the outage), one per
+period on sim time, until a gyro sample comes again (counted as late cycles,
+/diagnostics).  With
 ``wait_for_gps_fix`` an instant of the GPS grid also waits for the fix of that
 instant, at most until the next gyro sample.  Each cycle is
 :meth:`dp_core.control_cycle.ControlCycle.run` (controller step with the newest
@@ -23,13 +28,32 @@ GPS and gyro readings since the previous cycle, thrust allocation, anti-windup
 report), the batch simulator's cycle; the node publishes its result, stamped
 with the control instant.
 
-Invalid inputs (NaN, wrong frame, no fix, bad quaternion) are dropped, counted
-and reported; the controller never publishes a non-finite command.
+Thrusters (issue 11): the newest actual state (``/dp/thrusters/state``, fraction of
+maximum thrust and angle) goes into every cycle, as in the batch simulator, so a failed
+azimuth is detected (:mod:`dp_core.thruster_monitor`): then a steady ERROR on
+/diagnostics with the cycle's failure message, ``failed_thruster`` naming the unit.  A
+controller started while the thrusters already push (a restart after a crash) starts
+from their actual state with ``takeover`` (bumpless,
+:meth:`dp_core.control_cycle.ControlCycle.start_from_thrusters`, as the batch restart).
+
+Status on /diagnostics, one rule for cycles and timer alike (no flapping): ERROR on a
+failed azimuth or a failed controller step; while the GPS or the gyro is missing
+(newest reading older than ``sensor_timeout_s``) WARN with the outage's age
+(``gps_outage_s``, ``gyro_outage_s``), ERROR once older than ``sensor_error_s``; OK
+(holding) when the readings are back.  Also the reference gate's counters
+(``gps_rejected``, ``heading_frozen``, ...) and the estimate's 1-sigma
+(``sigma_north_m``, ``sigma_east_m``, ``sigma_heading_deg``).
+
+Invalid inputs (NaN, wrong frame, no fix, bad quaternion, a set point in another frame
+than ``map``) are dropped, counted and reported; so are sensor readings and thruster
+states stamped more than ``max_stamp_lead_s`` ahead of the node's sim time or
+``max_stamp_age_s`` behind it.  The controller never publishes a non-finite command.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from abc import ABC, abstractmethod
@@ -38,9 +62,10 @@ from typing import Any, NamedTuple
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu, NavSatFix
+from sensor_msgs.msg import Imu, JointState, NavSatFix
 
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
@@ -55,13 +80,16 @@ from dp_interfaces.topics import TOPICS
 from dp_runtime.node import (
     Diagnostics,
     ParamSpec,
+    StampCheck,
     StartupError,
     check_file,
     declare_parameters,
     installed_config,
+    node_time_or_none,
     prefer_sim_time,
     register_update_checks,
     sim_now,
+    stamp_specs,
     validated_subscription,
 )
 
@@ -70,6 +98,10 @@ __all__ = ["PACKAGE", "ControllerNode"]
 PACKAGE = "dp_controller"
 # Wall-clock grace before an overdue control instant is computed without its gyro sample.
 FALLBACK_WALL_S = 0.1
+# Period (wall s) of the check for a gyro outage and of the status update between cycles.
+WATCH_PERIOD_S = 0.025
+# A start with a unit above this fraction of its maximum thrust is a restart on station.
+TAKEOVER_MIN_FRACTION = 0.01
 
 
 class _Gps(NamedTuple):
@@ -200,6 +232,21 @@ class ControllerNode(Node, ABC):
                 range=(0.01, 3600.0),
             ),
             ParamSpec(
+                "sensor_error_s",
+                30.0,
+                "ERROR on /diagnostics when the newest GPS or gyro reading is older than this (sim s): "
+                "dead reckoning for that long no longer holds the position",
+                range=(0.01, 3600.0),
+            ),
+            ParamSpec(
+                "takeover",
+                True,
+                "started while the thrusters push (a restart on station): start from their actual "
+                "state (/dp/thrusters/state), bumplessly, instead of from zero thrust",
+                read_only=True,
+            ),
+            *stamp_specs("sensor reading or thruster state"),
+            ParamSpec(
                 "anemometer_frame_id",
                 FRAME_ANEMOMETER,
                 "frame of the apparent wind (axes aligned with base_link, FLU); wind in another "
@@ -242,33 +289,60 @@ class ControllerNode(Node, ABC):
         self.max_gps_age = 0.0  # sim time from a GPS fix's stamp to the cycle that first uses it
         self.compute_s = 0.0
         self.redesigns = 0
+        self._latest = -math.inf  # newest sim time known: clock, cycle instants, stamps received
+        self._gyro_outage = False  # computing instants without the gyro, on sim time
+        self.gyro_outages = 0
+        self._thr_state: tuple[np.ndarray, np.ndarray] | None = None  # (fraction, angle FRD)
+        self._thr_time = -math.inf
+        self.takeover: bool | None = None  # decided on the first thruster state before the start
+        self._saturated = False
+        self._step_error = ""
+        self.setpoints_rejected = 0
 
         # frame_id checked on every sensor topic (issue 11): a heading in another frame is dropped
         gps_check, imu_check = (
             lambda m: validate.validate_navsatfix(m, FRAME_GPS),
             lambda m: validate.validate_imu(m, FRAME_IMU),
         )
-        validated_subscription(self, TOPICS.gps, gps_check, self._on_gps, self.diagnostics)
-        validated_subscription(self, TOPICS.imu, imu_check, self._on_gyro, self.diagnostics)
-        validated_subscription(
-            self,
-            TOPICS.apparent_wind,
-            lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
-            self._on_wind,
+        self.stamp_check = StampCheck(
+            lambda: node_time_or_none(self),
+            self.values["max_stamp_lead_s"],
+            self.values["max_stamp_age_s"],
             self.diagnostics,
         )
-        validated_subscription(
-            self, TOPICS.setpoint, validate.validate_pose, self._on_setpoint, self.diagnostics
-        )
+        stamps = self.stamp_check
+        sub = functools.partial(validated_subscription, self, diagnostics=self.diagnostics, stamps=stamps)
+        self.subs = {
+            "gps": sub(TOPICS.gps, gps_check, self._on_gps),
+            "imu": sub(TOPICS.imu, imu_check, self._on_gyro),
+            "wind": sub(
+                TOPICS.apparent_wind,
+                lambda msg: validate.validate_vector3(msg, self.values["anemometer_frame_id"]),
+                self._on_wind,
+            ),
+            "thruster_state": sub(
+                TOPICS.thruster_state,
+                lambda msg: validate.validate_thruster_command(msg, self.max_thrust, THRUSTER_NAMES),
+                self._on_thruster_state,
+            ),
+            # a set point is the user's, stamped as the user's tool does (0 from ros2 topic pub)
+            "setpoint": validated_subscription(
+                self, TOPICS.setpoint, self._check_setpoint, self._on_setpoint, self.diagnostics
+            ),
+        }
         self.pub_cmd = TOPICS.command.publisher(self)
         self.pub_est = TOPICS.estimate.publisher(self)
         self.pub_tau = TOPICS.tau.publisher(self)
         self.pub_setpoint = TOPICS.active_setpoint.publisher(self)
         self._published_setpoint: np.ndarray | None = None
-        self._timer = self.create_timer(self.dt / 4.0, self._on_timer)
+        # Wall clock: it must run while sim time is held (the plant waits for a late command).
+        self._timer = self.create_timer(
+            WATCH_PERIOD_S, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
         register_update_checks(self, [*file_specs, *common, *self._weight_specs], self._on_update)
         self.add_on_set_parameters_callback(self._check_design)
         self.sensor_timeout = self.values["sensor_timeout_s"]
+        self.sensor_error = self.values["sensor_error_s"]
         self.diagnostics.warn("waiting for the first GPS and gyro fixes")
 
     # -- active set point, republished latched; estimate covariance ------------------
@@ -333,6 +407,9 @@ class ControllerNode(Node, ABC):
         self.values.update(changed)
         if "sensor_timeout_s" in changed:
             self.sensor_timeout = changed["sensor_timeout_s"]
+        if "sensor_error_s" in changed:
+            self.sensor_error = changed["sensor_error_s"]
+        self.stamp_check.update(changed)
         if any(s.name in changed for s in self._weight_specs):
             self.params = self.params_from_values(self.values)
             self.controller.redesign(self.params)
@@ -349,12 +426,17 @@ class ControllerNode(Node, ABC):
             return
         self._gps_new = _Gps(north, east)
         self._gps_time = stamp_to_sec(msg.header.stamp)
+        self._latest = max(self._latest, self._gps_time)
         if self._waiting_gps:  # the instant waiting for this fix has its gyro sample: go
             self._run_due(self._gyro_time)
 
     def _on_gyro(self, msg: Imu) -> None:
         psi, _ = convert.parse_imu(msg)
         t = stamp_to_sec(msg.header.stamp)
+        self._latest = max(self._latest, t)
+        if self._gyro_outage:  # back: its samples trigger the instants again
+            self._gyro_outage = False
+            self.get_logger().info(f"gyro back at {t:.2f} s: cycles on its samples again")
         if self._waiting_gps and self.next_tick is not None and t > self.next_tick + 1e-6:
             # The fix of the waiting instant did not come before the next gyro sample:
             # compute that instant now, a period late, with its own gyro sample.
@@ -370,6 +452,23 @@ class ControllerNode(Node, ABC):
     def _on_wind(self, msg: Vector3Stamped) -> None:
         self._wind_new = WindReading(*convert.parse_apparent_wind(msg))
         self.wind_readings += 1
+
+    def _on_thruster_state(self, msg: JointState) -> None:
+        """The units' actual state: for the failure monitor, the takeover, and as sim time."""
+        angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
+        self._thr_state = (np.clip(thrust / self.max_thrust, 0.0, 1.0), angle)
+        self._thr_time = stamp_to_sec(msg.header.stamp)
+        self._latest = max(self._latest, self._thr_time)
+        if self._gyro_outage:
+            self._run_outage()
+
+    def _check_setpoint(self, msg: PoseStamped) -> str | None:
+        """Reason to drop a set point (non-finite, not in ``map``, bad quaternion), counted."""
+        reason = validate.validate_pose(msg)
+        if reason is not None:
+            self.setpoints_rejected += 1
+            self.diagnostics.set_value("setpoints_rejected", self.setpoints_rejected)
+        return reason
 
     def _awaits_gps(self, tk: float) -> bool:
         """True if instant ``tk`` is on the GPS grid and its fix has not arrived yet."""
@@ -412,41 +511,108 @@ class ControllerNode(Node, ABC):
         )
 
     def _on_timer(self) -> None:
-        now = sim_now(self)
-        # The gyro sample of an instant normally triggers it; only when it is two periods
-        # overdue in sim time AND has not come for FALLBACK_WALL_S of wall time (a gyro
-        # dropout or failure, not a busy CPU delaying its delivery) is the instant
-        # computed without it.
-        if self.next_tick is not None and now >= self.next_tick + 2.0 * self.dt:
-            wall = time.monotonic()
-            if self._overdue_since is None:
-                self._overdue_since = wall
-            elif wall - self._overdue_since >= FALLBACK_WALL_S:
-                self.fallback_cycles += 1
-                self._cycle(self.next_tick, late=True)
-        else:
-            self._overdue_since = None
-        stale = [
-            n
-            for n, t in (("GPS", self._gps_time), ("gyro", self._gyro_time))
-            if now - t > self.sensor_timeout
-        ]
-        if stale and self.next_tick is not None:
-            self.diagnostics.warn(f"no recent {' and '.join(stale)} reading: dead reckoning")
+        """Wall-clock watch: a gyro outage (see the module docstring) and the status."""
+        self._latest = max(self._latest, sim_now(self))
+        if self.next_tick is not None:
+            if self._gyro_outage:
+                self._run_outage()
+            elif self._latest >= self.next_tick + self.dt - 1e-6:
+                # A period past the instant without its gyro sample; the plant holds sim time
+                # for a late command just past that point, so waiting longer in sim time
+                # would wait for its own timeout. FALLBACK_WALL_S tells a dropout from a busy CPU.
+                wall = time.monotonic()
+                if self._overdue_since is None:
+                    self._overdue_since = wall
+                elif wall - self._overdue_since >= FALLBACK_WALL_S:
+                    self._gyro_outage = True
+                    self.gyro_outages += 1
+                    self.diagnostics.set_value("gyro_outages", self.gyro_outages)
+                    self.get_logger().warning(
+                        f"no gyro sample for instant {self.next_tick:.2f} s: cycles on sim time"
+                    )
+                    self._run_outage()
+            else:
+                self._overdue_since = None
+        self._update_status()
+
+    def _run_outage(self) -> None:
+        """In a gyro outage: compute every instant sim time has reached, one per period."""
+        while self.next_tick is not None and self.next_tick <= self._latest + 1e-6:
+            self.fallback_cycles += 1
+            self._cycle(self.next_tick, late=True)
+
+    def _update_status(self) -> None:
+        """The node's /diagnostics level and message: one rule, from the newest sim time known."""
+        d = self.diagnostics
+        now = self._latest
+        ages = {"GPS": now - self._gps_time, "gyro": now - self._gyro_time}
+        for name, key in (("GPS", "gps_outage_s"), ("gyro", "gyro_outage_s")):
+            age = ages[name]
+            d.set_value(key, f"{age:.1f}" if math.isfinite(age) and age > self.sensor_timeout else "0.0")
+        if self.cycle.failure_message:
+            d.error(self.cycle.failure_message)
+            return
+        if self._step_error:
+            d.error(self._step_error)
+            return
+        never = [n for n, a in ages.items() if not math.isfinite(a)]
+        if never:
+            d.warn(f"waiting for the first {' and '.join(never)} reading")
+            return
+        out = [(n, a) for n, a in ages.items() if a > self.sensor_timeout]
+        if out:
+            text = ", ".join(f"no {n} reading for {a:.1f} s" for n, a in out)
+            if any(a > self.sensor_error for _, a in out):
+                d.error(f"{text}: dead reckoning past sensor_error_s ({self.sensor_error:g} s)")
+            else:
+                d.warn(f"{text}: dead reckoning")
+            return
+        if not self.controller.initialised:
+            d.warn("waiting for the estimate to start (first GPS and gyro fixes)")
+            return
+        d.ok("holding" if not self._saturated else "holding, thrusters saturated")
 
     # -- control cycle ------------------------------------------------------------------
+    def _thruster_state_at(self, t: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """The newest actual state if it is of this instant or one or two periods before."""
+        if self._thr_state is None or t - self._thr_time > 2.5 * self.dt:
+            return None
+        return self._thr_state
+
+    def _start_from_thrusters(self, state: tuple[np.ndarray, np.ndarray]) -> None:
+        """Before the estimate starts: the allocation state from the units' newest state and,
+        if they pushed when the node first heard of them (a restart on station), a bumpless
+        takeover of their force (the newest: the plant ramps them down while no command comes)."""
+        fraction, angle = state
+        if self.takeover is None:
+            self.takeover = bool(self.values["takeover"]) and float(np.max(fraction)) > TAKEOVER_MIN_FRACTION
+            self.diagnostics.set_value("takeover", "yes" if self.takeover else "no")
+            if self.takeover:
+                self.get_logger().info(
+                    f"thrusters already pushing ({', '.join(f'{f:.2f}' for f in fraction)} of maximum): "
+                    "taking over bumplessly"
+                )
+        self.cycle.start_from_thrusters(fraction, angle, take_over=self.takeover)
+
     def _cycle(self, t: float, late: bool) -> None:
         self.next_tick = t + self.dt
         self._overdue_since = None
+        self._latest = max(self._latest, t)
         w0 = time.perf_counter()
         gps, gyro, wind = self._gps_new, self._gyro_new, self._wind_new
         self._gps_new = self._gyro_new = self._wind_new = None
+        state = self._thruster_state_at(t)
+        if state is not None and not self.controller.initialised:
+            self._start_from_thrusters(state)
         try:
-            out = self.cycle.run(gps, gyro, wind)
+            out = self.cycle.run(gps, gyro, wind, state)
         except (ValueError, FloatingPointError) as exc:
-            self.diagnostics.error(f"controller step failed: {exc}")
+            self._step_error = f"controller step failed: {exc}"
+            self._update_status()
             return
+        self._step_error = ""
         if out is None:  # the estimator has not started: no command
+            self._update_status()
             return
         self._publish_setpoint()  # the first estimate's pose, until a set point is given
         # The command first: it is what the plant waits for; the rest is for recording.
@@ -475,5 +641,15 @@ class ControllerNode(Node, ABC):
         d.set_value("max_gps_fix_age_s", f"{self.max_gps_age:.3f}")
         d.set_value("compute_ms", f"{1e3 * self.compute_s:.3f}")
         d.set_value("wind_readings", self.wind_readings)
-        if not late:
-            d.ok("holding" if not out.saturated else "holding, thrusters saturated")
+        gate = self.controller.estimator.gate
+        if gate is not None:
+            for key, n in gate.counters().items():
+                d.set_value(key, n)
+        sd = np.sqrt(np.maximum(np.diag(pose_cov), 0.0))
+        d.set_value("sigma_north_m", f"{sd[0]:.3f}")
+        d.set_value("sigma_east_m", f"{sd[1]:.3f}")
+        d.set_value("sigma_heading_deg", f"{math.degrees(sd[2]):.3f}")
+        failed = self.cycle.allocator.failed
+        d.set_value("failed_thruster", "none" if failed is None else THRUSTER_NAMES[failed])
+        self._saturated = bool(out.saturated)
+        self._update_status()

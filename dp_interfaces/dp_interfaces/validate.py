@@ -27,11 +27,13 @@ __all__ = [
     "check_finite",
     "check_frame",
     "check_quaternion",
+    "check_stamp_window",
     "validate_imu",
     "validate_joint_state",
     "validate_navsatfix",
     "validate_odometry",
     "validate_pose",
+    "validate_thruster_command",
     "validate_vector3",
     "validate_wrench",
 ]
@@ -125,6 +127,25 @@ def _check_stamp(header: Any) -> Reason:
     stamp = header.stamp
     if int(stamp.sec) < 0 or not 0 <= int(stamp.nanosec) < 1_000_000_000:
         return "invalid stamp"
+    return None
+
+
+@_never_raises
+def check_stamp_window(header: Any, now: float | None, max_lead: float, max_age: float) -> Reason:
+    """Reason if ``header.stamp`` is more than ``max_lead`` s ahead of ``now`` or ``max_age`` s behind.
+
+    ``now`` is the receiving node's time (s); None when it has none yet (a sim-time node
+    before its first ``/clock``): then nothing is checked, since every stamp would look
+    ahead of a clock at 0.  A stamp of 0 at time 0 is in the window.
+    """
+    if now is None:
+        return None
+    stamp = header.stamp
+    t = int(stamp.sec) + int(stamp.nanosec) * 1e-9
+    if t > now + max_lead:
+        return "stamp in the future"
+    if t < now - max_age:
+        return "stamp too old"
     return None
 
 
@@ -274,4 +295,41 @@ def validate_joint_state(
         reason = check_finite(field, values)
         if reason is not None:
             return reason
+    return None
+
+
+# Rounding allowed on a thrust command beyond [0, max] (fraction of the unit's maximum).
+THRUST_ROUNDING = 1e-6
+# Largest azimuth angle command accepted (rad): one turn either way; the controller sends
+# (-pi, pi], anything beyond a turn is not an angle a unit is meant to be driven to.
+MAX_ANGLE_COMMAND = 2.0 * math.pi
+
+
+@_never_raises
+def validate_thruster_command(
+    msg: Any,
+    max_thrust: Sequence[float],
+    names: Sequence[str] = THRUSTER_NAMES,
+    rounding: float = THRUST_ROUNDING,
+) -> Reason:
+    """Check an azimuth command (``sensor_msgs/JointState``: position = angle, effort = thrust).
+
+    On top of :func:`validate_joint_state`: each thrust must lie in
+    ``[-rounding, 1 + rounding] * max_thrust`` of its unit (N) and each angle within one
+    turn (``|angle| <= 2 pi`` rad).  A command outside is rejected whole: the receiver
+    keeps the previous one (only rounding is clipped, by the receiver).
+    """
+    reason = validate_joint_state(msg, names)
+    if reason is not None:
+        return reason
+    order = {n: i for i, n in enumerate(msg.name)}
+    for unit, name in enumerate(names):
+        i = order[name]
+        thrust, angle, k = float(msg.effort[i]), float(msg.position[i]), float(max_thrust[unit])
+        if thrust < -rounding * k:
+            return "negative thrust"
+        if thrust > (1.0 + rounding) * k:
+            return "thrust above the unit's maximum"
+        if abs(angle) > MAX_ANGLE_COMMAND + 1e-9:
+            return "angle beyond one turn"
     return None

@@ -12,7 +12,8 @@ checks, diagnostics and spin loop share the node's logger and clock handling.
 - :class:`Diagnostics`: dropped inputs counted per reason, a throttled warning,
   and a periodic ``/diagnostics`` DiagnosticArray (OK / WARN / ERROR).
 - :func:`validated_subscription`: subscribe, validate every message, drop and
-  count the bad ones.
+  count the bad ones; with a :class:`StampCheck`, also messages stamped in the
+  future or too long ago (parameters :func:`stamp_specs`).
 - :func:`run_node`: the body of every ``main()``: init, construct, spin, clean
   shutdown on Ctrl-C / SIGINT / SIGTERM, and a :class:`StartupError` turned
   into a one-line message and exit status 2.
@@ -45,6 +46,7 @@ from rclpy.qos import QoSProfile
 from dp_core.config import ConfigError
 from dp_core.paths import config_path
 from dp_interfaces.topics import TOPICS, Topic
+from dp_interfaces.validate import check_stamp_window
 
 __all__ = [
     "ERROR",
@@ -54,6 +56,7 @@ __all__ = [
     "Diagnostics",
     "ParamSpec",
     "ParameterError",
+    "StampCheck",
     "StartupError",
     "check_file",
     "check_value",
@@ -61,12 +64,14 @@ __all__ = [
     "installed_config",
     "make_executor",
     "next_grid_instant",
+    "node_time_or_none",
     "prefer_sim_time",
     "quiet_after_shutdown",
     "register_update_checks",
     "run_node",
     "sim_now",
     "spin",
+    "stamp_specs",
     "validated_subscription",
     "warn_unknown_overrides",
 ]
@@ -436,6 +441,95 @@ class Diagnostics:
         self._dropped_since_publish = {}
 
 
+# Defaults of the stamp window (docs/ros-tooling.md, docs/decisions.md 2026-12-20): well
+# above what normal traffic shows (readings reach the controller up to ~0.2 s of sim time
+# after their stamp at rtf 20 on a loaded machine; a sim-time node's clock trails the
+# stamps by up to one /clock period, 0.2 s at the plant's default 5 Hz), so only clocks
+# that are wrong or messages held up for seconds are dropped.
+MAX_STAMP_LEAD_S = 2.0
+MAX_STAMP_AGE_S = 2.0
+
+
+def stamp_specs(what: str = "input") -> list[ParamSpec]:
+    """The parameters ``max_stamp_lead_s`` and ``max_stamp_age_s`` of a :class:`StampCheck`."""
+    return [
+        ParamSpec(
+            "max_stamp_lead_s",
+            MAX_STAMP_LEAD_S,
+            f"drop (and count) a {what} stamped more than this ahead of the node's time (sim s); "
+            "keep above the /clock period",
+            range=(0.0, 3600.0),
+        ),
+        ParamSpec(
+            "max_stamp_age_s",
+            MAX_STAMP_AGE_S,
+            f"drop (and count) a {what} stamped more than this before the node's time (sim s)",
+            range=(0.0, 3600.0),
+        ),
+    ]
+
+
+class StampCheck:
+    """Window of acceptable header stamps around a node's time, with counters.
+
+    Parameters
+    ----------
+    now : callable
+        The node's time in seconds, or None when it has none yet (nothing is checked
+        then): see :func:`node_time_or_none`.
+    max_lead, max_age : float
+        Seconds a stamp may be ahead of / behind ``now``.
+    diagnostics : Diagnostics, optional
+        Where the totals ``stamps_future`` and ``stamps_stale`` are shown.
+    """
+
+    def __init__(
+        self,
+        now: Callable[[], float | None],
+        max_lead: float = MAX_STAMP_LEAD_S,
+        max_age: float = MAX_STAMP_AGE_S,
+        diagnostics: Diagnostics | None = None,
+    ) -> None:
+        self.now = now
+        self.max_lead = float(max_lead)
+        self.max_age = float(max_age)
+        self.future = 0
+        self.stale = 0
+        self._diagnostics = diagnostics
+
+    def update(self, values: dict[str, Any]) -> None:
+        """Take new ``max_stamp_lead_s`` / ``max_stamp_age_s`` values from a parameter update."""
+        self.max_lead = float(values.get("max_stamp_lead_s", self.max_lead))
+        self.max_age = float(values.get("max_stamp_age_s", self.max_age))
+
+    def __call__(self, msg: Any) -> str | None:
+        """Reason to drop ``msg`` for its stamp (counted), or None."""
+        reason = check_stamp_window(msg.header, self.now(), self.max_lead, self.max_age)
+        if reason is None:
+            return None
+        if reason == "stamp in the future":
+            self.future += 1
+        else:
+            self.stale += 1
+        if self._diagnostics is not None:
+            self._diagnostics.set_value("stamps_future", self.future)
+            self._diagnostics.set_value("stamps_stale", self.stale)
+        return reason
+
+
+def node_time_or_none(node: Node) -> float | None:
+    """The node's time (s), or None for a sim-time node that has not had a ``/clock`` yet.
+
+    Before its first ``/clock`` such a node's time is 0, against which every stamp of a
+    running graph would be in the future.  (At sim time 0 itself the check is skipped
+    too: the stamps are then 0 or one step ahead, nothing to reject.)
+    """
+    t = sim_now(node)
+    if t == 0.0 and node.get_parameter("use_sim_time").value:
+        return None
+    return t
+
+
 def validated_subscription(
     node: Node,
     topic: Topic,
@@ -443,16 +537,21 @@ def validated_subscription(
     on_message: Callable[[Any], None],
     diagnostics: Diagnostics,
     qos: QoSProfile | None = None,
+    stamps: StampCheck | None = None,
 ) -> Any:
     """Subscribe to ``topic`` (a row of ``TOPICS``; its QoS unless given); drop and count bad messages.
 
-    ``on_message`` only ever sees messages for which ``validator`` returned None; drops
-    are counted under the resolved name (``/vessel2/dp/vessel/odom``).
+    ``on_message`` only ever sees messages for which ``validator`` returned None and,
+    with ``stamps``, whose header stamp is in its window (checked after the validator,
+    so a malformed stamp is the validator's reason); drops are counted per reason under
+    the resolved name (``/vessel2/dp/vessel/odom``).
     """
     source = [topic.name]
 
     def callback(msg: Any) -> None:
         reason = validator(msg)
+        if reason is None and stamps is not None:
+            reason = stamps(msg)
         if reason is not None:
             diagnostics.drop(reason, source[0])
             return

@@ -19,6 +19,14 @@ and first-order wave wrenches.  A command older than ``command_timeout_s`` ramps
 thrusters to zero (at their rate limit) and raises a diagnostic; a stale
 disturbance wrench is replaced by zero, with a WARN on /diagnostics naming it and its age.
 
+Commands outside the units' physical limits (a non-finite value, a negative thrust or
+one above the unit's maximum by more than rounding, :data:`dp_interfaces.validate.THRUST_ROUNDING`
+of it, an angle beyond one turn) are rejected whole and counted (``commands_rejected``):
+the previous command stays in force, and its timeout runs on.  Only rounding is clipped
+(``commands_clipped_rounding``).  A command stamped more than ``max_stamp_lead_s`` ahead of
+the plant's sim time or ``max_stamp_age_s`` behind it is dropped too
+(``stamps_future``, ``stamps_stale``).
+
 Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
 milliseconds of wall time, so a controller descheduled by other load on the machine
 would see its commands time out while it is only late.  The plant therefore holds
@@ -74,6 +82,7 @@ from dp_interfaces.topics import TOPICS
 from dp_runtime.node import (
     Diagnostics,
     ParamSpec,
+    StampCheck,
     StartupError,
     check_file,
     declare_parameters,
@@ -81,6 +90,7 @@ from dp_runtime.node import (
     quiet_after_shutdown,
     register_update_checks,
     run_node,
+    stamp_specs,
     validated_subscription,
 )
 
@@ -181,6 +191,7 @@ def _specs() -> list[ParamSpec]:
             range=(0.0, 1.0e7),
             read_only=True,
         ),
+        *stamp_specs("thruster command"),
     ]
 
 
@@ -238,7 +249,8 @@ class VesselPlant(Node):
         self.command_wait_timeout = p["command_wait_timeout_s"]
         self._waiting_since: float | None = None  # wall time the current wait began
         self.command_waits = 0
-        self.clipped = 0
+        self.clipped = 0  # commands with a thrust above the maximum by rounding only, clipped
+        self.commands_rejected = 0  # outside the physical limits: dropped, previous one kept
         self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
         self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
 
@@ -255,8 +267,17 @@ class VesselPlant(Node):
         self.pub_odom_lf = TOPICS.odom_lf.publisher(self)
         self.pub_state = TOPICS.thruster_state.publisher(self)
         self.pub_current = TOPICS.current.publisher(self)
-        validated_subscription(
-            self, TOPICS.command, validate.validate_joint_state, self._on_command, self.diagnostics
+        # the plant's own sim time is always defined (0 at the start is real)
+        self.stamp_check = StampCheck(
+            lambda: self.t, p["max_stamp_lead_s"], p["max_stamp_age_s"], self.diagnostics
+        )
+        self.sub_command = validated_subscription(
+            self,
+            TOPICS.command,
+            self._check_command,
+            self._on_command,
+            self.diagnostics,
+            stamps=self.stamp_check,
         )
         for name in (*DISTURBANCES, WAVES):
             validated_subscription(
@@ -304,16 +325,21 @@ class VesselPlant(Node):
         """True velocity, body."""
         return self.plant.nu
 
+    def _check_command(self, msg: JointState) -> str | None:
+        """Reason to reject a command whole (counted), or None; see the module docstring."""
+        reason = validate.validate_thruster_command(msg, self.max_thrust, THRUSTER_NAMES)
+        if reason is not None:
+            self.commands_rejected += 1
+            self.diagnostics.set_value("commands_rejected", self.commands_rejected)
+        return reason
+
     def _on_command(self, msg: JointState) -> None:
+        """A command that passed :meth:`_check_command`: held until the next one."""
         angle, thrust = convert.parse_joint_state(msg, THRUSTER_NAMES)
-        if np.any(thrust < 0.0):
-            # Azimuth thrust is one-directional: a negative effort is a malformed command.
-            self.diagnostics.drop("negative thrust", "/dp/thrusters/command")
-            return
         fraction = thrust / self.max_thrust
-        if np.any(fraction > 1.0 + 1e-9):
+        if np.any(fraction > 1.0) or np.any(fraction < 0.0):  # rounding only (checked)
             self.clipped += 1
-            self.diagnostics.set_value("commands clipped to max thrust", self.clipped)
+            self.diagnostics.set_value("commands_clipped_rounding", self.clipped)
         self.cmd_fraction = [min(1.0, max(0.0, float(f))) for f in fraction]
         self.cmd_angle = [float(a) for a in angle]
         self.cmd_time = self.t
@@ -345,6 +371,7 @@ class VesselPlant(Node):
             self.max_command_lag = changed["max_command_lag_s"]
         if "command_wait_timeout_s" in changed:
             self.command_wait_timeout = changed["command_wait_timeout_s"]
+        self.stamp_check.update(changed)
         if "odom_rate_hz" in changed:
             self.odom_every = max(1, round(1.0 / (changed["odom_rate_hz"] * self.dt)))
 
