@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -115,3 +116,60 @@ def test_node_steps_the_core_plant_with_the_current_inside(context):
         assert np.linalg.norm(load) > 1e3
     finally:
         node.destroy_node()
+
+
+def _command_msg(plant: VesselPlant, thrust, angle, stamp: float):
+    msg = convert.joint_state_msg(THRUSTER_NAMES, [0.0, 0.0], [0.0, 0.0], stamp)
+    msg.effort = [float(x) for x in thrust]
+    msg.position = [-float(a) for a in angle]  # FLU on the wire, as sent, unwrapped
+    return msg
+
+
+def test_commands_outside_the_physical_limits_are_rejected_whole(plant):
+    sub = plant.sub_command.callback  # the subscription's own path: validator, stamps, handler
+    k = [float(m) for m in plant.max_thrust]
+    sub(_command_msg(plant, [0.4 * k[0], 0.3 * k[1]], [0.1, -0.2], plant.t))
+    assert plant.cmd_fraction == pytest.approx([0.4, 0.3])
+    good_time = plant.cmd_time
+    _run(plant, 0.5)
+    bad = {
+        "thrust above the unit's maximum": ([1e30, 0.3 * k[1]], [0.0, 0.0]),
+        "negative thrust": ([0.2 * k[0], -1e5], [0.0, 0.0]),
+        "angle beyond one turn": ([0.2 * k[0], 0.2 * k[1]], [100.0, 0.0]),
+        "non-finite effort": ([math.nan, 0.2 * k[1]], [0.0, 0.0]),
+        "non-finite position": ([0.2 * k[0], 0.2 * k[1]], [0.0, math.inf]),
+    }
+    for reason, (thrust, angle) in bad.items():
+        sub(_command_msg(plant, thrust, angle, plant.t))
+        assert plant.diagnostics.dropped[f"/dp/thrusters/command: {reason}"] == 1, reason
+    assert plant.commands_rejected == len(bad)
+    # the previous command stays in force, its timeout running from when it came
+    assert plant.cmd_fraction == pytest.approx([0.4, 0.3])
+    assert plant.cmd_angle == pytest.approx([0.1, -0.2])
+    assert plant.cmd_time == good_time
+    values = {kv.key: kv.value for kv in plant.diagnostics.status().values}
+    assert values["commands_rejected"] == str(len(bad))
+    # rounding above the maximum is clipped, not rejected
+    sub(_command_msg(plant, [k[0] * (1.0 + 1e-9), 0.5 * k[1]], [0.0, 0.0], plant.t))
+    assert plant.cmd_fraction == [1.0, pytest.approx(0.5)]
+    assert plant.clipped == 1 and plant.commands_rejected == len(bad)
+
+
+def test_commands_stamped_in_the_future_or_too_old_are_dropped(plant):
+    sub = plant.sub_command.callback
+    k = [float(m) for m in plant.max_thrust]
+    sub(_command_msg(plant, [0.0, 0.0], [0.0, 0.0], 0.0))  # at sim time 0 a stamp of 0 is real
+    assert plant.cmd_stamp == 0.0
+    _run(plant, 5.0)
+    sub(_command_msg(plant, [0.2 * k[0], 0.2 * k[1]], [0.0, 0.0], plant.t - 0.15))  # a late one: normal
+    assert plant.cmd_fraction == pytest.approx([0.2, 0.2])
+    sub(_command_msg(plant, [0.5 * k[0], 0.5 * k[1]], [0.0, 0.0], plant.t + 10.0))
+    sub(_command_msg(plant, [0.5 * k[0], 0.5 * k[1]], [0.0, 0.0], plant.t - 3.0))
+    assert plant.cmd_fraction == pytest.approx([0.2, 0.2])
+    assert plant.stamp_check.future == 1 and plant.stamp_check.stale == 1
+    dropped = plant.diagnostics.dropped
+    assert dropped["/dp/thrusters/command: stamp in the future"] == 1
+    assert dropped["/dp/thrusters/command: stamp too old"] == 1
+    assert plant.set_parameters([Parameter("max_stamp_age_s", value=5.0)])[0].successful
+    sub(_command_msg(plant, [0.5 * k[0], 0.5 * k[1]], [0.0, 0.0], plant.t - 3.0))
+    assert plant.cmd_fraction == pytest.approx([0.5, 0.5])
