@@ -102,6 +102,12 @@ FALLBACK_WALL_S = 0.1
 WATCH_PERIOD_S = 0.025
 # A start with a unit above this fraction of its maximum thrust is a restart on station.
 TAKEOVER_MIN_FRACTION = 0.01
+# An instant computed when sim time is more than this many periods past it is out of
+# lock-step with the plant (its command arrives late, the units lag the allocation's
+# prediction by that much): the prediction is re-anchored to the units' actual state and
+# the failure monitor skips the instant. The plant holds sim time for a command lagging
+# more than max_command_lag_s (0.15 s), so in lock-step the lag is at most two periods.
+LOCKSTEP_PERIODS = 2.0
 
 
 class _Gps(NamedTuple):
@@ -295,6 +301,7 @@ class ControllerNode(Node, ABC):
         self._thr_state: tuple[np.ndarray, np.ndarray] | None = None  # (fraction, angle FRD)
         self._thr_time = -math.inf
         self.takeover: bool | None = None  # decided on the first thruster state before the start
+        self.resyncs = 0  # cycles out of lock-step with the plant: prediction re-anchored
         self._saturated = False
         self._step_error = ""
         self.setpoints_rejected = 0
@@ -597,6 +604,7 @@ class ControllerNode(Node, ABC):
     def _cycle(self, t: float, late: bool) -> None:
         self.next_tick = t + self.dt
         self._overdue_since = None
+        lag = self._latest - t  # sim time already past this instant
         self._latest = max(self._latest, t)
         w0 = time.perf_counter()
         gps, gyro, wind = self._gps_new, self._gyro_new, self._wind_new
@@ -604,6 +612,13 @@ class ControllerNode(Node, ABC):
         state = self._thruster_state_at(t)
         if state is not None and not self.controller.initialised:
             self._start_from_thrusters(state)
+        elif self._thr_state is not None and lag > LOCKSTEP_PERIODS * self.dt + 1e-6:
+            # e.g. the graph's start: the plant does not wait for a first command, and the
+            # controller's first cycles come in a burst, their commands applied seconds late
+            self.cycle.allocator.reset_state(*self._thr_state)
+            self.resyncs += 1
+            self.diagnostics.set_value("resyncs_to_thruster_state", self.resyncs)
+            state = None
         try:
             out = self.cycle.run(gps, gyro, wind, state)
         except (ValueError, FloatingPointError) as exc:
