@@ -310,6 +310,26 @@ def test_healthy_thrusters_raise_nothing(node) -> None:
     assert max(float(m.effort[0]) for m in feed.cmd.msgs) > 0.1 * node.max_thrust[0]  # it pushed
 
 
+def test_a_start_up_burst_is_not_a_failed_azimuth(node) -> None:
+    """The graph's start: the plant does not wait for a first command, so the controller's
+    first cycles may come in a burst while the units, still at rest, are already ahead in
+    sim time; their commands reach the plant late. Not a failure: the prediction is
+    re-anchored to the units' state until the loop is in lock-step again."""
+    feed = Feed(node)
+    node.subs["setpoint"].callback(convert.pose_msg([30.0, 0.0, 0.0], 0.0))
+    for t in _instants(0.0, 3.0):  # computed while the plant is already at 3 s, units at rest
+        feed.state(3.0, [0.0, 0.0], [0.0, 0.0])
+        if abs(t - round(t)) < 1e-6:
+            feed.gps(t)
+        feed.gyro(t)
+    assert node.resyncs > 0 and feed.cmd.msgs
+    assert max(float(m.effort[0]) for m in feed.cmd.msgs) > 0.05 * node.max_thrust[0]  # it pushed
+    for t in _instants(3.0, 10.0):  # lock-step: the units follow from where they are
+        feed.step(t)
+    s = feed.status(10.0)
+    assert s.level == OK and _values(s)["failed_thruster"] == "none"
+
+
 # -- takeover -----------------------------------------------------------------------------
 
 PUSHING = (np.array([0.4, 0.3]), np.array([0.5, -2.0]))
