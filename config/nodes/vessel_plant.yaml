@@ -16,3 +16,5 @@
     command_wait_timeout_s: 2.0 # longest such wait (wall s), then the command timeout applies
     disturbance_timeout_s: 1.0 # older wrench: replaced by zero
     duration_s: 0.0            # 0 = run until shut down
+    max_stamp_lead_s: 2.0      # s: drop commands stamped further ahead of the plant's sim time
+    max_stamp_age_s: 2.0       # s: drop commands stamped longer before it (docs/decisions.md 2026-12-20)
