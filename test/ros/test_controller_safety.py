@@ -353,8 +353,7 @@ def test_restart_on_pushing_thrusters_takes_over_bumplessly(node) -> None:
     assert feed.tau.msgs, "no first command"
     tau = convert.parse_wrench(feed.tau.msgs[0])
     np.testing.assert_allclose(tau, _force(node, *PUSHING), rtol=1e-6, atol=1.0)
-    f, a = node.cycle.allocator.predicted_state  # the allocation continues from the units
-    cmd = feed.cmd.msgs[0]
+    cmd = feed.cmd.msgs[0]  # the allocation continues from the units' state
     assert np.max(np.abs(np.asarray(cmd.effort) / node.max_thrust - PUSHING[0])) < 0.2
     for t in _instants(0.1, 5.0):  # and the monitor sees healthy units
         feed.step(t)
