@@ -7,7 +7,10 @@ Rows ``{"quantity", "reference", "project", "ratio", "band", "pass"}``:
   the ShipX tables (linear in frequency and heading, its own code) over the whole
   spectrum, and over the band the simulator realises (``WaveParams.band``, 0.5-3 omega_p);
   project = the simulator's realised mean drift ``sum A_i^2 D_i`` (:meth:`Waves.mean_drift`,
-  mean of 5 seeds) with ``model: shipx`` (band 5 %) and with the parametric hull (30 %);
+  mean of 5 seeds) with ``model: shipx`` (band 5 %), with the symmetric parametric hull and with
+  the asymmetric one of ``config/vessel/supply_wave_hull.yaml`` (``model: parametric_hull``, 30 %;
+  its shape parameters were fitted to these rows at Tp 10 s, so the same rows at Tp 8 s and
+  12 s are given as its check);
 * first-order motion RAO amplitudes (surge, sway, yaw) at 3 frequencies x 4 headings:
   ShipX's motion RAOs against the project's wave-frequency motion model driven by ShipX's
   force RAOs (:class:`dp_core.wave_motion.WaveFrequencyMotion`, band 30 %);
@@ -38,6 +41,7 @@ sys.path.insert(0, str(ROOT / "src" / "dp_core"))
 
 import numpy as np  # noqa: E402
 
+from dp_core.environment import load_hull_shape  # noqa: E402
 from dp_core.environment.shipx import load_shipx, shipx_wave_loads  # noqa: E402
 from dp_core.environment.spectra import jonswap  # noqa: E402
 from dp_core.environment.waves import ParametricWaveLoads, WaveParams, Waves  # noqa: E402
@@ -47,10 +51,13 @@ from dp_core.wave_motion import WaveFrequencyMotion  # noqa: E402
 
 NPZ = ROOT / "config" / "vessel" / "supply_shipx.npz"
 VESSEL = ROOT / "config" / "vessel" / "supply.yaml"
+HULL = ROOT / "config" / "vessel" / "supply_wave_hull.yaml"
 SEA = {"hs": 4.0, "tp": 10.0, "gamma": 3.3}
+CHECK_TP = (8.0, 12.0)  # s: sea states the hull shape was not fitted on
 DIRECTIONS = (0, 45, 90, 135, 180, 225, 270, 315)  # waves FROM, deg off the bow (0 = head sea)
 DRIFT_SEEDS = (1, 2, 3, 4, 5)
-BANDS = {"shipx": 0.05, "parametric": 0.30, "motion": 0.30, "wind": 0.05, "current": 0.30}
+BANDS = {"shipx": 0.05, "parametric": 0.30, "parametric_hull": 0.30, "motion": 0.30, "wind": 0.05,
+         "current": 0.30}  # fmt: skip
 
 
 def _interp_table(freqs: np.ndarray, heads: np.ndarray, table: np.ndarray, omega: np.ndarray, beta: float):
@@ -80,26 +87,30 @@ def _judge(rows: list[dict[str, Any]], quantity: str, ref: float, proj: float, b
     )
 
 
-def drift_rows(vp: Any) -> list[dict[str, Any]]:
+def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[dict[str, Any]]:
     wave, _ = load_shipx(NPZ)
-    p0 = WaveParams(hs=SEA["hs"], tp=SEA["tp"], gamma=SEA["gamma"])
+    p0 = WaveParams(hs=SEA["hs"], tp=tp, gamma=SEA["gamma"])
     grids = {"full": np.linspace(0.02, 4.0, 4000), "band": np.linspace(*p0.band, 4000)}
     ref: dict[str, dict[int, np.ndarray]] = {"full": {}, "band": {}}
     for key, omega in grids.items():
-        s = jonswap(omega, SEA["hs"], SEA["tp"], SEA["gamma"])
+        s = jonswap(omega, SEA["hs"], tp, SEA["gamma"])
         for d in DIRECTIONS:
             beta = math.radians(d) + math.pi  # MSS heading: direction of travel relative to the bow
             dens = _interp_table(wave.freqs, wave.headings, wave.drift, omega, beta)
             ref[key][d] = 2.0 * np.trapezoid(s * dens, omega, axis=-1)
-    models = {"shipx": shipx_wave_loads(NPZ), "parametric": ParametricWaveLoads.from_vessel(vp)}
+    models = {"shipx": shipx_wave_loads(NPZ), "parametric": ParametricWaveLoads.from_vessel(vp),
+              "parametric_hull": ParametricWaveLoads.from_vessel(vp, hull=load_hull_shape(HULL))}  # fmt: skip
     rows: list[dict[str, Any]] = []
     runs = [("shipx", "band", "shipx, ShipX over the realised band"), ("shipx", "full", "shipx"),
-            ("parametric", "full", "parametric")]  # fmt: skip
+            ("parametric", "full", "parametric"), ("parametric_hull", "full", "parametric_hull")]  # fmt: skip
+    if hull_only:
+        runs = [("parametric_hull", "full", f"parametric_hull, Tp {tp:g} s")]
+        models = {"parametric_hull": models["parametric_hull"]}
     proj: dict[str, dict[int, np.ndarray]] = {}
     for name, model in models.items():
         proj[name] = {}
         for d in DIRECTIONS:
-            p = WaveParams(hs=SEA["hs"], tp=SEA["tp"], gamma=SEA["gamma"], direction_from=math.radians(d))
+            p = WaveParams(hs=SEA["hs"], tp=tp, gamma=SEA["gamma"], direction_from=math.radians(d))
             proj[name][d] = np.mean([Waves(p, model, seed=k).mean_drift(0.0) for k in DRIFT_SEEDS], axis=0)
     for name, key, label in runs:
         for k, dof in enumerate(("X", "Y", "N")):
@@ -228,6 +239,11 @@ def main(argv: list[str] | None = None) -> int:
     vp = load_vessel(VESSEL)
     sections = {
         "Mean wave drift (Hs 4 m, Tp 10 s, long-crested; N, N*m; reference ShipX)": drift_rows(vp),
+        **{
+            f"Mean wave drift of the asymmetric parametric hull at Tp {tp:g} s (not fitted there; "
+            "reference ShipX)": drift_rows(vp, tp, hull_only=True)
+            for tp in CHECK_TP
+        },
         "First-order motion RAO amplitudes (reference ShipX motion RAOs)": motion_rows(vp),
         "Wind coefficients (reference Blendermann 1994, same areas)": wind_rows(vp),
         "Current load at 2 kn (reference cross-flow strip theory; N, N*m)": current_rows(vp),

@@ -2,6 +2,7 @@
 
 import math
 import types
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -380,3 +381,47 @@ def test_from_section_units_and_errors():
     for data, key in bad:
         with pytest.raises(ConfigError, match=f"^scen.yaml: environment.waves.{key}: "):
             WaveParams.from_section(_sec(data))
+
+
+def test_hull_shape_transom_reflects_its_breadth_times_stern_reflection():
+    """Short-wave following-sea surge drift of a wedge-bow, transom-stern hull: the transom
+    (half-breadth t B/2, reflection factor r) is the only lit surface normal to the waves."""
+    from dp_core.environment.waves import HullShape
+
+    L, B, T = 80.0, 20.0, 6.0
+    t, r = 0.8, 0.5
+    hull = HullShape(20.0, 1.0, 10.0, 1.0, t, r)
+    m = ParametricWaveLoads(L, B, T, 0.7, RHO, n_strips=401, hull=hull)
+    d_inf = m.drift(np.array([50.0]), np.array([0.0]))[:, 0]  # beta 0: following sea, R^2 = 1
+    # the run's sides (slope (1 - t) B/2 over 10 m) also catch a little: bound from the transom alone
+    transom = 0.5 * RHO * 9.81 * t * B * r
+    assert transom <= d_inf[0] <= 1.1 * transom
+    assert abs(d_inf[1]) < 1e-6 * transom
+
+
+def test_hull_shape_file_loads_and_rejects_bad_values(tmp_path):
+    from dp_core.environment import load_hull_shape
+
+    hull = load_hull_shape(Path(__file__).resolve().parents[2] / "config/vessel/supply_wave_hull.yaml")
+    assert 0.0 < hull.stern_reflection <= 1.0
+    bad = tmp_path / "hull.yaml"
+    bad.write_text(
+        "hull: {entrance_length: {value: 16, unit: m}, entrance_exponent: 1,"
+        " run_length: {value: 45, unit: m},"
+        " run_exponent: 1.5, transom_ratio: 1.2, stern_reflection: 0.75}\n"
+    )
+    with pytest.raises(ConfigError, match="transom_ratio"):
+        load_hull_shape(bad)
+
+
+def test_model_parametric_hull_reads_its_hull_file_and_needs_it(vessel, tmp_path):
+    from dp_core.environment import wave_load_model_from_section
+
+    cfg = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "x.yaml"
+    sec = Section({"model": "parametric_hull", "hull_file": "../vessel/supply_wave_hull.yaml"}, str(cfg))
+    model = wave_load_model_from_section(sec, vessel)
+    assert model.hull is not None and model.hull.transom_ratio > 0.0
+    with pytest.raises(ConfigError, match="hull_file"):
+        wave_load_model_from_section(Section({"model": "parametric_hull"}, str(cfg)), vessel)
+    with pytest.raises(ConfigError, match="hull_file"):
+        wave_load_model_from_section(Section({"hull_file": "h.yaml"}, str(cfg)), vessel)

@@ -33,6 +33,15 @@ KNOWN_MISSES = {
     "mean drift X, waves from 315 deg, parametric",
     "mean drift N, waves from 135 deg, parametric",
     "mean drift N, waves from 225 deg, parametric",
+    # asymmetric parametric hull (config/vessel/supply_wave_hull.yaml, fitted at Tp 10 s): the
+    # bow-quartering surge drift is 0.43 of ShipX (no motion-induced drift along the direction
+    # of propagation); the stern-quartering yaw keeps the reflection sign; ShipX's negative
+    # following-sea surge drift contradicts Maruo's theorem (docs/decisions.md 2026-12-20)
+    "mean drift X, waves from 45 deg, parametric_hull",
+    "mean drift X, waves from 315 deg, parametric_hull",
+    "mean drift X, waves from 180 deg, parametric_hull",
+    "mean drift N, waves from 135 deg, parametric_hull",
+    "mean drift N, waves from 225 deg, parametric_hull",
     # wave-frequency motion model (one frequency's added mass and damping, no roll coupling)
     "motion RAO surge (m/m), waves from 180 deg, 0.80 rad/s",
     "motion RAO surge (m/m), waves from 135 deg, 0.80 rad/s",
@@ -62,7 +71,7 @@ def rows():
 def test_rows_have_the_documented_fields(rows):
     for r in rows:
         assert set(r) == {"quantity", "reference", "project", "ratio", "band", "pass"}
-    assert sum("mean drift" in r["quantity"] for r in rows) == 3 * 3 * 8
+    assert sum("mean drift" in r["quantity"] for r in rows) == 4 * 3 * 8
 
 
 def test_shipx_path_within_5_percent_over_its_band(rows):
@@ -87,3 +96,11 @@ def test_parametric_drift_signs_in_beam_and_bow_quartering_seas(rows):
 def test_misses_are_exactly_the_known_ones(rows):
     failed = {r["quantity"] for r in rows if not r["pass"]}
     assert failed == KNOWN_MISSES, (sorted(failed - KNOWN_MISSES), sorted(KNOWN_MISSES - failed))
+
+
+def test_asymmetric_hull_gets_beam_sea_surge_drift_the_symmetric_one_cannot(rows):
+    """Beam seas: a fore-aft symmetric hull has no surge drift; ShipX has -1.6e4 N."""
+    for d in (90, 270):
+        sym = next(r for r in rows if r["quantity"] == f"mean drift X, waves from {d} deg, parametric")
+        hull = next(r for r in rows if r["quantity"] == f"mean drift X, waves from {d} deg, parametric_hull")
+        assert not sym["pass"] and hull["pass"] and hull["project"] < 0.0, (sym, hull)

@@ -38,8 +38,10 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         include_first_order: true
         include_second_order: true
         drift_band: {value: 0.1, unit: rad/s}   # slowly varying drift: component pairs < 0.1-0.2 rad/s apart
-        model: shipx                      # shipx | parametric (default): the wave-load tables
+        model: shipx                      # shipx | parametric (default) | parametric_hull
         shipx_file: ../vessel/supply_shipx.npz  # model shipx: .npz copy or MSS .mat, relative path
+        # model parametric_hull: hull_file: ../vessel/supply_wave_hull.yaml (HullShape: an
+        # asymmetric waterline and stern reflection for the drift; parametric: symmetric hull)
 
 ``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
 smoothly over that time (:meth:`Environment.ramp`).
@@ -58,10 +60,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core.config import ConfigError, Section
+from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.environment.current import Current, CurrentParams
 from dp_core.environment.spectra import GUST_SPECTRA, cos2s_spreading, jonswap, spectral_moment
 from dp_core.environment.waves import (
+    HullShape,
     MssWaveLoads,
     ParametricWaveLoads,
     WaveLoadModel,
@@ -78,6 +81,7 @@ __all__ = [
     "CurrentParams",
     "EnvForces",
     "Environment",
+    "HullShape",
     "MssWaveLoads",
     "ParametricWaveLoads",
     "WaveLoadModel",
@@ -87,6 +91,7 @@ __all__ = [
     "WindParams",
     "cos2s_spreading",
     "jonswap",
+    "load_hull_shape",
     "relative_wave_heading",
     "spectral_moment",
     "sub_seed",
@@ -113,13 +118,29 @@ def _enabled_part(sec: Section, key: str) -> Section | None:
 
 
 #: Keys of ``waves:`` that choose the load model (read here, not by :class:`WaveParams`).
-_LOAD_MODEL_KEYS = ("model", "shipx_file")
+_LOAD_MODEL_KEYS = ("model", "shipx_file", "hull_file")
 
 
 def _sea_state_section(waves_sec: Section) -> Section:
     """``waves_sec`` without the load-model keys (what :meth:`WaveParams.from_section` reads)."""
     data = {k: waves_sec.raw(k) for k in waves_sec.keys() if k not in _LOAD_MODEL_KEYS}
     return Section(data, waves_sec.file, waves_sec.prefix)
+
+
+def load_hull_shape(path: str | Path) -> HullShape:
+    """The ``hull:`` mapping of a file as a :class:`HullShape` (lengths with units)."""
+    sec = load_yaml(path).section("hull")
+    keys = HullShape.__dataclass_fields__
+    sec.reject_unknown(set(keys))
+    values = {
+        "entrance_length": sec.quantity("entrance_length", "length", gt=0.0),
+        "entrance_exponent": sec.number("entrance_exponent", gt=0.0),
+        "run_length": sec.quantity("run_length", "length", gt=0.0),
+        "run_exponent": sec.number("run_exponent", gt=0.0),
+        "transom_ratio": sec.number("transom_ratio", ge=0.0, lt=1.0),
+        "stern_reflection": sec.number("stern_reflection", ge=0.0, le=1.0),
+    }
+    return HullShape(**values)
 
 
 def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
@@ -131,10 +152,20 @@ def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> Wave
     from dp_core.environment.shipx import WAVE_LOAD_MODELS, shipx_wave_loads
 
     model = waves_sec.string("model", "parametric", choices=list(WAVE_LOAD_MODELS))
+    if "hull_file" in waves_sec and model != "parametric_hull":
+        raise waves_sec.error("hull_file", "only allowed with model: parametric_hull")
     if model == "parametric":
         if "shipx_file" in waves_sec:
             raise waves_sec.error("shipx_file", "only allowed with model: shipx")
         return ParametricWaveLoads.from_vessel(vessel_params)
+    if model == "parametric_hull":
+        if "shipx_file" in waves_sec:
+            raise waves_sec.error("shipx_file", "only allowed with model: shipx")
+        rel = waves_sec.string("hull_file")
+        hull_path = (Path(waves_sec.file).parent / rel).resolve()
+        if not hull_path.is_file():
+            raise waves_sec.error("hull_file", f"file not found: {rel} (a hull: mapping, HullShape)")
+        return ParametricWaveLoads.from_vessel(vessel_params, hull=load_hull_shape(hull_path))
     rel = waves_sec.string("shipx_file")
     path = (Path(waves_sec.file).parent / rel).resolve()
     if not path.is_file():

@@ -45,7 +45,7 @@ __all__ = [
 ]
 
 #: Values of ``environment.waves.model``.
-WAVE_LOAD_MODELS = ("parametric", "shipx")
+WAVE_LOAD_MODELS = ("parametric", "parametric_hull", "shipx")
 
 #: Arrays of the compact ``.npz``.
 NPZ_KEYS = (

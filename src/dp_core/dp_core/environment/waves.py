@@ -90,6 +90,7 @@ from dp_core.config import Section
 from dp_core.environment.spectra import G, cos2s_spreading, jonswap
 
 __all__ = [
+    "HullShape",
     "MssWaveLoads",
     "ParametricWaveLoads",
     "WaveLoadModel",
@@ -129,6 +130,71 @@ class WaveLoadModel(Protocol):
 # ---------------------------------------------------------------------------
 # Parametric load model
 # ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HullShape:
+    """Fore-aft asymmetric waterline and stern reflection of :class:`ParametricWaveLoads`.
+
+    Waterline half-breadth: ``B/2`` on a parallel middle body; forward of it an entrance
+    of length ``L_e``, ``b = B/2 (1 - s^n_e)`` with ``s`` from 0 at the shoulder to 1 at
+    the stem (``n_e = 1``: a straight wedge of half-angle ``atan(B / (2 L_e))``); aft of
+    it a run of length ``L_r``, ``b = B/2 (1 - (1 - t) s^n_r)`` ending on a transom of
+    half-breadth ``t B/2``.  The short-wave reflection limit of the waterline segments
+    in the run is scaled by a factor falling linearly from 1 at the start of the run to
+    ``stern_reflection`` at the transom: there the sections rise (buttocks, skeg, a
+    shallow transom immersion) and a wall of small draft reflects little of a wave
+    (Ursell 1947, the transmission past a surface-piercing barrier grows as its draft
+    shrinks), while the bow is the full draft.
+
+    Attributes
+    ----------
+    entrance_length, run_length : float
+        ``L_e``, ``L_r`` (m), > 0, ``L_e + L_r <= L_pp``.
+    entrance_exponent, run_exponent : float
+        ``n_e``, ``n_r`` > 0.
+    transom_ratio : float
+        ``t`` in ``[0, 1)``: transom breadth over the beam.
+    stern_reflection : float
+        In ``[0, 1]``: reflection at the transom relative to the full-draft hull.
+    """
+
+    entrance_length: float
+    entrance_exponent: float
+    run_length: float
+    run_exponent: float
+    transom_ratio: float
+    stern_reflection: float
+
+    def __post_init__(self) -> None:
+        for key in ("entrance_length", "entrance_exponent", "run_length", "run_exponent"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"{key} must be finite and > 0, got {v}")
+        if not 0.0 <= self.transom_ratio < 1.0:
+            raise ValueError(f"transom_ratio must be in [0, 1), got {self.transom_ratio}")
+        if not 0.0 <= self.stern_reflection <= 1.0:
+            raise ValueError(f"stern_reflection must be in [0, 1], got {self.stern_reflection}")
+
+    def half_breadth(self, x: np.ndarray, lpp: float, beam: float) -> np.ndarray:
+        """``b(x)`` (m) at stations ``x`` (m, forward positive, midships 0)."""
+        if self.entrance_length + self.run_length > lpp:
+            raise ValueError(
+                f"entrance_length + run_length must be <= lpp {lpp} m, got "
+                f"{self.entrance_length} + {self.run_length} m"
+            )
+        x_e = 0.5 * lpp - self.entrance_length
+        x_r = -0.5 * lpp + self.run_length
+        s_e = np.clip((x - x_e) / self.entrance_length, 0.0, 1.0)
+        s_r = np.clip((x_r - x) / self.run_length, 0.0, 1.0)
+        fore = 1.0 - s_e**self.entrance_exponent
+        aft = 1.0 - (1.0 - self.transom_ratio) * s_r**self.run_exponent
+        return 0.5 * beam * np.where(x > x_e, fore, aft)
+
+    def reflection(self, x: np.ndarray, lpp: float) -> np.ndarray:
+        """Reflection factor of waterline segments at ``x`` (m): 1 outside the run."""
+        s_r = np.clip((-0.5 * lpp + self.run_length - x) / self.run_length, 0.0, 1.0)
+        return 1.0 - (1.0 - self.stern_reflection) * s_r
+
+
 def _dsinc(u: float) -> float:
     """Derivative of ``sin(u)/u``: ``(u cos u - sin u) / u^2`` (series near 0)."""
     if abs(u) < 1e-3:
@@ -259,6 +325,7 @@ class ParametricWaveLoads:
         rho_water: float = 1025.0,
         g: float = G,
         n_strips: int = 81,
+        hull: HullShape | None = None,
     ) -> None:
         for name, value in (
             ("lpp", lpp),
@@ -281,7 +348,11 @@ class ParametricWaveLoads:
         cwp = (1.0 + 2.0 * self.block_coefficient) / 3.0
         exponent = cwp / (1.0 - cwp) if cwp < 0.995 else 200.0
         x = np.linspace(-0.5 * lpp, 0.5 * lpp, n_strips)
-        b = 0.5 * beam * (1.0 - np.abs(2.0 * x / lpp) ** exponent)
+        self.hull = hull
+        if hull is None:
+            b = 0.5 * beam * (1.0 - np.abs(2.0 * x / lpp) ** exponent)
+        else:
+            b = hull.half_breadth(x, lpp, beam)
         w = np.full(n_strips, lpp / (n_strips - 1))
         w[[0, -1]] *= 0.5
         self.waterplane_coefficient = float(np.sum(w * 2.0 * b) / (lpp * beam))
@@ -295,7 +366,7 @@ class ParametricWaveLoads:
         self._drift_inf = self._short_wave_drift(self._beta_grid)  # (3, 361)
 
     @classmethod
-    def from_vessel(cls, vessel_params: Any) -> ParametricWaveLoads:
+    def from_vessel(cls, vessel_params: Any, hull: HullShape | None = None) -> ParametricWaveLoads:
         """Build from an object with ``lpp, beam, draft, mass, rho_water`` (e.g. VesselParams).
 
         ``C_B = mass / (rho_water lpp beam draft)`` (displacement from the mass).
@@ -304,7 +375,7 @@ class ParametricWaveLoads:
         cb = float(vp.mass) / (float(vp.rho_water) * float(vp.lpp) * float(vp.beam) * float(vp.draft))
         if not 0.0 < cb <= 1.0:
             raise ValueError(f"block coefficient mass/(rho L B T) = {cb:.3f} is outside (0, 1]")
-        return cls(vp.lpp, vp.beam, vp.draft, cb, vp.rho_water)
+        return cls(vp.lpp, vp.beam, vp.draft, cb, vp.rho_water, hull=hull)
 
     # -- first order ---------------------------------------------------------
     def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
@@ -333,9 +404,9 @@ class ParametricWaveLoads:
     def _short_wave_drift(self, beta: np.ndarray) -> np.ndarray:
         """Total-reflection drift limit ``D_inf(beta)`` (N/m^2, N*m/m^2), shape ``(3, nb)``."""
         x, b = self._x, self._b
-        # closed waterline: starboard side stern->bow, then port side bow->stern
-        px = np.concatenate([x, x[-2::-1]])
-        py = np.concatenate([b, -b[-2::-1]])
+        # closed waterline: starboard side stern->bow, port side bow->stern, transom port->starboard
+        px = np.concatenate([x, x[-2::-1], x[:1]])
+        py = np.concatenate([b, -b[-2::-1], b[:1]])
         dx, dy = np.diff(px), np.diff(py)
         length = np.hypot(dx, dy)
         keep = length > 0.0
@@ -344,7 +415,8 @@ class ParametricWaveLoads:
         mx = 0.5 * (px[1:] + px[:-1])[keep]
         my = 0.5 * (py[1:] + py[:-1])[keep]
         kdotn = np.cos(beta)[:, None] * nx + np.sin(beta)[:, None] * ny  # (nb, nseg)
-        lit = np.where(kdotn < 0.0, kdotn**2 * length, 0.0)
+        reflect = np.ones_like(mx) if self.hull is None else self.hull.reflection(mx, self.lpp)
+        lit = np.where(kdotn < 0.0, kdotn**2 * length * reflect, 0.0)
         c = -0.5 * self.rho_g
         return np.stack([c * lit @ nx, c * lit @ ny, c * lit @ (mx * ny - my * nx)])
 
