@@ -66,7 +66,7 @@ def _env(tmp_path: Path, waves: dict) -> Section:
 @pytest.mark.parametrize(
     ("waves", "match"),
     [
-        ({"model": "wamit"}, r"environment\.waves\.model: .*parametric, shipx"),
+        ({"model": "wamit"}, r"environment\.waves\.model: .*parametric, parametric_hull, shipx"),
         ({"model": "shipx"}, r"environment\.waves\.shipx_file: missing"),
         ({"model": "shipx", "shipx_file": "nope.npz"}, r"shipx_file: file not found: nope.npz"),
         ({"shipx_file": "x.npz"}, r"shipx_file: only allowed with model: shipx"),
