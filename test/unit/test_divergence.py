@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from dp_core.allocation import Allocator
+from dp_core.lqg import load_lqg
 from dp_core.simulate import Scenario, simulate
 
 EXP6 = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
@@ -27,9 +28,9 @@ SEED = 64
 DURATION = 200.0
 
 
-def _run() -> tuple[float, float]:
+def _run(controller_params=None) -> tuple[float, float]:
     sc = dataclasses.replace(Scenario.load(EXP6), seed=SEED)
-    r = simulate(sc, duration=DURATION)
+    r = simulate(sc, duration=DURATION, controller_params=controller_params)
     e = r.error_ned
     return float(np.hypot(e[:, 0], e[:, 1]).max()), float(np.degrees(np.abs(e[:, 2])).max())
 
@@ -42,8 +43,9 @@ def test_exp6_seed64_holds_with_rate_aware_allocation() -> None:
 
 
 def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The seed still exercises the mechanism: drop the rate awareness, and add the bias on
-    top of the minimum-norm split as before (not as a floor), and it is lost."""
+    """The seed still exercises the mechanism: drop the rate awareness, add the bias on
+    top of the minimum-norm split as before (not as a floor) and lift the heading-error
+    limit (which also bounds the yaw demand: with it this run peaks at 34 m), and it is lost."""
     blind = Allocator.allocate
 
     def rate_blind(self, tau_d, current_angle=None, current_fraction=None, period=None):
@@ -51,5 +53,6 @@ def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.Mo
 
     monkeypatch.setattr(Allocator, "allocate", rate_blind)
     monkeypatch.setattr(Allocator, "_bias_step", lambda self, u: self._t_bias)
-    horiz, _ = _run()
+    cp = dataclasses.replace(load_lqg(EXP6.parents[1] / "controller" / "lqg.yaml"), heading_error_limit=None)
+    horiz, _ = _run(cp)
     assert horiz > 50.0
