@@ -14,6 +14,7 @@
     command_timeout_s: 1.0     # older command: thrusters ramp to zero
     max_command_lag_s: 0.15    # hold sim time while the newest command lags more (0 = never)
     command_wait_timeout_s: 2.0 # longest such wait (wall s), then the command timeout applies
+    max_disturbance_lag_s: 0.75 # hold sim time while a wind/wave wrench lags more (sim s; 0 = never)
     disturbance_timeout_s: 1.0 # older wrench: replaced by zero
     duration_s: 0.0            # 0 = run until shut down
     max_stamp_lead_s: 2.0      # s: drop commands stamped further ahead of the plant's sim time

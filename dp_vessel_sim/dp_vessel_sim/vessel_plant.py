@@ -37,7 +37,9 @@ command it stops waiting, sim time runs on and the command timeout applies, as f
 a controller that is gone.  Until the first command there is
 nothing to wait for.  The default, 0.15 s (one and a half control periods), keeps
 the loop the batch simulator's; the price is the achieved rtf under load
-(``docs/decisions.md``).
+(``docs/decisions.md``).  A disturbance wrench received before and now older than
+``max_disturbance_lag_s`` holds sim time the same way (a starved disturbances node),
+bounded by the same wall timeout; past it the stale wrench is zeroed with a WARN.
 
 A second vessel in the same ROS domain (its own namespace) runs with
 ``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
@@ -157,6 +159,14 @@ def _specs() -> list[ParamSpec]:
             range=(0.0, 3600.0),
         ),
         ParamSpec(
+            "max_disturbance_lag_s",
+            0.75,
+            "hold sim time, as for a late command, while a wind or wave wrench received before is "
+            "older than this (sim s; 0 = never wait): a disturbances node slowed by the machine's "
+            "load is waited for; the same command_wait_timeout_s bounds each wait",
+            range=(0.0, 3600.0),
+        ),
+        ParamSpec(
             "disturbance_timeout_s",
             1.0,
             "a wind or wave wrench older than this (sim s) is replaced by zero",
@@ -249,6 +259,9 @@ class VesselPlant(Node):
         self.command_wait_timeout = p["command_wait_timeout_s"]
         self._waiting_since: float | None = None  # wall time the current wait began
         self.command_waits = 0
+        self.max_disturbance_lag = p["max_disturbance_lag_s"]
+        self._wrench_waiting_since: float | None = None
+        self.disturbance_waits = 0
         self.clipped = 0  # commands with a thrust above the maximum by rounding only, clipped
         self.commands_rejected = 0  # outside the physical limits: dropped, previous one kept
         self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
@@ -369,6 +382,8 @@ class VesselPlant(Node):
             self.disturbance_timeout = changed["disturbance_timeout_s"]
         if "max_command_lag_s" in changed:
             self.max_command_lag = changed["max_command_lag_s"]
+        if "max_disturbance_lag_s" in changed:
+            self.max_disturbance_lag = changed["max_disturbance_lag_s"]
         if "command_wait_timeout_s" in changed:
             self.command_wait_timeout = changed["command_wait_timeout_s"]
         self.stamp_check.update(changed)
@@ -395,6 +410,21 @@ class VesselPlant(Node):
             self.command_waits += 1
             self.diagnostics.set_value("waits for a late command", self.command_waits)
         return now - self._waiting_since <= self.command_wait_timeout
+
+    def _wait_for_disturbances(self) -> bool:
+        """True while sim time must be held for a late disturbance wrench (as for commands)."""
+        received = [t for t in self.wrench_time.values() if t > -math.inf]
+        if self.max_disturbance_lag == 0.0 or not received:
+            return False
+        if self.t - min(received) <= self.max_disturbance_lag + 1e-9:
+            self._wrench_waiting_since = None
+            return False
+        now = time.monotonic()
+        if self._wrench_waiting_since is None:
+            self._wrench_waiting_since = now
+            self.disturbance_waits += 1
+            self.diagnostics.set_value("waits for a late disturbance wrench", self.disturbance_waits)
+        return now - self._wrench_waiting_since <= self.command_wait_timeout
 
     def _on_tick(self) -> None:
         if self.finished:
@@ -434,7 +464,7 @@ class VesselPlant(Node):
             self._anchor_wall, self._anchor_k = time.monotonic(), self.k + n
             self.diagnostics.set_value("behind rtf (re-anchored)", "yes")
         for _ in range(max(0, n)):
-            if self._wait_for_command():
+            if self._wait_for_command() or self._wait_for_disturbances():
                 # Hold sim time; pace from here once the command is in (the achieved rtf drops).
                 self._anchor_wall, self._anchor_k = time.monotonic(), self.k
                 break
@@ -467,22 +497,25 @@ class VesselPlant(Node):
         fresh = t - self.wrench_time[WAVES] <= self.disturbance_timeout
         if not fresh and self.wrench_time[WAVES] > -math.inf:
             stale.append(WAVES)
+        warnings = []
         if t - self.cmd_time > self.command_timeout:
             cmd_f = (0.0, 0.0)
-            self.diagnostics.warn(
+            warnings.append(
                 "no thruster command"
                 if self.cmd_time == -math.inf
                 else "thruster command timed out: ramping to zero"
             )
         else:
             cmd_f = self.cmd_fraction
-            if stale:
-                self.stale_wrenches += 1
-                ages = ", ".join(f"{n} {t - self.wrench_time[n]:.1f} s" for n in stale)
-                self.diagnostics.warn(f"disturbance wrench stale, replaced by zero: {ages}")
-                self.diagnostics.set_value("stale_wrench_steps", self.stale_wrenches)
-            else:
-                self.diagnostics.ok("running")
+        if stale:  # never zeroed silently, whatever else is wrong
+            self.stale_wrenches += 1
+            ages = ", ".join(f"{n} {t - self.wrench_time[n]:.1f} s" for n in stale)
+            warnings.append(f"disturbance wrench stale, replaced by zero: {ages}")
+            self.diagnostics.set_value("stale_wrench_steps", self.stale_wrenches)
+        if warnings:
+            self.diagnostics.warn("; ".join(warnings))
+        else:
+            self.diagnostics.ok("running")
         self.plant.step(cmd_f, self.cmd_angle, PlantLoads(lf, self.wrench[WAVES] if fresh else _ZERO3))
         if self.k % self.clock_every == 0:
             self._publish_clock()

@@ -78,6 +78,27 @@ def test_holds_sim_time_for_a_late_controller_then_gives_up(plant):
     assert plant._wait_for_command() and plant.command_waits == 2
 
 
+def test_holds_sim_time_for_a_late_disturbance_wrench_then_gives_up(plant):
+    assert not plant._wait_for_disturbances()  # none received yet: nothing to wait for
+    assert plant.max_disturbance_lag == pytest.approx(0.75)
+    plant._on_wrench("wind", convert.wrench_msg([1e3, 0.0, 0.0], plant.t))
+    _run(plant, 0.5)
+    assert not plant._wait_for_disturbances()  # within max_disturbance_lag_s
+    _run(plant, 0.5)
+    assert plant._wait_for_disturbances()  # 1.0 s behind: wait
+    assert plant.disturbance_waits == 1
+    time.sleep(0.25)  # longer than command_wait_timeout_s
+    assert not plant._wait_for_disturbances()  # the node seems gone: run on, zeroed with a WARN
+    _run(plant, 0.5)
+    assert "disturbance wrench stale" in plant.diagnostics._message
+    plant._on_wrench("wind", convert.wrench_msg([1e3, 0.0, 0.0], plant.t))  # a fresh one ends it
+    assert not plant._wait_for_disturbances()
+    res = plant.set_parameters([Parameter("max_disturbance_lag_s", value=0.0)])[0]
+    assert res.successful
+    _run(plant, 2.0)
+    assert not plant._wait_for_disturbances()
+
+
 def test_waiting_can_be_switched_off(plant):
     res = plant.set_parameters([Parameter("max_command_lag_s", value=0.0)])[0]
     assert res.successful
