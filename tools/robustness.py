@@ -13,6 +13,9 @@ fault-free exp6 run of the same seed: max horizontal/heading error during and af
 fault, recovery time, largest estimate step, and pass/fail against the goals of the
 issue.
 
+Sweep (with the faults, unless ``--no-sweep``): the fault cases moved to other starts
+on held-out seeds (``SWEEP_*``), the count meeting each goal and the worst run.
+
 Graph (``--graph``): the issue's fault cases again in the node graph, one OS process per
 node (``dp_vessel_sim.graph.run_graph``, ``--graph-rtf``), from the same files, beside a
 fault-free graph run of the same seed; the controller kill and restart is a real
@@ -24,12 +27,13 @@ the workspace environment (``make robustness`` runs it there).
 Writes ``results/robustness.json`` and ``results/robustness.md``.
 
     python tools/robustness.py [--seeds 500] [--first 1001] [--duration 900] [--workers 2]
-                               [--storms-only | --faults-only] [--graph [--graph-only]]
+                               [--storms-only | --faults-only] [--no-sweep] [--graph [--graph-only]]
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import sys
@@ -228,13 +232,103 @@ def run_faults(workers: int) -> list[dict]:
     return rows
 
 
-def _series_ref(path: Path, duration: float) -> dict:
+def _series_ref(path: Path, duration: float, seed: int | None = None) -> dict:
     import dataclasses
 
     sc = dataclasses.replace(Scenario.load(path), duration=duration)
+    if seed is not None:
+        sc = dataclasses.replace(sc, seed=seed)
     r = simulate(sc)
     e = r.error_ned
     return {"t": r.t, "h": np.hypot(e[:, 0], e[:, 1]), "d": np.degrees(np.abs(e[:, 2]))}
+
+
+# -- fault timings and seeds not used to tune --------------------------------------------
+# The shipped cases have one seed and one start (500 s). The sweep moves each fault to
+# starts and seeds the tuning never saw: seeds 2001-2008 (the gyro-outage heading limit
+# was chosen on seeds 6, 1001, 1002 at starts 300-450 s; the single-failure strategy on
+# seed 6 at 500 s) x starts 350, 550, 650 s, each run SWEEP_AFTER s past the start.
+SWEEP_CASES = (
+    "gyro_dropout",
+    "gps_dropout",
+    "gps_jump",
+    "heading_spike",
+    "thruster_aft_zero",
+    "thruster_fwd_zero",
+)
+SWEEP_SEEDS = tuple(range(2001, 2009))
+SWEEP_STARTS = (350.0, 550.0, 650.0)
+SWEEP_AFTER = 300.0
+
+
+def _sweep_job(job: tuple[str, int, float]) -> dict:
+    import dataclasses
+
+    case, seed, start = job
+    sc = Scenario.load(FAULT_DIR / f"exp6_{case}.yaml")
+    f = dataclasses.replace(sc.faults[0], start=start)
+    end = start + (0.0 if math.isinf(f.duration) else f.duration)
+    sc = dataclasses.replace(sc, seed=seed, faults=(f,), duration=end + SWEEP_AFTER)
+    r = simulate(sc)
+    e = r.error_ned
+    sel = r.t >= start
+    ref = _sweep_ref(seed)
+    ref_sel = (ref["t"] >= start) & (ref["t"] <= sc.duration)
+    return {
+        "case": case,
+        "seed": seed,
+        "start_s": start,
+        "max_horizontal_m": float(np.hypot(e[sel, 0], e[sel, 1]).max()),
+        "max_heading_deg": float(np.degrees(np.abs(e[sel, 2])).max()),
+        "reference_max_horizontal_m": float(ref["h"][ref_sel].max()),
+        "reference_max_heading_deg": float(ref["d"][ref_sel].max()),
+    }
+
+
+@functools.cache
+def _sweep_ref(seed: int) -> dict:
+    """Fault-free exp6 of ``seed``, long enough for every sweep run (cut to each one's length)."""
+    longest = max(SWEEP_STARTS) + 120.0 + SWEEP_AFTER  # the longest sweep fault lasts 120 s
+    return _series_ref(SCENARIOS / "exp6_full_environment_noise.yaml", longest, seed)
+
+
+def _sweep_pass(r: dict) -> bool:
+    goal = GOALS[r["case"]]
+    if goal == "reference":
+        return (
+            r["max_horizontal_m"] < r["reference_max_horizontal_m"] + 1.0
+            and r["max_heading_deg"] < r["reference_max_heading_deg"] + 1.0
+        )
+    gh, gd = goal
+    return r["max_horizontal_m"] < gh and r["max_heading_deg"] < gd
+
+
+def run_sweep(workers: int) -> dict:
+    """Each SWEEP_CASES fault at SWEEP_STARTS x SWEEP_SEEDS: per case the runs meeting the
+    case's goal, losses (> 50 m) and the worst run."""
+    jobs = [(c, s, t) for c in SWEEP_CASES for s in SWEEP_SEEDS for t in SWEEP_STARTS]
+    with Pool(workers) as pool:
+        runs = pool.map(_sweep_job, jobs)
+    out = {}
+    for case in SWEEP_CASES:
+        rs = [r for r in runs if r["case"] == case]
+        worst = max(rs, key=lambda r: r["max_horizontal_m"])
+        out[case] = {
+            "runs": len(rs),
+            "seeds": list(SWEEP_SEEDS),
+            "starts_s": list(SWEEP_STARTS),
+            "passed": sum(_sweep_pass(r) for r in rs),
+            "losses": sum(r["max_horizontal_m"] > LOSS_M for r in rs),
+            "max_horizontal_m": worst["max_horizontal_m"],
+            "max_heading_deg": max(r["max_heading_deg"] for r in rs),
+            "worst": {k: worst[k] for k in ("seed", "start_s")},
+            "failed": [
+                {k: r[k] for k in ("seed", "start_s", "max_horizontal_m", "max_heading_deg")}
+                for r in rs
+                if not _sweep_pass(r)
+            ],
+        }
+    return out
 
 
 # -- faults in the node graph ----------------------------------------------------------
@@ -430,6 +524,43 @@ def write_report(data: dict, out_md: Path) -> None:
                 extra = f", {r['command_outage_s']:.1f} s of sim time without commands"
             lines.append(f"- {r['case']}: rtf {r['rtf']:.1f}, {r['wall_s']:.0f} s wall{extra}")
         lines.append("")
+    sweep = data.get("sweep", {})
+    if sweep:
+        first = next(iter(sweep.values()))
+        seeds, starts = first["seeds"], first["starts_s"]
+        lines += [
+            "## Fault timings and seeds not used to tune (batch)",
+            "",
+            f"Each case's fault moved to starts {', '.join(f'{t:g}' for t in starts)} s on exp6 seeds "
+            f"{seeds[0]}-{seeds[-1]} ({len(seeds) * len(starts)} runs per case, {SWEEP_AFTER:g} s "
+            "past the fault's end); the goals as above, the 'no visible effect' cases against the "
+            "fault-free run of the same seed.",
+            "",
+            "| case | runs | meet the goal | losses (> 50 m) | max horiz. (m) | max heading (deg) "
+            "| worst (seed @ start) | goal |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for case, c in sweep.items():
+            goal = GOALS[case]
+            if goal == "reference":
+                gtxt = "< fault-free + 1 m / 1 deg"
+            else:
+                gtxt = f"< {goal[0]:g} m" + ("" if math.isinf(goal[1]) else f", < {goal[1]:g} deg")
+            lines.append(
+                f"| {case} | {c['runs']} | {c['passed']} | {c['losses']} | {_f(c['max_horizontal_m'])} "
+                f"| {_f(c['max_heading_deg'])} | {c['worst']['seed']} @ {c['worst']['start_s']:g} s "
+                f"| {gtxt} |"
+            )
+        lines.append("")
+        for case, c in sweep.items():
+            if c["failed"]:
+                misses = "; ".join(
+                    f"{r['seed']} @ {r['start_s']:g} s: {r['max_horizontal_m']:.1f} m / "
+                    f"{r['max_heading_deg']:.1f} deg"
+                    for r in c["failed"]
+                )
+                lines.append(f"- {case} misses: {misses}")
+        lines.append("")
     out_md.write_text("\n".join(lines) + "\n")
 
 
@@ -446,6 +577,7 @@ def main(argv: list[str] | None = None) -> int:
         "--summarise-only", action="store_true", help="storm table from the campaign folders as they are"
     )
     ap.add_argument("--graph", action="store_true", help="also run the fault cases in the node graph")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the fault-timing sweep over held-out seeds")
     ap.add_argument("--graph-only", action="store_true", help="only the graph fault cases")
     ap.add_argument("--graph-rtf", type=float, default=10.0, help="real-time factor of the graph runs")
     ap.add_argument("--runs", type=Path, default=REPO / "runs" / "robustness", help="campaign folders")
@@ -462,6 +594,8 @@ def main(argv: list[str] | None = None) -> int:
     graph_rows = [r for r in old if r.get("mode") == "graph"]
     if not (a.storms_only or a.graph_only):
         batch_rows = run_faults(a.workers)
+        if not a.no_sweep:
+            data["sweep"] = run_sweep(a.workers)
     if a.graph or a.graph_only:
         graph_rows = run_graph_faults(a.graph_rtf, a.runs / "graph")
     data["faults"] = batch_rows + graph_rows
