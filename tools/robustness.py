@@ -395,19 +395,23 @@ def _graph_series(path: Path, out: Path, rtf: float, duration: float | None = No
     }
 
 
-def run_graph_faults(rtf: float, out_root: Path) -> list[dict]:
-    """The issue's fault cases and the controller restart in the node graph (one after another)."""
+def run_graph_faults(rtf: float, out_root: Path, cases: tuple[str, ...] | None = None) -> list[dict]:
+    """The issue's fault cases and the controller restart in the node graph (one after
+    another); ``cases`` a subset of GRAPH_CASES and/or ``controller_restart_takeover``."""
+    cases = (*GRAPH_CASES, "controller_restart_takeover") if cases is None else cases
     ref_file = SCENARIOS / "exp6_full_environment_noise.yaml"
-    files = [FAULT_DIR / f"exp6_{c}.yaml" for c in GRAPH_CASES]
-    duration = Scenario.load(files[0]).duration
+    duration = Scenario.load(FAULT_DIR / f"exp6_{GRAPH_CASES[0]}.yaml").duration
     ref = _graph_series(ref_file, out_root / "fault_free", rtf, duration=duration)
     rows = []
-    for case, f in zip(GRAPH_CASES, files, strict=True):
+    for case in cases:
         print(f"graph: {case} ...", file=sys.stderr, flush=True)
-        rows.append(_graph_row(case, _graph_series(f, out_root / case, rtf), ref))
-    print("graph: controller_restart_takeover ...", file=sys.stderr, flush=True)
-    run = _graph_series(ref_file, out_root / "restart", rtf, duration=RESTART_DURATION, restart_at=RESTART_AT)
-    rows.append(_graph_row("controller_restart_takeover", run, ref))
+        if case == "controller_restart_takeover":
+            run = _graph_series(
+                ref_file, out_root / "restart", rtf, duration=RESTART_DURATION, restart_at=RESTART_AT
+            )
+        else:
+            run = _graph_series(FAULT_DIR / f"exp6_{case}.yaml", out_root / case, rtf)
+        rows.append(_graph_row(case, run, ref))
     return rows
 
 
@@ -579,6 +583,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--graph", action="store_true", help="also run the fault cases in the node graph")
     ap.add_argument("--no-sweep", action="store_true", help="skip the fault-timing sweep over held-out seeds")
     ap.add_argument("--graph-only", action="store_true", help="only the graph fault cases")
+    ap.add_argument(
+        "--graph-cases",
+        nargs="+",
+        choices=[*GRAPH_CASES, "controller_restart_takeover"],
+        help="only these graph cases (their rows replaced, the others kept)",
+    )
     ap.add_argument("--graph-rtf", type=float, default=10.0, help="real-time factor of the graph runs")
     ap.add_argument("--runs", type=Path, default=REPO / "runs" / "robustness", help="campaign folders")
     ap.add_argument("--out", type=Path, default=REPO / "results" / "robustness")
@@ -597,7 +607,13 @@ def main(argv: list[str] | None = None) -> int:
         if not a.no_sweep:
             data["sweep"] = run_sweep(a.workers)
     if a.graph or a.graph_only:
-        graph_rows = run_graph_faults(a.graph_rtf, a.runs / "graph")
+        cases = None if a.graph_cases is None else tuple(a.graph_cases)
+        new = run_graph_faults(a.graph_rtf, a.runs / "graph", cases)
+        if cases is None:
+            graph_rows = new
+        else:  # replace those cases' rows, keep the others
+            done = {r["case"] for r in new}
+            graph_rows = [r for r in graph_rows if r["case"] not in done] + new
     data["faults"] = batch_rows + graph_rows
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(data, indent=2, default=float) + "\n")
