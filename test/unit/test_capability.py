@@ -167,3 +167,15 @@ def test_polar_plot_skips_a_case_without_rows(tmp_path):
     out = tmp_path / "p.png"
     polar_plot(out, "t", {"Level 1": rows, "Level 3": []}, np.array([5.0, 10.0, 20.0]), np.array([3, 5, 8]))
     assert out.stat().st_size > 1000
+
+
+def test_simulate_stop_ends_the_run_at_the_first_true():
+    """``simulate(stop=...)``: the capability runs end once they have left the footprint."""
+    from dp_core.simulate import Scenario, simulate
+
+    sc = Scenario.load(REPO / "config" / "scenarios" / "exp1_linear_offset.yaml")
+    full = simulate(sc, duration=20.0)
+    cut = simulate(sc, duration=20.0, stop=lambda t, eta: t >= 5.0)
+    assert cut.t[-1] == pytest.approx(5.0) and np.all(np.isfinite(cut.t))
+    n = cut.t.size
+    assert np.array_equal(cut.eta, full.eta[:n]) and full.t.size > n

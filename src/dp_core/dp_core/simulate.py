@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -330,6 +331,7 @@ def simulate(
     controller_params: Any = None,
     restart_at: float | None = None,
     takeover: bool = True,
+    stop: Callable[[float, np.ndarray], bool] | None = None,
 ) -> SimResult:
     """Run ``scenario`` in process and return its time series.
 
@@ -338,6 +340,10 @@ def simulate(
     new one starts from the thrusters' actual force
     (:meth:`dp_core.control_cycle.ControlCycle.start_from_thrusters`, as the controller
     node), else from zero.
+
+    ``stop(t, eta)``: called at every controller period after the sample is recorded;
+    when it returns True the run ends there (the result holds the samples up to ``t``),
+    e.g. a capability run that has left its footprint.
 
     Parameters
     ----------
@@ -412,6 +418,7 @@ def simulate(
     wind_faults = SensorFaults(scenario.faults, "anemometer")
     thr_faults = ThrusterFaults(scenario.faults)
     j = 0
+    stopped = False
     k_restart = -1 if restart_at is None else round(restart_at / dt)
     wall0 = _time.perf_counter()
     for k in range(n_steps + 1):
@@ -476,7 +483,8 @@ def simulate(
             rec["tau_waves"][j] = env_f.waves_first
             rec["tau_wave_drift"][j] = env_f.waves_second
             rec["eta_wave"][j] = plant.wave_offset
-        if k == n_steps:
+        if k == n_steps or (stop is not None and k % every == 0 and stop(t, eta)):
+            stopped = k < n_steps
             break
         if k % every == 0:
             rec["tau_current"][j] = plant.current_load()
@@ -490,7 +498,7 @@ def simulate(
             rec["tau_thrusters"][j] = tau_thr
             j += 1
     wall = _time.perf_counter() - wall0
-    m = j if j < n_rec and not np.isfinite(rec["t"][j]) else n_rec
+    m = j + 1 if stopped else (j if j < n_rec and not np.isfinite(rec["t"][j]) else n_rec)
     out_rec = {k: v[:m] for k, v in rec.items()}
     return SimResult(
         scenario=scenario,
