@@ -28,7 +28,12 @@ capability:
     footprint_position: {value: 5.0, unit: m, source: "issue 13 default footprint"}
     footprint_heading: {value: 3.0, unit: deg, source: "issue 13 default footprint"}
     wind_fractions: [1.0, 0.85, 0.7, 0.55, 0.4]
-    failure_time: {value: 600.0, unit: s, source: "thruster failure transient: unit lost mid-run"}
+    # Thruster-failure transient: the azimuth fails once the vessel has settled (the end of the
+    # warm-up the hold search uses), then the window in which it must recover.
+    failure_time: {value: 300.0, unit: s, source: "= warmup: the vessel settled in the environment"}
+    transient_window: {value: 300.0, unit: s, source: "failure detection (2 s) + turn and settle: 2-3 DP periods of 1-2 min (recoveries seen: 120-130 s)"}
+    transient_seeds: [1, 2]   # the failure sets the transient, the seed only the sea at that instant; 2 of the 5 for the 10 min budget
+    transient_loss: {value: 20.0, unit: m, source: "single-failure goal of the thruster-failure work (docs/decisions.md): beyond it the run counts as lost and stops"}
     workers: 2
     # The PB200 GPS (3 m) and heading (2 deg) noise alone takes the LQG loop past a 5 m / 3 deg
     # footprint in calm water (exp6: 8.8 m, 3.8 deg), so Level 3 measures the vessel and its

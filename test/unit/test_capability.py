@@ -179,3 +179,49 @@ def test_simulate_stop_ends_the_run_at_the_first_true():
     assert cut.t[-1] == pytest.approx(5.0) and np.all(np.isfinite(cut.t))
     n = cut.t.size
     assert np.array_equal(cut.eta, full.eta[:n]) and full.t.size > n
+
+
+def _spec_copy(tmp_path: Path, old: str, new: str) -> Path:
+    """The rated spec with ``old`` replaced by ``new`` and its file paths made absolute."""
+    text = RATED.read_text()
+    assert old in text
+    text = text.replace(old, new, 1).replace("../", f"{RATED.parent.parent}/")
+    text = text.replace("environments: beaufort", f"environments: {RATED.parent}/beaufort")
+    bad = tmp_path / "bad_spec.yaml"
+    bad.write_text(text)
+    return bad
+
+
+L3_LOSS = "transient_loss: {value: 20.0, unit: m"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        (L3_LOSS, L3_LOSS.replace("20.0", "4.0"),
+         r"level3\.transient_loss: must be larger than footprint_position"),
+        (L3_LOSS, L3_LOSS.replace("20.0", "-20.0"), r"level3\.transient_loss: must be > 0"),
+        ("footprint_position: {value: 5.0, unit: m", "footprint_position: {value: 5.0, unit: furlong",
+         r"level3\.footprint_position: unit 'furlong' is not a length unit"),
+        ("transient_window: {value: 300.0, unit: s", "transient_window: {value: 300.0, unit: m",
+         r"level3\.transient_window: unit 'm' is not a time unit"),
+        ("transient_seeds: [1, 2]", "transient_seeds: [-1]",
+         r"level3\.transient_seeds: must be a non-empty list of non-negative integers"),
+        ("    thrusters: ../thrusters/supply_rated.yaml\n", "", r"files\.thrusters: missing required key"),
+        ("cases: [intact, azimuth_aft_failed,", "cases: [intact, azimuth_stern_failed,",
+         r"capability\.cases: unknown case 'azimuth_stern_failed'; allowed: intact, azimuth_aft_failed"),
+    ],
+)  # fmt: skip
+def test_bad_spec_is_one_line_exit_2(tmp_path, capsys, old, new, match):
+    """Bad capability spec: one line naming the spec file, the key and what is allowed; exit 2."""
+    bad = _spec_copy(tmp_path, old, new)
+    assert main([str(bad), "--out", str(tmp_path / "o"), "--no-level3", "--no-thesis-check"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and str(bad) in err
+    assert __import__("re").search(match, err), err
+
+
+def test_spec_copy_is_valid(tmp_path):
+    """The unchanged copy loads: the bad-spec cases above fail on their edit alone."""
+    spec = load_spec(_spec_copy(tmp_path, "name: supply_rated", "name: supply_rated"))
+    assert spec.level3.transient_loss == 20.0 and spec.level3.transient_seeds == (1, 2)

@@ -85,7 +85,10 @@ class Level3Spec:
     footprint_position: float = 5.0
     footprint_heading: float = math.radians(3.0)
     wind_fractions: tuple[float, ...] = (1.0, 0.85, 0.7, 0.55, 0.4)
-    failure_time: float = 600.0
+    failure_time: float = 300.0
+    transient_window: float = 400.0
+    transient_loss: float = 20.0
+    transient_seeds: tuple[int, ...] | None = None  # None: the same as ``seeds``
     workers: int = 2
     sensor_noise: bool = False
 
@@ -171,8 +174,12 @@ def load_spec(path: str | Path) -> CapabilitySpec:
     l3.reject_unknown(set(Level3Spec.__dataclass_fields__))
     seeds = l3.raw("seeds", [1, 2, 3, 4, 5])
     fracs = l3.raw("wind_fractions", [1.0, 0.85, 0.7, 0.55, 0.4])
-    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0 for s in seeds)):
-        raise l3.error("seeds", "must be a non-empty list of non-negative integers")
+    tseeds = l3.raw("transient_seeds", None)
+    for key, value in (("seeds", seeds), ("transient_seeds", tseeds)):
+        if value is None and key == "transient_seeds":
+            continue
+        if not (isinstance(value, list) and value and all(isinstance(s, int) and s >= 0 for s in value)):
+            raise l3.error(key, "must be a non-empty list of non-negative integers")
     if not (
         isinstance(fracs, list) and fracs and all(isinstance(f, int | float) and 0 < f <= 1 for f in fracs)
     ):
@@ -185,12 +192,17 @@ def load_spec(path: str | Path) -> CapabilitySpec:
         footprint_position=l3.quantity("footprint_position", "length", 5.0, gt=0.0),
         footprint_heading=l3.quantity("footprint_heading", "angle", math.radians(3.0), gt=0.0),
         wind_fractions=tuple(sorted((float(f) for f in fracs), reverse=True)),
-        failure_time=l3.quantity("failure_time", "time", 600.0, gt=0.0),
+        failure_time=l3.quantity("failure_time", "time", 300.0, gt=0.0),
+        transient_window=l3.quantity("transient_window", "time", 400.0, gt=0.0),
+        transient_loss=l3.quantity("transient_loss", "length", 20.0, gt=0.0),
+        transient_seeds=None if tseeds is None else tuple(tseeds),
         workers=l3.integer("workers", 2, min=1, max=64),
         sensor_noise=l3.boolean("sensor_noise", False),
     )
     if level3.warmup >= level3.duration:
         raise l3.error("warmup", "must be shorter than the duration")
+    if level3.transient_loss <= level3.footprint_position:
+        raise l3.error("transient_loss", "must be larger than footprint_position")
     return CapabilitySpec(
         name=sec.string("name", path.stem),
         path=path,
