@@ -169,6 +169,21 @@ def test_polar_plot_skips_a_case_without_rows(tmp_path):
     assert out.stat().st_size > 1000
 
 
+def test_failed_case_scenario_carries_the_thruster_failure(tmp_path):
+    import yaml
+
+    from dp_core.capability.dynamic import _failure, scenario_dict
+    from dp_core.simulate import Scenario
+
+    spec = load_spec(RATED)
+    d = scenario_dict(spec, 0.0, 10.0, 1, faults=[_failure("azimuth_fwd", 0.0)], duration=400.0)
+    path = tmp_path / "f.yaml"
+    path.write_text(yaml.safe_dump(d))
+    sc = Scenario.load(path)
+    (f,) = sc.faults
+    assert f.kind == "thruster_failure" and f.start == 0.0 and sc.duration == 400.0
+
+
 def test_simulate_stop_ends_the_run_at_the_first_true():
     """``simulate(stop=...)``: the capability runs end once they have left the footprint."""
     from dp_core.simulate import Scenario, simulate
@@ -179,6 +194,29 @@ def test_simulate_stop_ends_the_run_at_the_first_true():
     assert cut.t[-1] == pytest.approx(5.0) and np.all(np.isfinite(cut.t))
     n = cut.t.size
     assert np.array_equal(cut.eta, full.eta[:n]) and full.t.size > n
+
+
+def test_transient_counts_a_run_past_the_loss_limit_as_lost():
+    """Footprint 1 mm, loss 2 mm: every seed leaves, is lost, stops early, never recovers."""
+    import dataclasses
+
+    from dp_core.capability.dynamic import transient
+
+    spec = load_spec(RATED)
+    l3 = dataclasses.replace(
+        spec.level3,
+        footprint_position=0.001,
+        transient_loss=0.002,
+        failure_time=150.0,
+        warmup=100.0,
+        transient_window=100.0,
+        transient_seeds=(1,),
+    )
+    spec = dataclasses.replace(spec, level3=l3)
+    r = transient((spec, math.radians(90.0), 5.0, "azimuth_aft"))
+    (s,) = r["seeds"]
+    assert r["lost"] and s["lost"] and s["recovery_position_s"] is None and r["recovery_s"] is None
+    assert s["peak_position_m"] > 0.002
 
 
 def _spec_copy(tmp_path: Path, old: str, new: str) -> Path:
@@ -225,3 +263,28 @@ def test_spec_copy_is_valid(tmp_path):
     """The unchanged copy loads: the bad-spec cases above fail on their edit alone."""
     spec = load_spec(_spec_copy(tmp_path, "name: supply_rated", "name: supply_rated"))
     assert spec.level3.transient_loss == 20.0 and spec.level3.transient_seeds == (1, 2)
+
+
+def test_agreement_paragraph_follows_the_rows():
+    """The Level 1 / Level 3 comparison names the directions from the rows, not a fixed text."""
+    from dp_core.capability.dynamic import _agreement
+    from dp_core.capability.static import Level1Result
+
+    spec = load_spec(RATED)
+
+    def l1(d, v):
+        return Level1Result(d, v, 5, False, (0.0, 0.0, 0.0))
+
+    def l3(v, pos=1.0, head=1.0):
+        return {"wind_speed_m_s": v, "tried": [{"max_position_m": pos, "max_heading_deg": head}]}
+
+    rows1 = {
+        "intact": [l1(0.0, 20.0), l1(90.0, 10.0)],
+        "azimuth_aft_failed": [l1(0.0, 20.0), l1(90.0, 0.0)],
+    }
+    rows3 = {"intact": [l3(20.0), l3(7.0)], "azimuth_aft_failed": [l3(0.0, 6.0, 1.0), l3(0.0, 0.5, 40.0)]}
+    text = "\n".join(_agreement(spec, rows1, rows3))
+    assert "Level 3 holds the Level 1 environment from 0 deg and is below it from the other 1 of 2" in text
+    assert "Level 1 holds from 0 deg, Level 3 from no direction." in text
+    assert "does not from 0 deg (at the lowest fraction: 0 deg 6.0 m, 1.0 deg)" in text
+    assert "on heading alone (position within 5 m) in 1:" in text

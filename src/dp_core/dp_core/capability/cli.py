@@ -1,10 +1,12 @@
 """``dp-capability SPEC.yaml [--out DIR] [--no-level3] [--no-thesis-check]``: capability outputs.
 
 Writes into ``--out`` (default ``results/capability``): ``level1_<case>.png``,
-``level3_<case>.png`` (when Level 3 runs), ``capability.json``::
+``level3_<case>.png`` and ``level3_transient.png`` (when Level 3 runs), ``capability.json``::
 
     {"spec": ..., "level1": {CASE: [{"direction_deg", "wind_speed_m_s", "beaufort",
-     "above_table"}, ...]}, "level3": {CASE: [...]}, "timing": {...}}
+     "above_table"}, ...]}, "level3": {CASE: [...]}, "transient": [{"direction_deg",
+     "thruster", "wind_speed_m_s", "peak_position_m", "peak_heading_deg", "lost",
+     "recovery_position_s", "recovery_s", "seeds"}, ...], "timing": {...}}
 
 and ``report.md``.  Exit status 0, or 2 with one line naming file, key and what is
 allowed on bad input (spec, thruster, vessel or environment file).
@@ -25,7 +27,7 @@ from dp_core.capability.spec import CapabilitySpec, load_spec
 from dp_core.capability.static import Level1Result, level1
 from dp_core.config import ConfigError
 
-__all__ = ["main", "polar_plot", "write_report"]
+__all__ = ["main", "polar_plot", "transient_plot", "write_report"]
 
 
 def polar_plot(
@@ -57,6 +59,42 @@ def polar_plot(
     ax.set_title(title, fontsize=10)
     ax.legend(loc="lower left", bbox_to_anchor=(-0.12, -0.12), fontsize=8)
     fig.text(0.99, 0.01, "radius: limiting 10 m wind speed (Beaufort rings)", ha="right", fontsize=7)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def transient_plot(path: Path, spec: CapabilitySpec, rows: list[dict[str, Any]]) -> None:
+    """Polar plot of the peak excursion after a thruster failure per direction and azimuth."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    loss = spec.level3.transient_loss
+    fig = plt.figure(figsize=(6.4, 6.4))
+    ax = fig.add_subplot(projection="polar")
+    ax.set_theta_zero_location("N")
+    ax.set_theta_direction(-1)
+    for thr in sorted({r["thruster"] for r in rows}):
+        rs = sorted((r for r in rows if r["thruster"] == thr), key=lambda r: r["direction_deg"])
+        d = np.radians([r["direction_deg"] for r in rs])
+        v = np.array([loss if r["lost"] else r["peak_position_m"] for r in rs])
+        (line,) = ax.plot(d, v, marker=".", linestyle="none", label=f"{thr} fails")
+        lost = np.array([r["lost"] for r in rs])
+        if lost.any():
+            ax.plot(d[lost], v[lost], marker="x", linestyle="none", color=line.get_color())
+    ax.plot(np.linspace(0, 2 * np.pi, 181), np.full(181, spec.level3.footprint_position), "k--", lw=0.8,
+            label=f"footprint {spec.level3.footprint_position:g} m")  # fmt: skip
+    ax.set_ylim(0, loss * 1.05)
+    ax.set_title(f"{spec.name}: peak excursion after a thruster failure (x: lost, > {loss:g} m)", fontsize=9)
+    ax.legend(loc="lower left", bbox_to_anchor=(-0.12, -0.12), fontsize=8)
+    fig.text(
+        0.99,
+        0.01,
+        "radius: peak horizontal excursion (m); intact Level 3 environment",
+        ha="right",
+        fontsize=7,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -185,8 +223,13 @@ def run(spec_path: Path, out: Path, level3: bool = True, check: bool = True) -> 
         t0 = time.perf_counter()
         l3, report = run_level3(spec, l1)
         data["timing"]["level3_wall_s"] = time.perf_counter() - t0
+        for k, v in l3.pop("timing")[0].items():
+            data["timing"][f"level3_{k}"] = v
+        data["transient"] = l3.pop("transient")
         data["level3"] = l3
         data["level3_report"] = report
+        if data["transient"]:
+            transient_plot(out / "level3_transient.png", spec, data["transient"])
         for case, rows in l3.items():
             if not rows:
                 continue
