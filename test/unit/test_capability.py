@@ -284,7 +284,7 @@ def test_agreement_paragraph_follows_the_rows():
     }
     rows3 = {"intact": [l3(20.0), l3(7.0)], "azimuth_aft_failed": [l3(0.0, 6.0, 1.0), l3(0.0, 0.5, 40.0)]}
     text = "\n".join(_agreement(spec, rows1, rows3))
-    assert "Level 3 holds the Level 1 environment from 0 deg and is below it from the other 1 of 2" in text
+    assert "Level 3 holds the Level 1 environment from 0 deg and is below it in the other 1 of 2" in text
     assert "Level 1 holds from 0 deg, Level 3 from no direction." in text
     assert "does not from 0 deg (at the lowest fraction: 0 deg 6.0 m, 1.0 deg)" in text
     assert "on heading alone (position within 5 m) in 1:" in text

@@ -324,8 +324,13 @@ def _agreement(spec: CapabilitySpec, l1: dict[str, list[Level1Result]], out: dic
         pairs = list(zip(l1["intact"], out["intact"], strict=True))
         same = [a.direction_deg for a, b in pairs if b["wind_speed_m_s"] >= a.wind_speed_m_s - 1e-6]
         lines.append(
-            f"- intact: Level 3 holds the Level 1 environment from {_dirs(same)} and is below it from "
-            f"the other {len(pairs) - len(same)} of {len(pairs)} directions. The static balance leaves no "
+            (
+                f"- intact: Level 3 holds the Level 1 environment from {_dirs(same)} and is below it in "
+                f"the other {len(pairs) - len(same)} of {len(pairs)} directions."
+                if same
+                else f"- intact: Level 3 is below Level 1 in all {len(pairs)} directions."
+            )
+            + " The static balance leaves no "
             "margin for the slowly varying drift, the gusts and the controller's transient response, which "
             f"take the vessel out of the {fp:g} m / {fh:g} deg footprint before the thrusters run out; "
             "the search steps are fractions of the Level 1 speed, so Level 3 is a lower bound to within "
@@ -492,10 +497,18 @@ def _report(
             rs = [r for r in trans if r["thruster"] == t]
             n_lost = sum(r["lost"] for r in rs)
             n_rec = sum(r["recovery_position_s"] is not None for r in rs)
+            n_both = sum(r["recovery_s"] is not None for r in rs)
             lines.append("")
             lines.append(
                 f"- {t} failed: lost in {n_lost} of {len(rs)} directions, back inside "
-                f"{l3.footprint_position:g} m in {n_rec}."
+                f"{l3.footprint_position:g} m in {n_rec}, inside {l3.footprint_position:g} m and "
+                f"{math.degrees(l3.footprint_heading):g} deg in {n_both}"
+                + (
+                    f"; in {n_rec - n_both} the position comes back but the heading does not (one "
+                    "centreline unit cannot give a sway force without a yaw moment, as in Level 1)."
+                    if n_rec > n_both
+                    else "."
+                )
             )
     lines += [
         "",
