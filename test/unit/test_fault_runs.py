@@ -1,6 +1,7 @@
 """Each fault kind in the batch simulator: applied, and held.
 
-The shipped exp6 cases (config/scenarios/faults/, faults at 500 s), cut to 720 s.
+The shipped exp6 cases (config/scenarios/faults/, faults at 500 s), cut to 720 s (the
+forward-unit failures at their shipped 900 s).
 
 The bounds are the goals of issue 11 for the exp6 fault cases, compared with the
 fault-free run of the same seed where the goal is "no visible effect" (< 1 m more).
@@ -25,15 +26,15 @@ DURATION = 720.0
 
 
 @functools.cache
-def run(case: str) -> dict[str, float]:
+def run(case: str, duration: float = DURATION) -> dict[str, float]:
     """Max horizontal (m) / heading (deg) error from START on, and the largest estimate step,
-    of a shipped fault case (``config/scenarios/faults/exp6_<case>.yaml``) cut to DURATION."""
+    of a shipped fault case (``config/scenarios/faults/exp6_<case>.yaml``) cut to ``duration``."""
     import tempfile
 
     base = FAULTS / f"exp6_{case}.yaml" if case else EXP6
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "case.yaml"
-        p.write_text(f"scenario:\n  base: {base}\n  duration: {{value: {DURATION}, unit: s}}\n")
+        p.write_text(f"scenario:\n  base: {base}\n  duration: {{value: {duration}, unit: s}}\n")
         sc = Scenario.load(p)
         r = simulate(sc)
     e = r.error_ned
@@ -85,6 +86,19 @@ def test_aft_thruster_failure_held_within_20_m_heading_weathervaning():
     print(f"\nthruster_aft_zero: {got}")
     assert got["horizontal"] < 20.0
     assert got["heading"] > 10.0  # not held: weathervaning
+
+
+@pytest.mark.parametrize("mode", ["zero", "stuck"])
+def test_forward_thruster_failure_held_within_20_m_turning_stern_to_weather(mode):
+    """The forward azimuth fails: the aft unit holds position while the vessel turns its
+    stern to the weather at a bounded rate (dp_core.thruster_monitor.SingleUnitStrategy).
+    The shipped length (900 s): the yaw swings after the turn come late; without the
+    strategy's yaw moment these cases went 23 m (zero thrust) and 73 m (stuck) off."""
+    got = run(f"thruster_fwd_{mode}", 900.0)
+    print(f"\nthruster_fwd_{mode}: {got}")
+    assert got["faults"] == 1 and got["start"] == START
+    assert got["horizontal"] < 20.0
+    assert got["heading"] > 90.0  # turned round: stern to the weather (from 045 deg)
 
 
 def test_stuck_azimuth_is_detected_in_the_batch_loop():

@@ -316,20 +316,25 @@ class Allocator:
     def set_failed(self, unit: int | None) -> None:
         """Take ``unit`` out (None: both in).  With one unit the allocation commands the
         failed one to zero thrust and gives the demanded horizontal force (X, Y) to the
-        other, scaled into its thrust circle; the yaw moment is then the remaining unit's
-        lever arm times its side force, not the demand's (dp_core.thruster_monitor)."""
+        other, scaled into its thrust circle (position first); the demanded yaw moment N
+        is then added to the moment of that side force, ``l_x * Y``, with the thrust left
+        in the circle: the unit's side force becomes ``Y + N / l_x``, clipped to the circle
+        (dp_core.thruster_monitor)."""
         if unit not in (None, 0, 1):
             raise ValueError(f"unit must be None, 0 or 1, got {unit!r}")
         self._failed = unit
 
-    def _single(self, X: float, Y: float, hold: list[float] | None) -> tuple[list, list, bool]:
+    def _single(self, X: float, Y: float, N: float, hold: list[float] | None) -> tuple[list, list, bool]:
         j = 1 - self._failed
         k = float(self.params.max_thrust[j])
         ux, uy = X / k, Y / k
         f = math.hypot(ux, uy)
-        saturated = f > 1.0
+        saturated = f > 1.0  # position first: (X, Y) scaled into the thrust circle
         if saturated:
             ux, uy = ux / f, uy / f
+        # N on top of the side force's own moment, from the thrust left over (position first)
+        room = math.sqrt(max(0.0, 1.0 - ux * ux))
+        uy += max(-room - uy, min(room - uy, N / float(self.params.l_x[j]) / k))
         fr, ang = [0.0, 0.0], [0.0, 0.0] if hold is None else list(hold)
         fr[j], ang[j] = self._polar(ux, uy, None if hold is None else hold[j])
         return fr, ang, saturated
@@ -382,7 +387,7 @@ class Allocator:
         else:
             hold = None if current_angle is None else _vector(current_angle, 2, "current_angle")
         if self._failed is not None:
-            fr, ang, saturated = self._single(X, Y, hold)
+            fr, ang, saturated = self._single(X, Y, N, hold)
             if period is not None:
                 return self._rate_aware(tuple(fr), tuple(ang), f0, a0, period, saturated)
             ua = (fr[0] * math.cos(ang[0]), fr[0] * math.sin(ang[0]), fr[1] * math.cos(ang[1]),

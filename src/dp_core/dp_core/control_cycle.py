@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from dp_core.allocation import Allocator
-from dp_core.thruster_monitor import ThrusterMonitor
+from dp_core.thruster_monitor import SingleUnitStrategy, ThrusterMonitor
 
 __all__ = ["ControlCycle", "CycleOutput"]
 
@@ -90,6 +90,7 @@ class ControlCycle:
             period = getattr(getattr(controller, "estimator", None), "dt", None)
         self.period = None if period is None else float(period)
         self.monitor = ThrusterMonitor()  # failed-azimuth detection (dp_core.thruster_monitor)
+        self.single_unit = SingleUnitStrategy()  # yaw moment with one unit left (same module)
         self.failure_message = ""
         self._max_thrust = np.asarray(allocator.params.max_thrust, dtype=float)
         self._setpoint: np.ndarray | None = None
@@ -169,6 +170,7 @@ class ControlCycle:
             for i in self.monitor.update(self.period, alloc_.predicted_state, thruster_state):
                 if alloc_.failed is None:
                     alloc_.set_failed(i)
+                    ctrl.release_heading()
                     name = ("azimuth_aft", "azimuth_fwd")[i]
                     self.failure_message = (
                         f"{name} failed ({self.monitor.reason[i]}): holding position on the other "
@@ -180,13 +182,21 @@ class ControlCycle:
             eta_hat, _ = ctrl.estimate
             sp = self.setpoint if self.setpoint is not None else eta_hat
             setpoint = np.array([sp[0], sp[1], eta_hat[2]])
+        if ctrl.initialised and self.period is not None and wind is not None:
+            # the weather direction, the single-unit strategy's heading target
+            self.single_unit.update(self.period, float(ctrl.estimate[0][2]), float(wind.angle))
         tau_d = ctrl.step(gps, gyro, setpoint, wind)
         if not ctrl.initialised:
             return None
+        tau_a = tau_d
+        if alloc_.failed is not None:  # the remaining unit's yaw moment (dp_core.thruster_monitor)
+            eta_hat, nu_hat = ctrl.estimate
+            n = self.single_unit.yaw_moment(float(eta_hat[2]), float(nu_hat[2]), 1 - alloc_.failed)
+            tau_a = np.array([tau_d[0], tau_d[1], n])
         if self.period is not None:
-            alloc = self.allocator.allocate(tau_d, period=self.period)
+            alloc = self.allocator.allocate(tau_a, period=self.period)
         else:
-            alloc = self.allocator.allocate(tau_d, self.last_angle)
+            alloc = self.allocator.allocate(tau_a, self.last_angle)
         saturated = bool(alloc.saturated)
         ctrl.report_applied(alloc.tau, saturated)
         self.last_angle = np.asarray(alloc.angle, dtype=float)

@@ -391,4 +391,12 @@ class LQGController(ObserverController):
         dz = self._Iz @ xu
         if self._saturated and self.params.anti_windup:
             conditional_integration(dz, self._WG, self._tau_d - self._tau_applied)
+        if self._free_heading:
+            dz[2] = 0.0
         self._z += dz
+
+    def _turn_integral(self, dpsi: float) -> None:
+        # body-frame integral: a NED-fixed vector seen from a frame turned by dpsi
+        c, s = math.cos(dpsi), math.sin(dpsi)
+        z0, z1 = float(self._z[0]), float(self._z[1])
+        self._z[0], self._z[1] = c * z0 + s * z1, -s * z0 + c * z1

@@ -223,7 +223,29 @@ class ObserverController:
         self._lp_on = False
         self._hold: np.ndarray | None = None  # first estimate, the set point until one is given
         self._takeover: np.ndarray | None = None  # take_over: thrust to start from (bumpless)
+        self._free_heading = False  # release_heading: the heading weathervanes (one azimuth left)
+        self._psi_prev: float | None = None  # heading estimate of the previous law (free heading)
         self._design(params)
+
+    def release_heading(self) -> None:
+        """Stop controlling the heading for good (a failed azimuth, dp_core.thruster_monitor).
+
+        From the next period the law's heading reference is the heading estimate and its
+        rate zero (no heading error, the yaw rate damped), the yaw integral is frozen and
+        the position integral is kept fixed in NED as the vessel turns
+        (:meth:`_turn_integral`): a body-frame integral that held the environment's load
+        at the old heading would push with it, not against it, after a large turn.
+        """
+        self._free_heading = True
+
+    @property
+    def heading_released(self) -> bool:
+        """True after :meth:`release_heading`."""
+        return self._free_heading
+
+    def _turn_integral(self, dpsi: float) -> None:
+        """Keep the integral state fixed in NED over a heading change ``dpsi`` (rad): a
+        subclass with a body-frame integral (the LQG's) turns it; a NED integral needs nothing."""
 
     def take_over(self, tau_thrusters: Any) -> None:
         """Start bumplessly on a vessel already on station (a restart after a crash).
@@ -379,6 +401,11 @@ class ObserverController:
         else:
             ref = self._reference.step((est._n, est._e, est._psi), (nd, ed, psid))
             nd, ed, psid, vn, ve, rd = ref[0:6].tolist()
+        if self._free_heading:
+            psid, rd = est._psi, 0.0
+            if self._psi_prev is not None:
+                self._turn_integral(_wrap(est._psi - self._psi_prev))
+            self._psi_prev = est._psi
         tau = self._law(nd, ed, psid, vn, ve, rd)
         if self._lp_on:
             lp = self._tau_lp

@@ -301,4 +301,6 @@ class PIDController(ObserverController):
             c, s = math.cos(psi), math.sin(psi)
             Rt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
             conditional_integration(dz, self._Minv @ (-self._gains.Ki @ Rt), self._tau_d - self._tau_applied)
+        if self._free_heading:
+            dz[2] = 0.0
         self._z += dz
