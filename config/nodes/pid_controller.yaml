@@ -8,6 +8,7 @@
     use_sim_time: true
     sensor_timeout_s: 2.0      # s: WARN while the newest GPS or gyro reading is older (outage age on /diagnostics)
     sensor_error_s: 30.0       # s: ERROR once the outage is older than this (docs/ros-tooling.md)
+    freeze_samples: 3          # identical consecutive fixes/headings = frozen sensor, rejected (0 = off; read-only)
     takeover: true             # started on pushing thrusters (a restart): start from their state, bumplessly
     max_stamp_lead_s: 2.0      # s: drop readings stamped further ahead of the node's sim time
     max_stamp_age_s: 2.0       # s: drop readings stamped longer before it (docs/decisions.md 2026-12-20)

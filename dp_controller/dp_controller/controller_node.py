@@ -71,6 +71,7 @@ from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
 from dp_core.control_cycle import ControlCycle
 from dp_core.feedforward import WindFeedForwardParams
+from dp_core.gating import FREEZE_SAMPLES_NOISY, GateParams, ReferenceGate
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel, load_vessel
@@ -251,6 +252,15 @@ class ControllerNode(Node, ABC):
                 "state (/dp/thrusters/state), bumplessly, instead of from zero thrust",
                 read_only=True,
             ),
+            ParamSpec(
+                "freeze_samples",
+                FREEZE_SAMPLES_NOISY,
+                "identical consecutive GPS fixes (or headings) taken as a frozen sensor output and "
+                "rejected until the reading changes (0 = off, for noise-free sensors that repeat "
+                "readings legitimately; else >= 2); dp_core.gating",
+                range=(0, 1000),
+                read_only=True,
+            ),
             *stamp_specs("sensor reading or thruster state"),
             ParamSpec(
                 "anemometer_frame_id",
@@ -269,6 +279,9 @@ class ControllerNode(Node, ABC):
         try:
             params = self.params_from_values(self.values)
             self.controller = self.make_controller(self._M, self._D, params)
+            if self.controller.estimator.gate is not None:
+                gate = GateParams(freeze_samples=int(self.values["freeze_samples"]))
+                self.controller.estimator.gate = ReferenceGate(gate)
         except (ValueError, ArithmeticError) as exc:
             raise StartupError(f"{self.get_name()}: controller design failed: {exc}") from None
         self.params = params

@@ -39,6 +39,7 @@ import numpy as np
 
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
+from dp_core.gating import freeze_samples_for
 from dp_core.paths import config_path
 from dp_core.sensors import sensor_seed
 from dp_core.simulate import Scenario
@@ -49,6 +50,9 @@ __all__ = ["GraphRun", "run_graph"]
 # Only the recorder is niced: a niced GPS delivered its fixes 0.2 s of sim time late at
 # rtf 20, and its first fix up to 17 s late, on the saturated 2-core machine.
 RECORDER_NICENESS = 5
+# Wall seconds the plant holds sim time for a restarted controller's first command
+# (``restart_controller_at``): above a controller's start-up on the loaded 2-core machine.
+RESTART_WAIT_S = 15.0
 NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "anemometer", "disturbances")
 
 
@@ -81,11 +85,13 @@ class GraphRun:
         """Sim time without commands around the controller restart (nan without one)."""
         if self.restarted_at is None:
             return math.nan
-        t = np.asarray(self.command_stamps)
-        before, after = t[t <= self.restarted_at], t[t > self.restarted_at]
-        if before.size == 0 or after.size == 0:
+        # the largest gap between consecutive commands from just before the kill on (the
+        # old controller's last commands may carry stamps past the monitor's kill time)
+        t = np.sort(np.asarray(self.command_stamps))
+        t = t[t >= self.restarted_at - 1.0]
+        if t.size < 2 or t[-1] <= self.restarted_at:
             return math.inf
-        return float(after.min() - before.max())
+        return float(np.diff(t).max())
 
     def latencies_ms(self) -> np.ndarray:
         """Gyro publication -> command latency (ms) for every command with a matching gyro stamp."""
@@ -134,6 +140,8 @@ def node_arguments(sc: Scenario, controller: str = "lqg") -> dict[str, tuple[str
         *_p("vessel_file", f["vessel"]),
         *_p("thrusters_file", f["thrusters"]),
         *_p("sensors_file", f["sensors"]),
+        # the batch simulator's rule (dp_core.simulate.build): freeze detection with noise
+        *_p("freeze_samples", freeze_samples_for(sc.sensor_noise)),
     ]
     if controller == "lqg":
         ctrl_args += _p("controller_file", f["controller"])
@@ -236,7 +244,9 @@ def run_graph(
     restart_controller_at : float, optional
         Sim time at which the controller process is killed (SIGKILL to its process group,
         as a crash) and started again with the same arguments: the restart transient of
-        issue 11.  The sim time without commands meanwhile is
+        issue 11.  The plant holds sim time for the new process's first command, up to
+        ``RESTART_WAIT_S`` of wall time (its ``command_wait_timeout_s``), as a real
+        controller restarts in seconds; the sim time without commands that remains is
         :meth:`GraphRun.command_outage_s` (the plant holds the last command for its
         ``command_timeout_s``, then ramps the thrusters to zero).
     """
@@ -372,6 +382,10 @@ def run_graph(
                     "wait_for_odom_subscribers",
                     len(TOPICS.odom.receivers) + 1 + (foxglove_port is not None),
                 ),
+                # A restarted controller takes seconds of wall time to start: the plant holds
+                # sim time for it (as for any late command) instead of letting tens of sim
+                # seconds pass at the run's rtf without a controller.
+                *(() if restart_controller_at is None else _p("command_wait_timeout_s", RESTART_WAIT_S)),
             ],
         )
         if on_start is not None:

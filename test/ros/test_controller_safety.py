@@ -20,6 +20,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from test_node_params import _fix, _heading, _lqg
 
+from dp_core.gating import freeze_samples_for
 from dp_core.thruster_monitor import MonitorParams
 from dp_core.thrusters import AzimuthThrusters
 from dp_interfaces import convert
@@ -265,6 +266,32 @@ def test_gate_counters_count_a_rejected_fix(node) -> None:
     node.subs["gps"].callback(convert.navsatfix_msg(*node.frame.to_geodetic(500.0, 0.0, 0.0), 3.0, 3.0, 5.0))
     feed.step(5.0, gps=False)
     assert _values(node.diagnostics.status())["gps_rejected"] == "1"
+
+
+def test_frozen_gps_is_rejected_by_default(context) -> None:
+    """The node's default (freeze_samples 3, the batch's rule for noisy sensors): the exact
+    fixes of this feed repeat, so from the third identical fix on they are rejected."""
+    n = _lqg(context, [Parameter("freeze_samples", value=3)])
+    try:
+        assert n.get_parameter("freeze_samples").value == 3
+        feed = Feed(n)
+        for t in _instants(0.0, 5.0):
+            feed.step(t)
+        assert int(_values(n.diagnostics.status())["gps_frozen"]) >= 2
+    finally:
+        n.destroy_node()
+
+
+def test_freeze_samples_default_is_the_noisy_rule(context) -> None:
+    from test_node_params import _files
+
+    from dp_controller.lqg_controller import LqgControllerNode
+
+    n = LqgControllerNode(context=context, parameter_overrides=_files())
+    try:
+        assert n.get_parameter("freeze_samples").value == freeze_samples_for(True) == 3
+    finally:
+        n.destroy_node()
 
 
 # -- failed azimuth -----------------------------------------------------------------------

@@ -56,7 +56,9 @@ def _lqg_one_fix() -> str:
 
 
 def _lqg(context, extra: list[Parameter] = ()) -> LqgControllerNode:
-    params = [*_files(), Parameter("controller_file", value=_lqg_one_fix()), *extra]
+    # the tests feed exact, noise-free readings: freeze detection off unless a test sets it
+    freeze = [] if any(p.name == "freeze_samples" for p in extra) else [Parameter("freeze_samples", value=0)]
+    params = [*_files(), Parameter("controller_file", value=_lqg_one_fix()), *freeze, *extra]
     return LqgControllerNode(context=context, parameter_overrides=params)
 
 

@@ -22,8 +22,9 @@ The Kalman estimator (:class:`dp_core.estimator.KalmanEstimator`) asks its
   consecutive readings identical to the bit mean a frozen output: they are rejected
   (counted) until the reading changes.  Off by default (0): a sensor without noise
   (the noise-free thesis experiments, unit tests feeding exact readings) repeats a
-  reading legitimately; the batch simulator switches it on (3) when the scenario's
-  sensors are noisy (``dp_core.simulate.build``).
+  reading legitimately; :func:`freeze_samples_for` is the rule both the batch
+  simulator (``dp_core.simulate.build``) and the node graph (the controllers'
+  ``freeze_samples`` parameter) apply: 3 when the scenario's sensors are noisy, else off.
 * **Bounded re-acquisition.**  After an outage the covariance has grown, and the first
   fix would move the estimate by the whole drift in one step.  The corrections of
   one control cycle (GPS, heading and rate of turn, each of which moves the position
@@ -46,7 +47,21 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["GateParams", "ReferenceGate"]
+__all__ = ["FREEZE_SAMPLES_NOISY", "GateParams", "ReferenceGate", "freeze_samples_for"]
+
+#: Identical consecutive readings taken as a frozen output when the sensors are noisy.
+FREEZE_SAMPLES_NOISY = 3
+
+
+def freeze_samples_for(sensor_noise: bool) -> int:
+    """``freeze_samples`` for a loop whose sensors are noisy (FREEZE_SAMPLES_NOISY) or not (0).
+
+    A noisy sensor never repeats a reading to the bit; a noise-free one (the thesis's
+    noise-free experiments) does so legitimately, so the detector is off there.
+    """
+    if not isinstance(sensor_noise, bool):
+        raise ValueError(f"sensor_noise must be a bool, got {sensor_noise!r}")
+    return FREEZE_SAMPLES_NOISY if sensor_noise else 0
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,7 @@ from dp_core.control_cycle import ControlCycle
 from dp_core.environment import Environment
 from dp_core.faults import Fault, SensorFaults, ThrusterFaults, parse_faults
 from dp_core.frames import wrap_angle
-from dp_core.gating import GateParams, ReferenceGate
+from dp_core.gating import GateParams, ReferenceGate, freeze_samples_for
 from dp_core.plant import PLANTS, PlantLoads, make_plant, make_wave_motion
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors, sensor_seed
 from dp_core.thrusters import load_thrusters
@@ -309,9 +309,9 @@ def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
     )
     _, make_controller = controller_table()[scenario.controller_type]
     controller = make_controller(plant.vessel.M, plant.vessel.D, cp, vp)
-    if scenario.sensor_noise and controller.estimator.gate is not None:
-        # noisy sensors never repeat a reading to the bit: 3 repeats mean a frozen output
-        controller.estimator.gate = ReferenceGate(GateParams(freeze_samples=3))
+    if controller.estimator.gate is not None:  # the graph's controllers apply the same rule
+        gate = GateParams(freeze_samples=freeze_samples_for(scenario.sensor_noise))
+        controller.estimator.gate = ReferenceGate(gate)
     return {
         "vessel_params": vp,
         "plant": plant,
