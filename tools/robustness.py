@@ -517,9 +517,11 @@ def write_report(data: dict, out_md: Path) -> None:
             "Graph rows: the same files in the node graph (one OS process per node), the "
             "fault-free reference a graph run of the same seed; 'controller_restart_takeover' "
             "is a SIGKILL of the controller process at 500 s and a new one started with the same "
-            "arguments, which takes over from `/dp/thrusters/state`; meanwhile the plant holds the "
-            "last command for its command timeout, then ramps the thrusters down. Achieved "
-            "real-time factor and wall time per run:",
+            "arguments, which takes over from `/dp/thrusters/state`; the plant holds sim time "
+            "for the new process's first command (up to 15 s of wall time, as a real controller "
+            "restarts in seconds, not in the tens of sim seconds its start-up takes at rtf 10), "
+            "and holds the last command for its command timeout meanwhile. Achieved real-time "
+            "factor and wall time per run:",
             "",
         ]
         for r in graph:
