@@ -1,6 +1,6 @@
 """Faults in the node graph, from the same scenario file as the batch simulator.
 
-One graph run of ``data/exp6_fault_sequence.yaml`` (exp6 seed 6, 540 s at rtf 10): a
+One graph run of ``data/exp6_fault_sequence.yaml`` (exp6 seed 6, 540 s at rtf 5): a
 one-sample 180 deg heading spike at 250 s, a 60 s gyro dropout from 300 s, the aft azimuth
 failing at 420 s. The sensor nodes and the plant apply the faults from the file; the
 controller sees only the topics. Bounds are the goals of issue 11: the spike rejected
@@ -26,7 +26,11 @@ from dp_vessel_sim.graph import run_graph
 pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parent / "data" / "exp6_fault_sequence.yaml"
-RTF = 10.0
+# rtf 5, not 10: out of lock-step with the plant (a loaded machine) the controller
+# re-anchors the allocation's prediction to the thruster state, which restarts the
+# failure monitor's timer (docs/decisions.md, 2026-12-20); at rtf 5 the lock-step margin
+# is 40 ms of wall time instead of 20.
+RTF = 5.0
 SPIKE, GYRO_START, GYRO_END, FAILURE = 250.0, 300.0, 360.0, 420.0
 CONTROLLER = "lqg_controller"
 
