@@ -205,6 +205,28 @@ def _specs() -> list[ParamSpec]:
     ]
 
 
+class _LateInputWait:
+    """One kind of late input the plant holds sim time for: from the first late step, for
+    up to a wall-clock timeout per episode (counted on ``/diagnostics`` under ``label``)."""
+
+    def __init__(self, diagnostics: Any, label: str) -> None:
+        self._diagnostics, self._label = diagnostics, label
+        self._since: float | None = None  # wall time the current episode began
+        self.count = 0
+
+    def hold(self, late: bool, timeout: float) -> bool:
+        """True while sim time must be held (``late``, and the episode not yet timed out)."""
+        if not late:
+            self._since = None
+            return False
+        now = time.monotonic()
+        if self._since is None:
+            self._since = now
+            self.count += 1
+            self._diagnostics.set_value(self._label, self.count)
+        return now - self._since <= timeout
+
+
 class VesselPlant(Node):
     """The plant node (name ``vessel_plant``); see the module docstring."""
 
@@ -257,17 +279,15 @@ class VesselPlant(Node):
         self.cmd_stamp = -math.inf  # header stamp of the newest command (sim s)
         self.max_command_lag = p["max_command_lag_s"]
         self.command_wait_timeout = p["command_wait_timeout_s"]
-        self._waiting_since: float | None = None  # wall time the current wait began
-        self.command_waits = 0
         self.max_disturbance_lag = p["max_disturbance_lag_s"]
-        self._wrench_waiting_since: float | None = None
-        self.disturbance_waits = 0
         self.clipped = 0  # commands with a thrust above the maximum by rounding only, clipped
         self.commands_rejected = 0  # outside the physical limits: dropped, previous one kept
         self.wrench = {name: np.zeros(3) for name in (*DISTURBANCES, WAVES)}
         self.wrench_time = dict.fromkeys((*DISTURBANCES, WAVES), -math.inf)
 
         self.diagnostics = Diagnostics(self, "plant")
+        self._command_wait = _LateInputWait(self.diagnostics, "waits for a late command")
+        self._disturbance_wait = _LateInputWait(self.diagnostics, "waits for a late disturbance wrench")
         self.follow_clock = p["follow_clock"]
         self._clock_k: int | None = None  # step of the newest /clock followed
         self._joined = False  # the follower has jumped to the clock's time
@@ -399,32 +419,32 @@ class VesselPlant(Node):
 
     def _wait_for_command(self) -> bool:
         """True while sim time must be held for a late controller (see the module docstring)."""
-        if self.max_command_lag == 0.0 or self.cmd_stamp == -math.inf:
-            return False
-        if self.t - self.cmd_stamp <= self.max_command_lag + 1e-9:
-            self._waiting_since = None
-            return False
-        now = time.monotonic()
-        if self._waiting_since is None:
-            self._waiting_since = now
-            self.command_waits += 1
-            self.diagnostics.set_value("waits for a late command", self.command_waits)
-        return now - self._waiting_since <= self.command_wait_timeout
+        late = (
+            self.max_command_lag > 0.0
+            and self.cmd_stamp > -math.inf
+            and self.t - self.cmd_stamp > self.max_command_lag + 1e-9
+        )
+        return self._command_wait.hold(late, self.command_wait_timeout)
 
     def _wait_for_disturbances(self) -> bool:
         """True while sim time must be held for a late disturbance wrench (as for commands)."""
         received = [t for t in self.wrench_time.values() if t > -math.inf]
-        if self.max_disturbance_lag == 0.0 or not received:
-            return False
-        if self.t - min(received) <= self.max_disturbance_lag + 1e-9:
-            self._wrench_waiting_since = None
-            return False
-        now = time.monotonic()
-        if self._wrench_waiting_since is None:
-            self._wrench_waiting_since = now
-            self.disturbance_waits += 1
-            self.diagnostics.set_value("waits for a late disturbance wrench", self.disturbance_waits)
-        return now - self._wrench_waiting_since <= self.command_wait_timeout
+        late = (
+            self.max_disturbance_lag > 0.0
+            and bool(received)
+            and self.t - min(received) > self.max_disturbance_lag + 1e-9
+        )
+        return self._disturbance_wait.hold(late, self.command_wait_timeout)
+
+    @property
+    def command_waits(self) -> int:
+        """Waits for a late command so far."""
+        return self._command_wait.count
+
+    @property
+    def disturbance_waits(self) -> int:
+        """Waits for a late disturbance wrench so far."""
+        return self._disturbance_wait.count
 
     def _on_tick(self) -> None:
         if self.finished:
