@@ -254,6 +254,19 @@ def test_current_load_equivalence(params, model_cls):
     np.testing.assert_array_equal(model.current_load(eta, nu, (0.0, 0.0)), np.zeros(3))
 
 
+@pytest.mark.parametrize("model_cls", [Vessel, LinearVessel])
+@pytest.mark.parametrize("damping", ["relative", "absolute"])
+def test_current_load_kernel_matches_reference(params, model_cls, damping):
+    model = model_cls(dataclasses.replace(params, linear_damping=damping))
+    rng = np.random.default_rng(7)
+    for _ in range(30):
+        eta = rng.normal(size=3) * [50.0, 50.0, 2.0]
+        nu = rng.normal(size=3) * [1.0, 0.5, 0.02]
+        cur = tuple(rng.normal(size=2))
+        ref = model.current_load_reference(eta, nu, cur)
+        np.testing.assert_allclose(model.current_load(eta, nu, cur), ref, rtol=1e-12, atol=1e-9)
+
+
 # -- linear model ---------------------------------------------------------------------
 def test_linear_vessel_eq28(params):
     lin = LinearVessel(params)

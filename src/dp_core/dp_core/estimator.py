@@ -48,6 +48,7 @@ from scipy.signal import cont2discrete
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.gating import ReferenceGate
+from dp_core.kalman_update import fuse, gain1, gain2, predicted, propagate, symmetrise
 
 __all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "estimator_section", "linear_model"]
 
@@ -444,16 +445,25 @@ class KalmanEstimator:
         self._Fs = np.hstack([Phi[:, 3:n], Gam])  # acts on [nu, a_b, xi, tau]
         self._F = Phi.copy()
         self._F[:3, :3] = np.eye(3)
-        self._Ft = self._F.T.copy()
+        self._work, self._new = np.zeros((n, n)), np.zeros(n)
         self._sig2 = (float(params.sigma[0]) ** 2, float(params.sigma[1]) ** 2, float(params.sigma[2]) ** 2)
         # rate of turn: r plus the WF yaw rate d/dt xi2 = -w0^2 xi1 - 2 zeta w0 xi2 (noise-free part)
         h = np.zeros(n)
         h[5] = 1.0
         if wave is not None:
             h[9:] = A_w[5]
-        self._rate_idx = np.flatnonzero(h)  # 1 or 3 states: index the few columns, not all of P
-        self._rate_sidx = self._rate_idx - 3  # the same states in s (x = [p (3), s])
-        self._rate_hv = h[self._rate_idx]
+        # measurement rows in x = [p, nu, a_b, xi] and work arrays of dp_core.kalman_update
+        self._H_gps = np.zeros((2, n))
+        self._H_gps[0, 0] = self._H_gps[1, 1] = 1.0
+        self._H_heading = np.zeros((1, n))
+        self._H_heading[0, 2] = 1.0
+        if wave is not None:  # y = p + eta_w: the WF position states xi2 (9 + 3 .. 9 + 5)
+            self._H_gps[0, 12] = self._H_gps[1, 13] = 1.0
+            self._H_heading[0, 14] = 1.0
+        self._H_rate = h[None, :].copy()
+        self._PHt2, self._K2 = np.zeros((n, 2)), np.zeros((n, 2))
+        self._PHt1, self._K1 = np.zeros((n, 1)), np.zeros(n)
+        self._dx = np.zeros(n)
         self._frame = 0.0
 
     def redesign(self, params: EstimatorParams, dt: float | None = None) -> None:
@@ -506,17 +516,12 @@ class KalmanEstimator:
         s = self._s
         n = self._n_states
         s[n - 3 :] = tau
-        new = self._Fs @ s  # body-aligned displacement, new nu, new a_b, new xi
+        # new = Fs s: body-aligned displacement, new nu, new a_b, new xi; the frame
+        # rotation of the covariance since the last step folded into F = Phi J
+        da = self._psi - self._frame
+        new = self._new
+        propagate(self._F, math.cos(da), math.sin(da), self._P, self.Qd, self._work, self._Fs, s, new)
         dn, de, dpsi = new[0:3].tolist()
-        # frame rotation of the covariance since the last step folded into F = Phi J
-        c, sn = math.cos(self._psi - self._frame), math.sin(self._psi - self._frame)
-        F, Ft = self._F, self._Ft
-        F[0, 0] = F[1, 1] = Ft[0, 0] = Ft[1, 1] = c
-        F[0, 1] = Ft[1, 0] = sn
-        F[1, 0] = Ft[0, 1] = -sn
-        P = F @ self._P @ Ft
-        P += self.Qd
-        self._P = P
         self.time += self.dt
         if self.gate is not None:
             self.gate.new_cycle()
@@ -554,74 +559,52 @@ class KalmanEstimator:
             return
         if xy is None and psi is None and rate is None:
             return
-        P = self._P
+        P = self._P  # updated in place (dp_core.kalman_update)
+        gate = self.gate
+        dx = self._dx
         if xy is not None:
             c, sn = math.cos(self._frame), math.sin(self._frame)
             inn_n, inn_e = xy[0] - self._n, xy[1] - self._e
             i0, i1 = c * inn_n + sn * inn_e, -sn * inn_n + c * inn_e
-            if self._nw:
-                # y = p + eta_w: H has ones at p and at the WF position state xi2
+            if self._nw:  # y = p + eta_w
                 i0 -= self._s[9]
                 i1 -= self._s[10]
-                PHt = P[:, 0:2] + P[:, 12:14]
-                HPHt = PHt[0:2] + PHt[12:14]
-            else:
-                PHt = P[:, 0:2]
-                HPHt = PHt[0:2]
             s2n, s2e, _ = self._sig2
             r00 = c * c * s2n + sn * sn * s2e
             r11 = sn * sn * s2n + c * c * s2e
             r01 = c * sn * (s2e - s2n)
-            a, b, d = HPHt[0, 0] + r00, HPHt[0, 1] + r01, HPHt[1, 1] + r11
-            det = a * d - b * b
-            Sinv = np.array([[d, -b], [-b, a]]) / det
-            gate = self.gate
+            PHt, K = self._PHt2, self._K2
+            d2 = gain2(P, self._H_gps, r00, r01, r11, i0, i1, PHt, K, dx)
             # dp_core.gating: frozen output, Mahalanobis gate (d2 = i' S^-1 i), bounded step
-            if gate is None or (
-                not gate.frozen("gps", xy)
-                and gate.accept("gps", (d * i0 * i0 - 2.0 * b * i0 * i1 + a * i1 * i1) / det, self.time)
-            ):
-                K = PHt @ Sinv
-                dx = K @ np.array([i0, i1])
+            if gate is None or (not gate.frozen("gps", xy) and gate.accept("gps", d2, self.time)):
                 k = 1.0 if gate is None else gate.step_scale("gps", math.hypot(dx[0], dx[1]))
-                P = P - (K @ PHt.T if k == 1.0 else k * (2.0 - k) * (K @ PHt.T))
-                self._apply(dx if k == 1.0 else k * dx, c, sn)
+                self._move(fuse(P, K, PHt, self._s, dx, k), c, sn)
         if psi is not None:
             if self._nw:
                 inn = _wrap(psi - self._psi - self._s[11])
-                Ph = P[:, 2] + P[:, 14]
-                S = Ph[2] + Ph[14] + self._sig2[2]
             else:
                 inn = _wrap(psi - self._psi)
-                Ph = P[:, 2]
-                S = Ph[2] + self._sig2[2]
-            gate = self.gate
-            if gate is None or (
-                not gate.frozen("heading", (psi,)) and gate.accept("heading", inn * inn / S, self.time)
-            ):
-                K = Ph / S
+            PHt, K = self._PHt1, self._K1
+            d2 = gain1(P, self._H_heading, self._sig2[2], inn, PHt, K, dx)
+            if gate is None or (not gate.frozen("heading", (psi,)) and gate.accept("heading", d2, self.time)):
                 k = 1.0
                 if gate is not None:  # bounded in heading and in the position it moves too
                     k = min(
-                        gate.step_scale("heading", abs(K[2] * inn)),
-                        gate.step_scale("gps", abs(inn) * math.hypot(K[0], K[1])),
+                        gate.step_scale("heading", abs(dx[2])),
+                        gate.step_scale("gps", math.hypot(dx[0], dx[1])),
                     )
-                P = P - (np.outer(K, Ph) if k == 1.0 else k * (2.0 - k) * np.outer(K, Ph))
-                self._apply(k * K * inn, math.cos(self._frame), math.sin(self._frame))
+                self._move(fuse(P, K, PHt, self._s, dx, k), math.cos(self._frame), math.sin(self._frame))
         if rate is not None and self.params.rate_sigma is not None:
-            idx, hv = self._rate_idx, self._rate_hv
-            inn = rate - float(hv @ self._s[self._rate_sidx])
-            Ph = P[:, idx] @ hv
-            K = Ph / (hv @ Ph[idx] + self.params.rate_sigma**2)
-            gate = self.gate
-            k = 1.0 if gate is None else gate.step_scale("gps", abs(inn) * math.hypot(K[0], K[1]))
-            P = P - (np.outer(K, Ph) if k == 1.0 else k * (2.0 - k) * np.outer(K, Ph))
-            self._apply(k * K * inn, math.cos(self._frame), math.sin(self._frame))
-        self._P = 0.5 * (P + P.T)
+            inn = rate - predicted(self._H_rate, self._s)
+            PHt, K = self._PHt1, self._K1
+            gain1(P, self._H_rate, self.params.rate_sigma**2, inn, PHt, K, dx)
+            k = 1.0 if gate is None else gate.step_scale("gps", math.hypot(dx[0], dx[1]))
+            self._move(fuse(P, K, PHt, self._s, dx, k), math.cos(self._frame), math.sin(self._frame))
+        symmetrise(P)
 
-    def _apply(self, dx: np.ndarray, c: float, sn: float) -> None:
-        d0, d1, d2 = dx[0:3].tolist()
+    def _move(self, d: tuple[float, float, float], c: float, sn: float) -> None:
+        """Add a heading-aligned correction ``d`` (north, east, heading) to eta_hat in NED."""
+        d0, d1, d2 = d
         self._n += c * d0 - sn * d1
         self._e += sn * d0 + c * d1
         self._psi = _wrap(self._psi + d2)
-        self._s[0 : self._n_states - 3] += dx[3:]

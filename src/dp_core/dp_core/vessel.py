@@ -396,7 +396,35 @@ def _make_fast_step(
     def step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve):
         return _rk4_step(x, y, psi, u, v, r, tx, ty, tn, dt, vn, ve, coef)
 
+    step.coef = coef
     return step
+
+
+@jit
+def _resistance(ul, vl, r, ur, vr, k):
+    """``D [ul, vl, r] + d(ur, vr)`` on floats (eq. 13-17; ``k`` as in :func:`_deriv`).
+
+    ``d = [kx ur|ur|, ky vr|vr|, 2 kn ur vr]``: :meth:`Vessel.crossflow_drag` with
+    ``V_r^2 cos(g)|cos(g)| = ur|ur|`` and ``V_r^2 sin(2 g) = 2 ur vr``.
+    """
+    return (
+        (k[15] * ul + k[16] * vl + k[17] * r) + k[24] * ur * abs(ur),
+        (k[18] * ul + k[19] * vl + k[20] * r) + k[25] * vr * abs(vr),
+        (k[21] * ul + k[22] * vl + k[23] * r) + k[26] * ur * vr,
+    )
+
+
+@jit
+def _current_load(psi, u, v, r, vn, ve, k):
+    """:meth:`Vessel.current_load` on floats: resistance at ``nu`` minus that at ``nu_r``."""
+    c = math.cos(psi)
+    s = math.sin(psi)
+    ur = u - (c * vn + s * ve)
+    vr = v - (c * ve - s * vn)
+    ul, vl = (u, v) if k[27] != 0.0 else (ur, vr)
+    x0, y0, n0 = _resistance(u, v, r, u, v, k)
+    x1, y1, n1 = _resistance(ul, vl, r, ur, vr, k)
+    return x0 - x1, y0 - y1, n0 - n1
 
 
 @jit
@@ -416,9 +444,10 @@ def _deriv(psi, u, v, r, tx, ty, tn, vn, ve, k):
         ul, vl = ur, vr
     a1 = k[0] * u + k[1] * v + k[2] * r  # C(nu) nu = [-a2 r, a1 r, a2 u - a1 v]   (eq. 12)
     a2 = k[3] * u + k[4] * v + k[5] * r
-    fx = tx + a2 * r - (k[15] * ul + k[16] * vl + k[17] * r) - k[24] * ur * abs(ur)
-    fy = ty - a1 * r - (k[18] * ul + k[19] * vl + k[20] * r) - k[25] * vr * abs(vr)
-    fn = tn - (a2 * u - a1 * v) - (k[21] * ul + k[22] * vl + k[23] * r) - k[26] * ur * vr
+    rx, ry, rn = _resistance(ul, vl, r, ur, vr, k)
+    fx = tx + a2 * r - rx
+    fy = ty - a1 * r - ry
+    fn = tn - (a2 * u - a1 * v) - rn
     return (
         c * u - s * v,  # eta_dot = R(psi) nu   (eq. 2)
         s * u + c * v,
@@ -596,6 +625,15 @@ class Vessel:
         wrench added to ``tau`` has the same ``nu_dot`` as the plant in the
         current (at the same state).
         """
+        _, _, psi = _vec(eta, 3, "eta")
+        u, v, r = _vec(nu, 3, "nu")
+        vn, ve = _vec(current_ned, 2, "current_ned")
+        return np.array(_current_load(psi, u, v, r, vn, ve, self._fast_step.coef))
+
+    def current_load_reference(
+        self, eta: np.ndarray, nu: np.ndarray, current_ned: Sequence[float]
+    ) -> np.ndarray:
+        """Readable numpy :meth:`current_load` (the reference it is tested against)."""
         nu = _array(nu, 3, "nu")
         nu_r = self.relative_velocity(eta, nu, current_ned)
         return self._resistance(nu, nu) - self._resistance(nu_r, nu)
