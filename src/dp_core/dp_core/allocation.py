@@ -199,7 +199,9 @@ class Allocator:
 
     # -- cartesian core ----------------------------------------------------
     def _min_norm(self, X: float, Y: float, N: float) -> list[float]:
-        return [a * X + b * Y + c * N for a, b, c in self._pinv]
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = self._pinv
+        return [a0 * X + b0 * Y + c0 * N, a1 * X + b1 * Y + c1 * N, a2 * X + b2 * Y + c2 * N,
+                a3 * X + b3 * Y + c3 * N]  # fmt: skip
 
     def _interval(self, u: list[float]) -> tuple[float, float] | None:
         """Null-space coordinates t keeping both units in their circles, or None."""
@@ -226,7 +228,8 @@ class Allocator:
             return None
         t = min(max(self._bias_step(u), iv[0]), iv[1])
         if t != 0.0:
-            u = [ui + t * ni for ui, ni in zip(u, self._null)]
+            n0, n1, n2, n3 = self._null
+            u = [u[0] + t * n0, u[1] + t * n1, u[2] + t * n2, u[3] + t * n3]
         return u
 
     def _bias_step(self, u: list[float]) -> float:
@@ -392,7 +395,7 @@ class Allocator:
                 return self._rate_aware(tuple(fr), tuple(ang), f0, a0, period, saturated)
             ua = (fr[0] * math.cos(ang[0]), fr[0] * math.sin(ang[0]), fr[1] * math.cos(ang[1]),
                   fr[1] * math.sin(ang[1]))  # fmt: skip
-            tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+            tau = self._force(ua)
             return Allocation(np.array(fr), np.array(ang), tau, saturated)
         saturated = False
         u = self._solve(X, Y, N)
@@ -423,7 +426,7 @@ class Allocator:
             return self._rate_aware((f1, f2), (a1, a2), f0, a0, period, saturated)
         # achieved force of the polar commands actually returned
         ua = (f1 * math.cos(a1), f1 * math.sin(a1), f2 * math.cos(a2), f2 * math.sin(a2))
-        tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+        tau = self._force(ua)
         return Allocation(np.array((f1, f2)), np.array((a1, a2)), tau, saturated)
 
     def _rate_aware(
@@ -454,8 +457,20 @@ class Allocator:
             f_end.append(fe)
             a_end.append(slew_toward(a0[i], a[i], 2.0 * half_slew))
         self._predicted = ((f_end[0], f_end[1]), (a_end[0], a_end[1]))
-        tau = np.array([sum(b * v for b, v in zip(row, ua)) for row in self._rows])
+        tau = self._force(ua)
         return Allocation(np.array(fc), np.array(a), tau, saturated, limited)
+
+    def _force(self, ua: Any) -> np.ndarray:
+        """``B @ ua`` for the cartesian fractions ``ua = [ux1, uy1, ux2, uy2]`` (floats)."""
+        u0, u1, u2, u3 = ua
+        (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = self._rows
+        return np.array(
+            (
+                b00 * u0 + b01 * u1 + b02 * u2 + b03 * u3,
+                b10 * u0 + b11 * u1 + b12 * u2 + b13 * u3,
+                b20 * u0 + b21 * u1 + b22 * u2 + b23 * u3,
+            )
+        )
 
     def _polar(self, ux: float, uy: float, hold: float | None) -> tuple[float, float]:
         f = math.hypot(ux, uy)

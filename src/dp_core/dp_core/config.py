@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from dp_core.memo import memoize
+
 __all__ = [
     "UNITS",
     "ConfigError",
@@ -111,6 +113,12 @@ def to_si(value: float, unit: str) -> float:
     return value * UNITS[unit][1]
 
 
+@memoize
+def _parse(text: str) -> Any:
+    """The YAML document ``text`` (parsed once per distinct content, :mod:`dp_core.memo`)."""
+    return yaml.load(text, Loader=_YAML_LOADER)
+
+
 def load_yaml(path: str | Path) -> Section:
     """Read a YAML file into a :class:`Section` that remembers the file name.
 
@@ -127,7 +135,7 @@ def load_yaml(path: str | Path) -> Section:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.start}): not YAML") from None
     try:
-        data = yaml.load(text, Loader=_YAML_LOADER)
+        data = _parse(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

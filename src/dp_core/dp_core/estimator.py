@@ -49,6 +49,7 @@ from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.gating import ReferenceGate
 from dp_core.kalman_update import fuse, gain1, gain2, predicted, propagate, symmetrise
+from dp_core.memo import memoize
 
 __all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "estimator_section", "linear_model"]
 
@@ -340,6 +341,49 @@ def estimator_section(sec: Section) -> EstimatorParams:
     return EstimatorParams.from_section(top.section("estimator"))
 
 
+@memoize
+def _filter_design(M: np.ndarray, D: np.ndarray, params: EstimatorParams, dt: float) -> tuple:
+    """ZOH model, noise matrices and the ``control.dlqe`` steady state of the filter.
+
+    Returns ``(Phi, Gamma, C, G, Qn, L, P, A_w)`` (``A_w`` None without the wave model);
+    pure in its arguments, computed once per distinct design (:mod:`dp_core.memo`).
+    """
+    A6, B6, _ = linear_model(M, D)
+    Minv = np.linalg.inv(M)
+    wave = params.wave_model
+    nw = 0 if wave is None else 6
+    n = 9 + nw
+    A = np.zeros((n, n))
+    A[:6, :6] = A6
+    A[3:6, 6:9] = np.eye(3)
+    B = np.zeros((n, 6))  # [tau (3), unit white noise of the wave model (3)]
+    B[:6, :3] = B6
+    C = np.zeros((3, n))
+    C[:, :3] = np.eye(3)
+    if wave is not None:
+        A_w, B_w, C_w = wave.matrices()
+        A[9:, 9:] = A_w
+        B[9:, 3:] = B_w
+        C[:, 9:] = C_w
+    Phi, Gam_all, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 6))), dt, method="zoh")
+    Gam = Gam_all[:, :3]
+    # Discrete noise: white noise held over the step has variance (intensity)/dt and
+    # enters through its ZOH input matrix; the bias random walk adds W_b*dt per step.
+    W = params.process_noise**2  # N^2*s (intensity)
+    Wb = (Minv @ np.diag(params.bias_change**2 / params.bias_time) @ Minv.T).diagonal()
+    E_b = np.zeros((n, 3))
+    E_b[6:9] = np.eye(3)
+    G_parts, q_parts = [Gam, E_b], [W / dt, Wb * dt]
+    if wave is not None:
+        G_parts.append(Gam_all[:, 3:])
+        q_parts.append(np.full(3, 1.0 / dt))
+    G = np.hstack(G_parts)
+    Qn = np.diag(np.concatenate(q_parts))
+    Rn = np.diag(params.sigma**2)
+    L, P, _ = control.dlqe(Phi, G, C, Qn, Rn)
+    return Phi, Gam, C, G, Qn, L, P, (None if wave is None else A_w)
+
+
 # ---------------------------------------------------------------------------
 class KalmanEstimator:
     """Multi-rate Kalman filter for [eta, nu, force bias] in vessel-parallel coordinates.
@@ -398,41 +442,12 @@ class KalmanEstimator:
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be finite and > 0 s, got {dt}")
-        A6, B6, _ = linear_model(self._M, self._D)
-        Minv = np.linalg.inv(self._M)
         wave = params.wave_model
         nw = 0 if wave is None else 6
         n = 9 + nw
         if getattr(self, "_n_states", n) != n:
             raise ValueError("redesign cannot switch the wave model on or off (state dimension changes)")
-        A = np.zeros((n, n))
-        A[:6, :6] = A6
-        A[3:6, 6:9] = np.eye(3)
-        B = np.zeros((n, 6))  # [tau (3), unit white noise of the wave model (3)]
-        B[:6, :3] = B6
-        C = np.zeros((3, n))
-        C[:, :3] = np.eye(3)
-        if wave is not None:
-            A_w, B_w, C_w = wave.matrices()
-            A[9:, 9:] = A_w
-            B[9:, 3:] = B_w
-            C[:, 9:] = C_w
-        Phi, Gam_all, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 6))), dt, method="zoh")
-        Gam = Gam_all[:, :3]
-        # Discrete noise: white noise held over the step has variance (intensity)/dt and
-        # enters through its ZOH input matrix; the bias random walk adds W_b*dt per step.
-        W = params.process_noise**2  # N^2*s (intensity)
-        Wb = (Minv @ np.diag(params.bias_change**2 / params.bias_time) @ Minv.T).diagonal()
-        E_b = np.zeros((n, 3))
-        E_b[6:9] = np.eye(3)
-        G_parts, q_parts = [Gam, E_b], [W / dt, Wb * dt]
-        if wave is not None:
-            G_parts.append(Gam_all[:, 3:])
-            q_parts.append(np.full(3, 1.0 / dt))
-        G = np.hstack(G_parts)
-        Qn = np.diag(np.concatenate(q_parts))
-        Rn = np.diag(params.sigma**2)
-        L, P, _ = control.dlqe(Phi, G, C, Qn, Rn)
+        Phi, Gam, C, G, Qn, L, P, A_w = _filter_design(self._M, self._D, params, dt)
         self.params = params
         self.dt = dt
         self._n_states = n

@@ -77,7 +77,7 @@ def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
     float or numpy.ndarray
         The same angle(s) in (-pi, pi]; a float for scalar input.
     """
-    if isinstance(a, float | int) and not isinstance(a, bool):
+    if type(a) is float or (isinstance(a, float | int) and not isinstance(a, bool)):
         r = math.remainder(a, _TWO_PI)
         return math.pi if r == -math.pi else r
     arr = np.asarray(a, dtype=float)

@@ -43,6 +43,7 @@ from scipy.signal import cont2discrete
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, estimator_section, linear_model
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
+from dp_core.memo import memoize
 from dp_core.observer import (
     ObserverController,
     check_shared_params,
@@ -286,6 +287,7 @@ class LQGGains:
     closed_loop_eigenvalues: np.ndarray = field(repr=False)
 
 
+@memoize
 def design_gains(M: Any, D: Any, params: LQGParams) -> tuple[np.ndarray, ...]:
     """Discrete regulator design: ZOH plant and augmentation, ``control.dlqr``.
 

@@ -198,11 +198,13 @@ class WaveFrequencyMotion:
         nu_lf = np.asarray(nu_lf, dtype=float)
         if eta_lf.shape != (3,) or nu_lf.shape != (3,):
             raise ValueError(f"eta_lf and nu_lf must have shape (3,), got {eta_lf.shape}, {nu_lf.shape}")
-        x = self._x
-        c, s = math.cos(eta_lf[2]), math.sin(eta_lf[2])
-        eta = np.array([eta_lf[0] + c * x[0] - s * x[1], eta_lf[1] + s * x[0] + c * x[1], eta_lf[2] + x[2]])
-        eta[2] = math.remainder(eta[2], 2.0 * math.pi)
-        return eta, nu_lf + x[3:]
+        x0, x1, x2, x3, x4, x5 = self._x.tolist()
+        n, e, psi = eta_lf.tolist()
+        u, v, r = nu_lf.tolist()
+        c, s = math.cos(psi), math.sin(psi)
+        heading = math.remainder(psi + x2, 2.0 * math.pi)
+        eta = np.array((n + c * x0 - s * x1, e + s * x0 + c * x1, heading))
+        return eta, np.array((u + x3, v + x4, r + x5))
 
     def response(self, omega: Any) -> np.ndarray:
         """Continuous-time transfer ``xi / tau1`` at ``omega`` (rad/s), shape ``(*S, 3, 3)``.
