@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dp_core.allocation import Allocator
+from dp_core.allocation import _K_FLOOR, Allocator
 from dp_core.lqg import load_lqg
 from dp_core.simulate import Scenario, simulate
 
@@ -52,7 +52,13 @@ def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.Mo
         return blind(self, tau_d, current_angle)
 
     monkeypatch.setattr(Allocator, "allocate", rate_blind)
-    monkeypatch.setattr(Allocator, "_bias_step", lambda self, u: self._t_bias)
+    init = Allocator.__init__
+
+    def bias_as_offset(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self._k[_K_FLOOR] = 0.0  # the bias step t_b on top of the minimum-norm split
+
+    monkeypatch.setattr(Allocator, "__init__", bias_as_offset)
     cp = dataclasses.replace(load_lqg(EXP6.parents[1] / "controller" / "lqg.yaml"), heading_error_limit=None)
     horiz, _ = _run(cp)
     assert horiz > 50.0

@@ -64,8 +64,9 @@ Method (extended thrust formulation, Fossen 2011 section 12.3):
    at its own rate).  Without a measured state the allocator uses its own
    prediction of the state at the end of the previous call.
 
-:meth:`Allocator.allocate` runs on plain floats (it is called at the control rate
-in long batch runs).
+:meth:`Allocator.allocate` runs compiled (numba) on plain floats: it is called at the
+control rate in long batch runs.  The geometry is held in one float vector (``_k`` of
+:class:`Allocator`; layout ``_K_*`` below).
 """
 
 from __future__ import annotations
@@ -75,8 +76,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core.frames import wrap_angle
-from dp_core.thrusters import ThrusterParams, configuration_matrix, slew_toward, toward
+from dp_core._jit import jit
+from dp_core.frames import wrap_scalar
+from dp_core.thrusters import ThrusterParams, _slew, _toward, configuration_matrix
 
 __all__ = ["Allocation", "Allocator"]
 
@@ -88,6 +90,200 @@ _FEASIBILITY_SLACK = 1e-12
 #: Default exponent of the thrust cut while a unit slews (tuned on exp6 seeds 1-50,
 #: docs/decisions.md).
 SLEW_EXPONENT = 2.0
+
+# Layout of the allocator's float vector: B^+ (4 x 3), the null vector (4), per unit
+# (qx/|q|^2, qy/|q|^2, e_x, e_y, 1/|q|^2) (2 x 5), B (3 x 4), the bias step t_b, the bias
+# floor (on, b, 1/n_x1, 1/n_x2), deadband, slew exponent, max slew rate, max thrust rate.
+_K_PINV, _K_NULL, _K_UNITS, _K_B, _K_TBIAS, _K_FLOOR = 0, 12, 16, 26, 38, 39
+_K_DEADBAND, _K_EXPONENT, _K_SLEW, _K_RAMP, _K_SIZE = 43, 44, 45, 46, 47
+
+
+@jit
+def _pmax(a: float, b: float) -> float:
+    """Python's ``max(a, b)`` (the first unless the second is larger)."""
+    return b if b > a else a
+
+
+@jit
+def _pmin(a: float, b: float) -> float:
+    """Python's ``min(a, b)``."""
+    return b if b < a else a
+
+
+@jit
+def _min_norm(k: np.ndarray, X: float, Y: float, N: float):
+    """Minimum-norm cartesian solution ``B^+ tau`` (step 1)."""
+    return (
+        k[0] * X + k[1] * Y + k[2] * N,
+        k[3] * X + k[4] * Y + k[5] * N,
+        k[6] * X + k[7] * Y + k[8] * N,
+        k[9] * X + k[10] * Y + k[11] * N,
+    )
+
+
+@jit
+def _interval(k: np.ndarray, u0: float, u1: float, u2: float, u3: float):
+    """Null-space coordinates ``[lo, hi]`` keeping both units in their circles (step 2);
+    ``ok`` False when there are none."""
+    lo, hi = -math.inf, math.inf
+    for unit in range(2):
+        j = _K_UNITS + 5 * unit
+        px, py = (u0, u1) if unit == 0 else (u2, u3)
+        r = px * k[j + 2] + py * k[j + 3]
+        w2 = (1.0 - r * r) * k[j + 4]
+        if w2 < 0.0:
+            return False, lo, hi
+        m = -(px * k[j] + py * k[j + 1])
+        w = math.sqrt(w2)
+        lo = _pmax(lo, m - w)
+        hi = _pmin(hi, m + w)
+    if lo > hi + _FEASIBILITY_SLACK:
+        return False, lo, hi
+    return True, lo, hi
+
+
+@jit
+def _bias_step(k: np.ndarray, u0: float, u2: float) -> float:
+    """Null-space step of the thruster bias for the minimum-norm solution (step 2)."""
+    if k[_K_FLOOR] == 0.0:
+        return k[_K_TBIAS]
+    b, inv1, inv2 = k[_K_FLOOR + 1], k[_K_FLOOR + 2], k[_K_FLOOR + 3]
+    return _pmax(_pmax(0.0, (b - u0) * inv1), (-b - u2) * inv2)
+
+
+@jit
+def _solve(k: np.ndarray, X: float, Y: float, N: float):
+    """Exact cartesian solution closest to the biased one; ``ok`` False if infeasible."""
+    u0, u1, u2, u3 = _min_norm(k, X, Y, N)
+    ok, lo, hi = _interval(k, u0, u1, u2, u3)
+    if not ok:
+        return False, u0, u1, u2, u3
+    t = _pmin(_pmax(_bias_step(k, u0, u2), lo), hi)
+    if t != 0.0:
+        n = _K_NULL
+        u0, u1, u2, u3 = u0 + t * k[n], u1 + t * k[n + 1], u2 + t * k[n + 2], u3 + t * k[n + 3]
+    return True, u0, u1, u2, u3
+
+
+@jit
+def _largest_scale(k: np.ndarray, X: float, Y: float, N: float, bX: float, bY: float, bN: float) -> float:
+    """Largest s in [0, 1] with ``base + s * (X, Y, N)`` feasible (``base`` feasible).
+
+    Bisection; the minimum-norm solution is linear in s, so m_i and the perpendicular
+    offsets r_i are too, and each step costs a few flops.
+    """
+    a0, a1, a2, a3 = _min_norm(k, bX, bY, bN)
+    d0, d1, d2, d3 = _min_norm(k, X, Y, N)
+    j1, j2 = _K_UNITS, _K_UNITS + 5
+    qx, qy, ex, ey, iqq1 = k[j1], k[j1 + 1], k[j1 + 2], k[j1 + 3], k[j1 + 4]
+    sx, sy, fx, fy, iqq2 = k[j2], k[j2 + 1], k[j2 + 2], k[j2 + 3], k[j2 + 4]
+    r1, dr1 = a0 * ex + a1 * ey, d0 * ex + d1 * ey
+    r2, dr2 = a2 * fx + a3 * fy, d2 * fx + d3 * fy
+    # m_1 - m_2 = dm0 + s * dm1
+    dm0 = -(a0 * qx + a1 * qy) + (a2 * sx + a3 * sy)
+    dm1 = -(d0 * qx + d1 * qy) + (d2 * sx + d3 * sy)
+    lo, hi = 0.0, 1.0
+    for _ in range(_BISECTION_STEPS):
+        s = 0.5 * (lo + hi)
+        a = r1 + s * dr1
+        b = r2 + s * dr2
+        w1 = (1.0 - a * a) * iqq1
+        w2 = (1.0 - b * b) * iqq2
+        if w1 >= 0.0 and w2 >= 0.0 and abs(dm0 + s * dm1) <= math.sqrt(w1) + math.sqrt(w2):
+            lo = s
+        else:
+            hi = s
+    return lo
+
+
+@jit
+def _polar(k: np.ndarray, ux: float, uy: float, has_hold: bool, hold: float):
+    """Polar form of one unit's cartesian command (step 4), deadband holding ``hold``."""
+    f = math.hypot(ux, uy)
+    if has_hold and f < k[_K_DEADBAND]:
+        a = hold if -math.pi < hold <= math.pi else wrap_scalar(hold)
+        return _pmax(0.0, ux * math.cos(a) + uy * math.sin(a)), a
+    a = math.atan2(uy, ux)
+    return _pmin(f, 1.0), (math.pi if a == -math.pi else a)
+
+
+@jit
+def _allocate(k: np.ndarray, X: float, Y: float, N: float, has_hold: bool, h0: float, h1: float):
+    """Steps 1-4: ``(ok, saturated, f1, a1, f2, a2)``; ``ok`` False if no feasible point
+    was found (never expected)."""
+    saturated = False
+    ok, u0, u1, u2, u3 = _solve(k, X, Y, N)
+    if not ok:
+        saturated = True
+        alone, _, _ = _interval(k, *_min_norm(k, 0.0, 0.0, N))
+        if alone:
+            scale_xy = _largest_scale(k, X, Y, 0.0, 0.0, 0.0, N)
+            scale_n = 1.0
+        else:
+            scale_xy = 0.0
+            scale_n = _largest_scale(k, 0.0, 0.0, N, 0.0, 0.0, 0.0)
+        # The bisection's feasibility test and _interval's slack can disagree in the
+        # last bits at the boundary: back off by a relative hair until exact.
+        for margin in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
+            c = 1.0 - margin
+            cn = c if scale_xy == 0.0 else 1.0  # N is kept whole unless it alone saturates
+            ok, u0, u1, u2, u3 = _solve(k, c * scale_xy * X, c * scale_xy * Y, cn * scale_n * N)
+            if ok:
+                break
+        if not ok:
+            return False, True, 0.0, 0.0, 0.0, 0.0
+    f1, a1 = _polar(k, u0, u1, has_hold, h0)
+    f2, a2 = _polar(k, u2, u3, has_hold, h1)
+    return True, saturated, f1, a1, f2, a2
+
+
+@jit
+def _force(k: np.ndarray, u0: float, u1: float, u2: float, u3: float):
+    """``B @ [ux1, uy1, ux2, uy2]``."""
+    b = _K_B
+    return (
+        k[b] * u0 + k[b + 1] * u1 + k[b + 2] * u2 + k[b + 3] * u3,
+        k[b + 4] * u0 + k[b + 5] * u1 + k[b + 6] * u2 + k[b + 7] * u3,
+        k[b + 8] * u0 + k[b + 9] * u1 + k[b + 10] * u2 + k[b + 11] * u3,
+    )
+
+
+@jit
+def _force_polar(k: np.ndarray, f1: float, a1: float, f2: float, a2: float):
+    """``B u`` of polar commands."""
+    return _force(k, f1 * math.cos(a1), f1 * math.sin(a1), f2 * math.cos(a2), f2 * math.sin(a2))
+
+
+@jit
+def _rate_aware(
+    k: np.ndarray, f1: float, f2: float, a1: float, a2: float,
+    f01: float, f02: float, a01: float, a02: float, period: float,
+):  # fmt: skip
+    """Step 5: thrust cut while slewing and the predicted mean force over ``period``.
+
+    Returns ``(cmd1, cmd2, X, Y, N, limited, f_end1, f_end2, a_end1, a_end2)``.
+    """
+    half_slew = 0.5 * k[_K_SLEW] * period
+    ramp = k[_K_RAMP] * period
+    limited = False
+    out = np.empty(8)  # cmd, f_end, a_end (both units), then ua (4) below
+    ua = np.empty(4)
+    for i in range(2):
+        f, a, f0, a0 = (f1, a1, f01, a01) if i == 0 else (f2, a2, f02, a02)
+        a_mid = _slew(a0, a, half_slew)
+        c = math.cos(a - a_mid)
+        g = _pmax(0.0, c) ** k[_K_EXPONENT] if c < 1.0 - 1e-12 else 1.0
+        limited = limited or g < 1.0
+        cmd = f * g
+        fe = _toward(f0, cmd, ramp)
+        fm = 0.5 * (f0 + fe)
+        ua[2 * i] = fm * math.cos(a_mid)
+        ua[2 * i + 1] = fm * math.sin(a_mid)
+        out[i] = cmd
+        out[2 + i] = fe
+        out[4 + i] = _slew(a0, a, 2.0 * half_slew)
+    X, Y, N = _force(k, ua[0], ua[1], ua[2], ua[3])
+    return out[0], out[1], X, Y, N, limited, out[2], out[3], out[4], out[5]
 
 
 class Allocation(NamedTuple):
@@ -156,8 +352,8 @@ class Allocator:
         if not (1.0 <= slew_exponent <= 20.0):
             raise ValueError(f"slew_exponent must be in [1, 20], got {slew_exponent}")
         self.params = params
-        self.deadband = float(deadband)
-        self.slew_exponent = float(slew_exponent)
+        self._deadband = float(deadband)
+        self._slew_exponent = float(slew_exponent)
         # predicted actual state (fractions, angles) at the end of the last rate-aware call
         self._predicted = ((0.0, 0.0), (0.0, 0.0))
         self._failed: int | None = None  # set_failed: the unit taken out of the allocation
@@ -192,87 +388,37 @@ class Allocator:
                 raise ValueError("degenerate thruster geometry: a unit has no null-space freedom")
             norm = math.sqrt(qq)
             self._units.append((i, qx / qq, qy / qq, -qy / norm, qx / norm, 1.0 / qq))
-        # floats for the hot path
-        self._pinv = [tuple(row) for row in pinv.tolist()]
-        self._null = tuple(null.tolist())
-        self._rows = [tuple(row) for row in B.tolist()]
+        k = np.zeros(_K_SIZE)
+        k[_K_PINV : _K_PINV + 12] = pinv.ravel()
+        k[_K_NULL : _K_NULL + 4] = null
+        for n, (_, *unit) in enumerate(self._units):
+            k[_K_UNITS + 5 * n : _K_UNITS + 5 * n + 5] = unit
+        k[_K_B : _K_B + 12] = B.ravel()
+        k[_K_TBIAS] = self._t_bias
+        if self._bias_floor is not None:
+            k[_K_FLOOR : _K_FLOOR + 4] = (1.0, *self._bias_floor)
+        k[_K_SLEW], k[_K_RAMP] = params.max_slew_rate, params.max_thrust_rate
+        self._k = k
+        self._set_tuning()
 
-    # -- cartesian core ----------------------------------------------------
-    def _min_norm(self, X: float, Y: float, N: float) -> list[float]:
-        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = self._pinv
-        return [a0 * X + b0 * Y + c0 * N, a1 * X + b1 * Y + c1 * N, a2 * X + b2 * Y + c2 * N,
-                a3 * X + b3 * Y + c3 * N]  # fmt: skip
+    def _set_tuning(self) -> None:
+        self._k[_K_DEADBAND], self._k[_K_EXPONENT] = self._deadband, self._slew_exponent
 
-    def _interval(self, u: list[float]) -> tuple[float, float] | None:
-        """Null-space coordinates t keeping both units in their circles, or None."""
-        lo, hi = -math.inf, math.inf
-        for i, qx, qy, ex, ey, iqq in self._units:
-            px, py = u[i], u[i + 1]
-            r = px * ex + py * ey
-            w2 = (1.0 - r * r) * iqq
-            if w2 < 0.0:
-                return None
-            m = -(px * qx + py * qy)
-            w = math.sqrt(w2)
-            lo = max(lo, m - w)
-            hi = min(hi, m + w)
-        if lo > hi + _FEASIBILITY_SLACK:
-            return None
-        return lo, hi
+    @property
+    def deadband(self) -> float:
+        """Fraction below which a unit holds its current angle (step 4)."""
+        return self._deadband
 
-    def _solve(self, X: float, Y: float, N: float) -> list[float] | None:
-        """Exact cartesian solution closest to minimum norm, or None if infeasible."""
-        u = self._min_norm(X, Y, N)
-        iv = self._interval(u)
-        if iv is None:
-            return None
-        t = min(max(self._bias_step(u), iv[0]), iv[1])
-        if t != 0.0:
-            n0, n1, n2, n3 = self._null
-            u = [u[0] + t * n0, u[1] + t * n1, u[2] + t * n2, u[3] + t * n3]
-        return u
-
-    def _bias_step(self, u: list[float]) -> float:
-        """Null-space step of the thruster bias for the minimum-norm solution ``u`` (step 2)."""
-        floor = self._bias_floor
-        if floor is None:
-            return self._t_bias
-        b, inv1, inv2 = floor
-        return max(0.0, (b - u[0]) * inv1, (-b - u[2]) * inv2)
-
-    def _largest_scale(self, X: float, Y: float, N: float, base: tuple[float, float, float]) -> float:
-        """Largest s in [0, 1] with ``base + s * (X, Y, N)`` feasible (``base`` feasible).
-
-        Bisection; the minimum-norm solution is linear in s, so m_i and the
-        perpendicular offsets r_i are too, and each step costs a few flops.
-        """
-        u0 = self._min_norm(*base)
-        du = self._min_norm(X, Y, N)
-        (i, qx, qy, ex, ey, iqq1), (j, sx, sy, fx, fy, iqq2) = self._units
-        r1, dr1 = u0[i] * ex + u0[i + 1] * ey, du[i] * ex + du[i + 1] * ey
-        r2, dr2 = u0[j] * fx + u0[j + 1] * fy, du[j] * fx + du[j + 1] * fy
-        # m_1 - m_2 = dm0 + s * dm1
-        dm0 = -(u0[i] * qx + u0[i + 1] * qy) + (u0[j] * sx + u0[j + 1] * sy)
-        dm1 = -(du[i] * qx + du[i + 1] * qy) + (du[j] * sx + du[j + 1] * sy)
-        sqrt = math.sqrt
-        lo, hi = 0.0, 1.0
-        for _ in range(_BISECTION_STEPS):
-            s = 0.5 * (lo + hi)
-            a = r1 + s * dr1
-            b = r2 + s * dr2
-            w1 = (1.0 - a * a) * iqq1
-            w2 = (1.0 - b * b) * iqq2
-            if w1 >= 0.0 and w2 >= 0.0 and abs(dm0 + s * dm1) <= sqrt(w1) + sqrt(w2):
-                lo = s
-            else:
-                hi = s
-        return lo
+    @property
+    def slew_exponent(self) -> float:
+        """``n`` of the thrust cut ``max(0, cos(e))**n`` while a unit slews (step 5)."""
+        return self._slew_exponent
 
     # -- public --------------------------------------------------------------
     def feasible(self, tau: Any) -> bool:
         """True if ``tau`` (3,) is attainable within both thrust circles."""
         X, Y, N = _vector(tau, 3, "tau")
-        return self._interval(self._min_norm(X, Y, N)) is not None
+        return bool(_interval(self._k, *_min_norm(self._k, X, Y, N))[0])
 
     def max_force(self, direction: float, moment: float = 0.0) -> float:
         """Largest horizontal force (N) attainable in a body direction with yaw moment kept.
@@ -291,11 +437,11 @@ class Allocator:
         """
         if not (math.isfinite(direction) and math.isfinite(moment)):
             raise ValueError(f"direction and moment must be finite, got {direction}, {moment}")
-        if self._interval(self._min_norm(0.0, 0.0, moment)) is None:
+        if not _interval(self._k, *_min_norm(self._k, 0.0, 0.0, moment))[0]:
             return math.nan
         reach = 2.0 * float(np.sum(self.params.max_thrust))  # strictly beyond attainable
         cx, cy = math.cos(direction), math.sin(direction)
-        s = self._largest_scale(reach * cx, reach * cy, 0.0, (0.0, 0.0, moment))
+        s = _largest_scale(self._k, reach * cx, reach * cy, 0.0, 0.0, 0.0, moment)
         return s * reach
 
     @property
@@ -339,7 +485,7 @@ class Allocator:
         room = math.sqrt(max(0.0, 1.0 - ux * ux))
         uy += max(-room - uy, min(room - uy, N / float(self.params.l_x[j]) / k))
         fr, ang = [0.0, 0.0], [0.0, 0.0] if hold is None else list(hold)
-        fr[j], ang[j] = self._polar(ux, uy, None if hold is None else hold[j])
+        fr[j], ang[j] = _polar(self._k, ux, uy, hold is not None, 0.0 if hold is None else hold[j])
         return fr, ang, saturated
 
     def allocate(
@@ -393,40 +539,18 @@ class Allocator:
             fr, ang, saturated = self._single(X, Y, N, hold)
             if period is not None:
                 return self._rate_aware(tuple(fr), tuple(ang), f0, a0, period, saturated)
-            ua = (fr[0] * math.cos(ang[0]), fr[0] * math.sin(ang[0]), fr[1] * math.cos(ang[1]),
-                  fr[1] * math.sin(ang[1]))  # fmt: skip
-            tau = self._force(ua)
+            tau = np.array(_force_polar(self._k, fr[0], ang[0], fr[1], ang[1]))
             return Allocation(np.array(fr), np.array(ang), tau, saturated)
-        saturated = False
-        u = self._solve(X, Y, N)
-        if u is None:
-            saturated = True
-            if self._interval(self._min_norm(0.0, 0.0, N)) is not None:
-                s = self._largest_scale(X, Y, 0.0, (0.0, 0.0, N))
-                scale_xy, scale_n = s, 1.0
-            else:
-                scale_xy = 0.0
-                scale_n = self._largest_scale(0.0, 0.0, N, (0.0, 0.0, 0.0))
-            # The bisection's feasibility test and _interval's slack can disagree in the
-            # last bits at the boundary: back off by a relative hair until exact.
-            u = None
-            for margin in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
-                k = 1.0 - margin
-                kn = k if scale_xy == 0.0 else 1.0  # N is kept whole unless it alone saturates
-                Xs, Ys, Ns = k * scale_xy * X, k * scale_xy * Y, kn * scale_n * N
-                u = self._solve(Xs, Ys, Ns)
-                if u is not None:
-                    X, Y, N = Xs, Ys, Ns
-                    break
-            if u is None:
-                raise RuntimeError(f"allocation found no feasible point for tau_d = {tau_d!r}")
-        f1, a1 = self._polar(u[0], u[1], None if hold is None else hold[0])
-        f2, a2 = self._polar(u[2], u[3], None if hold is None else hold[1])
+        has_hold = hold is not None
+        ok, saturated, f1, a1, f2, a2 = _allocate(
+            self._k, X, Y, N, has_hold, hold[0] if has_hold else 0.0, hold[1] if has_hold else 0.0
+        )
+        if not ok:
+            raise RuntimeError(f"allocation found no feasible point for tau_d = {tau_d!r}")
         if period is not None:
             return self._rate_aware((f1, f2), (a1, a2), f0, a0, period, saturated)
         # achieved force of the polar commands actually returned
-        ua = (f1 * math.cos(a1), f1 * math.sin(a1), f2 * math.cos(a2), f2 * math.sin(a2))
-        tau = self._force(ua)
+        tau = np.array(_force_polar(self._k, f1, a1, f2, a2))
         return Allocation(np.array((f1, f2)), np.array((a1, a2)), tau, saturated)
 
     def _rate_aware(
@@ -439,43 +563,8 @@ class Allocator:
         saturated: bool,
     ) -> Allocation:
         """Thrust cut while slewing and the predicted mean force over ``period`` (step 5)."""
-        p = self.params
-        half_slew = 0.5 * p.max_slew_rate * period
-        ramp = p.max_thrust_rate * period
-        fc, ua, f_end, a_end = [], [], [], []
-        limited = False
-        for i in (0, 1):
-            a_mid = slew_toward(a0[i], a[i], half_slew)
-            c = math.cos(a[i] - a_mid)
-            g = max(0.0, c) ** self.slew_exponent if c < 1.0 - 1e-12 else 1.0
-            limited = limited or g < 1.0
-            cmd = f[i] * g
-            fe = toward(f0[i], cmd, ramp)
-            fm = 0.5 * (f0[i] + fe)
-            fc.append(cmd)
-            ua += [fm * math.cos(a_mid), fm * math.sin(a_mid)]
-            f_end.append(fe)
-            a_end.append(slew_toward(a0[i], a[i], 2.0 * half_slew))
-        self._predicted = ((f_end[0], f_end[1]), (a_end[0], a_end[1]))
-        tau = self._force(ua)
-        return Allocation(np.array(fc), np.array(a), tau, saturated, limited)
-
-    def _force(self, ua: Any) -> np.ndarray:
-        """``B @ ua`` for the cartesian fractions ``ua = [ux1, uy1, ux2, uy2]`` (floats)."""
-        u0, u1, u2, u3 = ua
-        (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = self._rows
-        return np.array(
-            (
-                b00 * u0 + b01 * u1 + b02 * u2 + b03 * u3,
-                b10 * u0 + b11 * u1 + b12 * u2 + b13 * u3,
-                b20 * u0 + b21 * u1 + b22 * u2 + b23 * u3,
-            )
+        c1, c2, X, Y, N, limited, fe1, fe2, ae1, ae2 = _rate_aware(
+            self._k, f[0], f[1], a[0], a[1], f0[0], f0[1], a0[0], a0[1], period
         )
-
-    def _polar(self, ux: float, uy: float, hold: float | None) -> tuple[float, float]:
-        f = math.hypot(ux, uy)
-        if hold is not None and f < self.deadband:
-            a = hold if -math.pi < hold <= math.pi else wrap_angle(hold)
-            return max(0.0, ux * math.cos(a) + uy * math.sin(a)), a
-        a = math.atan2(uy, ux)
-        return min(f, 1.0), (math.pi if a == -math.pi else a)
+        self._predicted = ((fe1, fe2), (ae1, ae2))
+        return Allocation(np.array((c1, c2)), np.array(a), np.array((X, Y, N)), saturated, bool(limited))

@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
+
 __all__ = [
     "air_velocity_from_enu",
     "air_velocity_to_enu",
@@ -43,6 +45,7 @@ __all__ = [
     "tau_from_flu",
     "tau_to_flu",
     "wrap_angle",
+    "wrap_scalar",
     "yaw_enu_to_ned",
     "yaw_ned_to_enu",
     "yaw_to_quaternion",
@@ -84,6 +87,22 @@ def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
     w = np.pi - np.mod(np.pi - arr, _TWO_PI)
     w = np.where(w <= -np.pi, np.pi, w)
     return float(w) if w.ndim == 0 else w
+
+
+@jit
+def wrap_scalar(a: float) -> float:
+    """:func:`wrap_angle` of one float, compiled (for the numba kernels).
+
+    The same result to the bit: ``fmod`` is exact, and moving its result from
+    (pi, 2 pi) or (-2 pi, -pi) by 2 pi is exact too (Sterbenz), which gives
+    ``math.remainder``'s value; a result of -pi becomes pi as there.
+    """
+    r = float(np.fmod(a, _TWO_PI))
+    if r > math.pi:
+        r -= _TWO_PI
+    elif r < -math.pi:
+        r += _TWO_PI
+    return math.pi if r == -math.pi else r
 
 
 def air_velocity_to_enu(v_ned: Sequence[float]) -> tuple[float, float]:

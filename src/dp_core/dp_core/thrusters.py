@@ -34,8 +34,9 @@ from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import Section, load_yaml
-from dp_core.frames import wrap_angle
+from dp_core.frames import wrap_angle, wrap_scalar
 from dp_core.thruster_interaction import ThrusterInteraction
 
 __all__ = [
@@ -454,6 +455,7 @@ def slew_toward(angle: float, target: float, max_step: float) -> float:
     return _slew(angle, target, max_step)
 
 
+@jit
 def _toward(x: float, target: float, max_step: float) -> float:
     """``x`` moved towards ``target`` by at most ``max_step`` (lands on it exactly)."""
     d = target - x
@@ -464,11 +466,12 @@ def _toward(x: float, target: float, max_step: float) -> float:
     return target
 
 
+@jit
 def _slew(angle: float, target: float, max_step: float) -> float:
     """Turn ``angle`` towards ``target`` the shortest way by at most ``max_step`` (rad)."""
-    d = wrap_angle(target - angle)
+    d = wrap_scalar(target - angle)
     if d > max_step:
-        return wrap_angle(angle + max_step)
+        return wrap_scalar(angle + max_step)
     if d < -max_step:
-        return wrap_angle(angle - max_step)
-    return wrap_angle(target)
+        return wrap_scalar(angle - max_step)
+    return wrap_scalar(target)
