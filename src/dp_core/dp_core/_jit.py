@@ -14,7 +14,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["HAVE_NUMBA", "jit"]
+__all__ = ["HAVE_NUMBA", "jit", "py_max", "py_min"]
 
 try:
     if os.environ.get("DP_NO_JIT", "") not in ("", "0"):
@@ -32,3 +32,15 @@ def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
     if not HAVE_NUMBA:
         return fn
     return numba.njit(cache=True, fastmath=False, nogil=True)(fn)
+
+
+@jit
+def py_max(a: float, b: float) -> float:
+    """Python's ``max(a, b)`` in a kernel: the first unless the second is larger."""
+    return b if b > a else a
+
+
+@jit
+def py_min(a: float, b: float) -> float:
+    """Python's ``min(a, b)`` in a kernel: the first unless the second is smaller."""
+    return b if b < a else a

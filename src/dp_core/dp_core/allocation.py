@@ -76,7 +76,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from dp_core._jit import jit
+from dp_core._jit import jit, py_max, py_min
 from dp_core.frames import wrap_scalar
 from dp_core.thrusters import ThrusterParams, _slew, _toward, configuration_matrix
 
@@ -96,18 +96,6 @@ SLEW_EXPONENT = 2.0
 # floor (on, b, 1/n_x1, 1/n_x2), deadband, slew exponent, max slew rate, max thrust rate.
 _K_PINV, _K_NULL, _K_UNITS, _K_B, _K_TBIAS, _K_FLOOR = 0, 12, 16, 26, 38, 39
 _K_DEADBAND, _K_EXPONENT, _K_SLEW, _K_RAMP, _K_SIZE = 43, 44, 45, 46, 47
-
-
-@jit
-def _pmax(a: float, b: float) -> float:
-    """Python's ``max(a, b)`` (the first unless the second is larger)."""
-    return b if b > a else a
-
-
-@jit
-def _pmin(a: float, b: float) -> float:
-    """Python's ``min(a, b)``."""
-    return b if b < a else a
 
 
 @jit
@@ -135,8 +123,8 @@ def _interval(k: np.ndarray, u0: float, u1: float, u2: float, u3: float):
             return False, lo, hi
         m = -(px * k[j] + py * k[j + 1])
         w = math.sqrt(w2)
-        lo = _pmax(lo, m - w)
-        hi = _pmin(hi, m + w)
+        lo = py_max(lo, m - w)
+        hi = py_min(hi, m + w)
     if lo > hi + _FEASIBILITY_SLACK:
         return False, lo, hi
     return True, lo, hi
@@ -148,7 +136,7 @@ def _bias_step(k: np.ndarray, u0: float, u2: float) -> float:
     if k[_K_FLOOR] == 0.0:
         return k[_K_TBIAS]
     b, inv1, inv2 = k[_K_FLOOR + 1], k[_K_FLOOR + 2], k[_K_FLOOR + 3]
-    return _pmax(_pmax(0.0, (b - u0) * inv1), (-b - u2) * inv2)
+    return py_max(py_max(0.0, (b - u0) * inv1), (-b - u2) * inv2)
 
 
 @jit
@@ -158,7 +146,7 @@ def _solve(k: np.ndarray, X: float, Y: float, N: float):
     ok, lo, hi = _interval(k, u0, u1, u2, u3)
     if not ok:
         return False, u0, u1, u2, u3
-    t = _pmin(_pmax(_bias_step(k, u0, u2), lo), hi)
+    t = py_min(py_max(_bias_step(k, u0, u2), lo), hi)
     if t != 0.0:
         n = _K_NULL
         u0, u1, u2, u3 = u0 + t * k[n], u1 + t * k[n + 1], u2 + t * k[n + 2], u3 + t * k[n + 3]
@@ -202,9 +190,9 @@ def _polar(k: np.ndarray, ux: float, uy: float, has_hold: bool, hold: float):
     f = math.hypot(ux, uy)
     if has_hold and f < k[_K_DEADBAND]:
         a = hold if -math.pi < hold <= math.pi else wrap_scalar(hold)
-        return _pmax(0.0, ux * math.cos(a) + uy * math.sin(a)), a
+        return py_max(0.0, ux * math.cos(a) + uy * math.sin(a)), a
     a = math.atan2(uy, ux)
-    return _pmin(f, 1.0), (math.pi if a == -math.pi else a)
+    return py_min(f, 1.0), (math.pi if a == -math.pi else a)
 
 
 @jit
@@ -272,7 +260,7 @@ def _rate_aware(
         f, a, f0, a0 = (f1, a1, f01, a01) if i == 0 else (f2, a2, f02, a02)
         a_mid = _slew(a0, a, half_slew)
         c = math.cos(a - a_mid)
-        g = _pmax(0.0, c) ** k[_K_EXPONENT] if c < 1.0 - 1e-12 else 1.0
+        g = py_max(0.0, c) ** k[_K_EXPONENT] if c < 1.0 - 1e-12 else 1.0
         limited = limited or g < 1.0
         cmd = f * g
         fe = _toward(f0, cmd, ramp)

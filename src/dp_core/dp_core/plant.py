@@ -19,17 +19,20 @@ in where the loads come from (in process, or the newest wrench messages).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.config import ConfigError
 from dp_core.environment import WaveParams
-from dp_core.frames import wrap_angle
-from dp_core.thrusters import AzimuthThrusters, ThrusterParams
-from dp_core.vessel import LinearVessel, Vessel, VesselParams
-from dp_core.wave_motion import WaveFrequencyMotion
+from dp_core.frames import wrap_angle, wrap_scalar
+from dp_core.thrusters import AzimuthThrusters, ThrusterParams, _pair
+from dp_core.thrusters import _step as _thruster_step
+from dp_core.vessel import LinearVessel, Vessel, VesselParams, _rk4_step
+from dp_core.wave_motion import WaveFrequencyMotion, _superpose, _zoh_step
 
 __all__ = ["PLANTS", "Plant", "PlantLoads", "make_plant", "make_wave_motion"]
 
@@ -57,6 +60,17 @@ class PlantLoads(NamedTuple):
 
 
 _NO_LOADS = PlantLoads()
+
+
+def _three(a: Any, name: str) -> tuple[float, float, float]:
+    """Three floats from an (3,) array or sequence, else a clear ValueError."""
+    if type(a) is np.ndarray and a.shape == (3,):
+        return a.tolist()
+    try:
+        x, y, z = a
+        return float(x), float(y), float(z)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must have shape (3,), got {a!r}") from None
 
 
 def make_wave_motion(
@@ -142,6 +156,11 @@ class Plant:
         self.k = 0
         self._stepped = False
         self.tau_thrusters = np.zeros(3)  # thrust of the last step
+        self._out = np.zeros(12)
+        if wave_motion is None:
+            self._wm_ad, self._wm_bd, self._wm_x = np.zeros((6, 6)), np.zeros((6, 3)), np.zeros(6)
+        else:  # the wave-motion model's own matrices and state, stepped in place
+            self._wm_ad, self._wm_bd, self._wm_x = wave_motion._ad, wave_motion._bd, wave_motion._x
 
     @property
     def t(self) -> float:
@@ -196,21 +215,61 @@ class Plant:
         """
         if loads is None:
             loads = _NO_LOADS
-        tau_thr = self.thrusters.step(cmd_fraction, cmd_angle, self.dt)
-        w = loads.low_frequency
-        tau = (tau_thr[0] + w[0], tau_thr[1] + w[1], tau_thr[2] + w[2])
-        current = self.current_velocity()
-        self.eta_lf, self.nu_lf = self.vessel.step(self.eta_lf, self.nu_lf, tau, self.dt, current)
-        wm = self.wave_motion
+        c1, c2 = _pair(cmd_fraction, "cmd_fraction")
+        ca1, ca2 = _pair(cmd_angle, "cmd_angle")
+        w0, w1, w2 = _three(loads.low_frequency, "loads.low_frequency")
+        t0, t1, t2 = _three(loads.wave_first, "loads.wave_first")
+        vn, ve = self.current_velocity().tolist()
+        thr, v, wm = self.thrusters, self.vessel, self.wave_motion
+        out = self._out
+        ok, X, Y, N = _plant_step(
+            thr._x, thr._kv, c1, c2, ca1, ca2, self.dt, w0, w1, w2, v._fast_step.coef,
+            self.eta_lf, self.nu_lf, vn, ve, wm is not None, self._wm_ad, self._wm_bd, self._wm_x,
+            t0, t1, t2, out,
+        )  # fmt: skip
+        if not ok:
+            raise ValueError(f"loads.wave_first must be finite, got {loads.wave_first}")
+        self.eta_lf, self.nu_lf = out[0:3].copy(), out[3:6].copy()
         if wm is None:
             self.eta, self.nu = self.eta_lf, self.nu_lf
         else:
-            wm.step(loads.wave_first)
-            self.eta, self.nu = wm.total(self.eta_lf, self.nu_lf)
+            self.eta, self.nu = out[6:9].copy(), out[9:12].copy()
         self.k += 1
         self._stepped = True
-        self.tau_thrusters = tau_thr
-        return tau_thr
+        self.tau_thrusters = np.array((X, Y, N))
+        return self.tau_thrusters
+
+
+@jit
+def _plant_step(
+    thr_x, thr_k, c1, c2, ca1, ca2, dt, w0, w1, w2, vcoef, eta_lf, nu_lf, vn, ve,
+    wave_motion, ad, bd, xi, t0, t1, t2, out,
+):  # fmt: skip
+    """:meth:`Plant.step` in one call of the parts' kernels: the thrusters
+    (``dp_core.thrusters._step``), the vessel's RK4 step (``dp_core.vessel._rk4_step``),
+    the wave-frequency ZOH step (``dp_core.wave_motion._zoh_step``) and their sum.
+
+    ``out`` = [eta_lf, nu_lf, eta, nu] (12,); returns ``(ok, X, Y, N)``, the thrust, with
+    ``ok`` False (nothing changed) for a non-finite first-order wave load.
+    """
+    tau1 = np.empty(3)
+    tau1[0], tau1[1], tau1[2] = t0, t1, t2
+    if wave_motion:
+        for j in range(3):
+            if not math.isfinite(tau1[j]):
+                return False, 0.0, 0.0, 0.0
+    X, Y, N = _thruster_step(thr_x, thr_k, c1, c2, ca1, ca2, dt)
+    n, e, p = eta_lf[0], eta_lf[1], eta_lf[2]
+    x, y, psi, u, v, r = _rk4_step(
+        n, e, p, nu_lf[0], nu_lf[1], nu_lf[2], X + w0, Y + w1, N + w2, dt, vn, ve, vcoef
+    )
+    if not -math.pi < psi <= math.pi:
+        psi = wrap_scalar(psi)
+    out[0], out[1], out[2], out[3], out[4], out[5] = x, y, psi, u, v, r
+    if wave_motion:
+        _zoh_step(ad, bd, xi, tau1)
+        _superpose(out[0:6], xi, out[6:12])
+    return True, X, Y, N
 
 
 def make_plant(

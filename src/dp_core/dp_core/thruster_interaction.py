@@ -28,18 +28,43 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from dp_core._jit import jit
 from dp_core.config import Section
+from dp_core.frames import wrap_scalar
 
-__all__ = ["ThrusterInteraction", "tandem_ratio"]
+__all__ = ["ThrusterInteraction", "interaction_factors", "tandem_ratio"]
 
 
 def tandem_ratio(distance: float, diameter: float, phi_deg: float = 0.0) -> float:
     """Downstream thrust ratio ``T / T0`` (module docstring) at jet offset ``phi_deg`` (deg)."""
     if not (distance > 0.0 and diameter > 0.0):
         raise ValueError(f"distance and diameter must be > 0, got {distance}, {diameter}")
+    return _tandem_ratio(float(distance), float(diameter), float(phi_deg))
+
+
+@jit
+def _tandem_ratio(distance: float, diameter: float, phi_deg: float) -> float:
+    """:func:`tandem_ratio` without the argument check (compiled)."""
     t0 = 1.0 - 0.8 ** ((distance / diameter) ** (2.0 / 3.0))
     p3 = abs(phi_deg) ** 3
     return t0 + (1.0 - t0) * p3 / (130.0 / t0**3 + p3)
+
+
+@jit
+def interaction_factors(
+    angle_aft: float, angle_fwd: float, distance: float, diameter_aft: float, diameter_fwd: float
+):
+    """:meth:`ThrusterInteraction.factors` on floats (compiled; the plant's thruster step).
+
+    The forward unit's jet points at the aft unit when its thrust angle is 0 (thrust
+    ahead, jet astern); the aft unit's when its thrust angle is pi.
+    """
+    phi_fwd = math.degrees(abs(wrap_scalar(angle_fwd)))  # offset of fwd jet from aft line
+    phi_aft = math.degrees(abs(wrap_scalar(angle_aft - math.pi)))
+    return (
+        _tandem_ratio(distance, diameter_fwd, phi_fwd),
+        _tandem_ratio(distance, diameter_aft, phi_aft),
+    )
 
 
 @dataclass(frozen=True)
@@ -66,18 +91,10 @@ class ThrusterInteraction:
         return (tandem_ratio(self.distance, self.diameter[1]), tandem_ratio(self.distance, self.diameter[0]))
 
     def factors(self, angle_aft: float, angle_fwd: float) -> tuple[float, float]:
-        """Thrust factors (aft, forward) in [t0, 1] for the actual azimuth angles (rad).
-
-        The forward unit's jet points at the aft unit when its thrust angle is 0
-        (thrust ahead, jet astern); the aft unit's when its thrust angle is pi.
-        """
-        phi_fwd = math.degrees(
-            abs(math.remainder(angle_fwd, 2.0 * math.pi))
-        )  # offset of fwd jet from aft line
-        phi_aft = math.degrees(abs(math.remainder(angle_aft - math.pi, 2.0 * math.pi)))
-        return (
-            tandem_ratio(self.distance, self.diameter[1], phi_fwd),
-            tandem_ratio(self.distance, self.diameter[0], phi_aft),
+        """Thrust factors (aft, forward) in [t0, 1] for the actual azimuth angles (rad)
+        (:func:`interaction_factors`)."""
+        return interaction_factors(
+            float(angle_aft), float(angle_fwd), self.distance, self.diameter[0], self.diameter[1]
         )
 
     @classmethod

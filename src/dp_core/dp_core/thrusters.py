@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from dp_core._jit import jit
+from dp_core._jit import jit, py_max, py_min
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle, wrap_scalar
-from dp_core.thruster_interaction import ThrusterInteraction
+from dp_core.thruster_interaction import ThrusterInteraction, interaction_factors
 
 __all__ = [
     "THRUSTER_NAMES",
@@ -279,31 +279,35 @@ class AzimuthThrusters:
         k1, k2 = params.max_thrust.tolist()
         lx1, lx2 = params.l_x.tolist()
         ly1, ly2 = params.l_y.tolist()
-        # K_i and the K_i-scaled lever arms of T_a K_a, as floats for the hot path.
+        inter = params.interaction
+        # Float vector of the step kernel (layout _T_*): K_i and the K_i-scaled lever arms
+        # of T_a K_a, the rate limits, the failure codes, the interaction's geometry.
+        k = np.zeros(_T_SIZE)
+        k[0:2] = k1, k2
+        k[2:4] = k1 * lx1, k2 * lx2
+        k[4:6] = k1 * ly1, k2 * ly2
+        k[_T_RATE], k[_T_SLEW] = params.max_thrust_rate, params.max_slew_rate
+        if inter is not None:
+            k[_T_INTER : _T_INTER + 4] = (1.0, inter.distance, *inter.diameter)
+        self._kv = k
         self._k = (k1, k2)
-        self._klx = (k1 * lx1, k2 * lx2)
-        self._kly = (k1 * ly1, k2 * ly2)
-        self._rate = params.max_thrust_rate
-        self._slew = params.max_slew_rate
-        self._interaction = params.interaction
-        self._f1 = self._f2 = 0.0
-        self._a1 = self._a2 = 0.0
+        self._x = np.zeros(4)  # actual state [f1, f2, a1, a2]
         self._failure: list[str | None] = [None, None]  # set_failure (dp_core.faults)
-        self._failed = False
 
     # -- state ---------------------------------------------------------------
     @property
     def fraction(self) -> np.ndarray:
-        return np.array((self._f1, self._f2))
+        return self._x[0:2].copy()
 
     @property
     def angle(self) -> np.ndarray:
-        return np.array((self._a1, self._a2))
+        return self._x[2:4].copy()
 
     @property
     def thrust(self) -> np.ndarray:
         """Actual thrust of each unit (N), ``fraction * max_thrust``."""
-        return np.array((self._f1 * self._k[0], self._f2 * self._k[1]))
+        x = self._x
+        return np.array((x[0] * self._k[0], x[1] * self._k[1]))
 
     def reset(self, fraction: Any = (0.0, 0.0), angle: Any = (0.0, 0.0)) -> None:
         """Set the actual state (fractions must be in [0, 1]; angles are wrapped)."""
@@ -311,8 +315,7 @@ class AzimuthThrusters:
         a1, a2 = _pair(angle, "angle")
         if not (0.0 <= f1 <= 1.0 and 0.0 <= f2 <= 1.0):
             raise ValueError(f"fraction must be in [0, 1], got [{f1}, {f2}]")
-        self._f1, self._f2 = f1, f2
-        self._a1, self._a2 = wrap_angle(a1), wrap_angle(a2)
+        self._x[:] = (f1, f2, wrap_angle(a1), wrap_angle(a2))
 
     @property
     def failure(self) -> tuple[str | None, str | None]:
@@ -332,12 +335,9 @@ class AzimuthThrusters:
         if mode not in (None, "zero_thrust", "stuck_angle"):
             raise ValueError(f"mode must be None, 'zero_thrust' or 'stuck_angle', got {mode!r}")
         self._failure[unit] = mode
-        self._failed = any(m is not None for m in self._failure)
+        self._kv[_T_FAIL + unit] = _FAILURE_CODES[mode]
         if mode == "zero_thrust":
-            if unit == 0:
-                self._f1 = 0.0
-            else:
-                self._f2 = 0.0
+            self._x[unit] = 0.0
 
     def configuration_matrix(self) -> np.ndarray:
         """``T_a`` (3, 4) of thesis eq. 27."""
@@ -371,21 +371,7 @@ class AzimuthThrusters:
         return self._tau(f1, a1, f2, a2)
 
     def _tau(self, f1: float, a1: float, f2: float, a2: float) -> np.ndarray:
-        # cartesian fractions u_a = [ux1, uy1, ux2, uy2] (eq. 26)
-        ux1 = f1 * math.cos(a1)
-        uy1 = f1 * math.sin(a1)
-        ux2 = f2 * math.cos(a2)
-        uy2 = f2 * math.sin(a2)
-        k1, k2 = self._k
-        klx1, klx2 = self._klx
-        kly1, kly2 = self._kly
-        return np.array(
-            (
-                k1 * ux1 + k2 * ux2,
-                k1 * uy1 + k2 * uy2,
-                klx1 * uy1 + klx2 * uy2 - kly1 * ux1 - kly2 * ux2,
-            )
-        )
+        return np.array(_tau(self._kv, f1, a1, f2, a2))
 
     def step(self, cmd_fraction: Any, cmd_angle: Any, dt: float) -> np.ndarray:
         """Move the actual state towards a command over ``dt`` and return the force.
@@ -420,27 +406,7 @@ class AzimuthThrusters:
         ca1, ca2 = _pair(cmd_angle, "cmd_angle")
         if not (dt > 0.0 and math.isfinite(dt)):
             raise ValueError(f"dt must be finite and > 0 s, got {dt}")
-        df = self._rate * dt
-        da = self._slew * dt
-        self._f1 = _toward(self._f1, min(max(c1, 0.0), 1.0), df)
-        self._f2 = _toward(self._f2, min(max(c2, 0.0), 1.0), df)
-        a1, a2 = self._a1, self._a2
-        self._a1 = _slew(a1, ca1, da)
-        self._a2 = _slew(a2, ca2, da)
-        if self._failed:
-            fail1, fail2 = self._failure
-            if fail1 == "zero_thrust":
-                self._f1 = 0.0
-            elif fail1 == "stuck_angle":
-                self._a1 = a1
-            if fail2 == "zero_thrust":
-                self._f2 = 0.0
-            elif fail2 == "stuck_angle":
-                self._a2 = a2
-        if self._interaction is not None:  # thrust lost in the other unit's jet
-            g1, g2 = self._interaction.factors(self._a1, self._a2)
-            return self._tau(g1 * self._f1, self._a1, g2 * self._f2, self._a2)
-        return self._tau(self._f1, self._a1, self._f2, self._a2)
+        return np.array(_step(self._x, self._kv, c1, c2, ca1, ca2, dt))
 
 
 def toward(x: float, target: float, max_step: float) -> float:
@@ -475,3 +441,48 @@ def _slew(angle: float, target: float, max_step: float) -> float:
     if d < -max_step:
         return wrap_scalar(angle - max_step)
     return wrap_scalar(target)
+
+
+# Layout of AzimuthThrusters' float vector: K (2), K l_x (2), K l_y (2), max thrust rate,
+# max slew rate, failure codes (2: _FAILURE_CODES), interaction (on, distance, diameters).
+_T_RATE, _T_SLEW, _T_FAIL, _T_INTER, _T_SIZE = 6, 7, 8, 10, 14
+_FAILURE_CODES = {None: 0.0, "zero_thrust": 1.0, "stuck_angle": 2.0}
+
+
+@jit
+def _tau(k: np.ndarray, f1: float, a1: float, f2: float, a2: float):
+    """``T_a K_a u_a`` of the polar state (eq. 26-27), cartesian fractions ``u_a``."""
+    ux1 = f1 * math.cos(a1)
+    uy1 = f1 * math.sin(a1)
+    ux2 = f2 * math.cos(a2)
+    uy2 = f2 * math.sin(a2)
+    return (
+        k[0] * ux1 + k[1] * ux2,
+        k[0] * uy1 + k[1] * uy2,
+        k[2] * uy1 + k[3] * uy2 - k[4] * ux1 - k[5] * ux2,
+    )
+
+
+@jit
+def _step(x: np.ndarray, k: np.ndarray, c1: float, c2: float, ca1: float, ca2: float, dt: float):
+    """:meth:`AzimuthThrusters.step` on the state ``x = [f1, f2, a1, a2]`` (in place)."""
+    df = k[_T_RATE] * dt
+    da = k[_T_SLEW] * dt
+    f1 = _toward(x[0], py_min(py_max(c1, 0.0), 1.0), df)
+    f2 = _toward(x[1], py_min(py_max(c2, 0.0), 1.0), df)
+    a1 = _slew(x[2], ca1, da)
+    a2 = _slew(x[3], ca2, da)
+    fail1, fail2 = k[_T_FAIL], k[_T_FAIL + 1]
+    if fail1 == 1.0:
+        f1 = 0.0
+    elif fail1 == 2.0:
+        a1 = x[2]
+    if fail2 == 1.0:
+        f2 = 0.0
+    elif fail2 == 2.0:
+        a2 = x[3]
+    x[0], x[1], x[2], x[3] = f1, f2, a1, a2
+    if k[_T_INTER] != 0.0:  # thrust lost in the other unit's jet
+        g1, g2 = interaction_factors(a1, a2, k[_T_INTER + 1], k[_T_INTER + 2], k[_T_INTER + 3])
+        return _tau(k, g1 * f1, a1, g2 * f2, a2)
+    return _tau(k, f1, a1, f2, a2)

@@ -48,6 +48,7 @@ import scipy.linalg
 
 from dp_core._jit import jit
 from dp_core.config import Section
+from dp_core.frames import wrap_scalar
 
 __all__ = ["DEFAULT_CORNER_FREQUENCY", "WaveFrequencyMotion", "WaveFrequencyParams"]
 
@@ -198,13 +199,9 @@ class WaveFrequencyMotion:
         nu_lf = np.asarray(nu_lf, dtype=float)
         if eta_lf.shape != (3,) or nu_lf.shape != (3,):
             raise ValueError(f"eta_lf and nu_lf must have shape (3,), got {eta_lf.shape}, {nu_lf.shape}")
-        x0, x1, x2, x3, x4, x5 = self._x.tolist()
-        n, e, psi = eta_lf.tolist()
-        u, v, r = nu_lf.tolist()
-        c, s = math.cos(psi), math.sin(psi)
-        heading = math.remainder(psi + x2, 2.0 * math.pi)
-        eta = np.array((n + c * x0 - s * x1, e + s * x0 + c * x1, heading))
-        return eta, np.array((u + x3, v + x4, r + x5))
+        out = np.empty(6)
+        _superpose(np.concatenate((eta_lf, nu_lf)), self._x, out)
+        return out[0:3], out[3:6]
 
     def response(self, omega: Any) -> np.ndarray:
         """Continuous-time transfer ``xi / tau1`` at ``omega`` (rad/s), shape ``(*S, 3, 3)``.
@@ -214,6 +211,18 @@ class WaveFrequencyMotion:
         """
         w = np.asarray(omega, dtype=float)[..., None, None]
         return np.linalg.inv(self.K - w**2 * self.M + 1j * w * self.params.D)
+
+
+@jit
+def _superpose(lf: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """``out = [eta_LF + [R(psi_LF) xi[0:2], xi[2]], nu_LF + xi_dot]`` for
+    ``lf = [eta_LF, nu_LF]``, ``x = [xi, xi_dot]`` (heading wrapped, :func:`wrap_scalar`)."""
+    c, s = math.cos(lf[2]), math.sin(lf[2])
+    out[0] = lf[0] + c * x[0] - s * x[1]
+    out[1] = lf[1] + s * x[0] + c * x[1]
+    out[2] = wrap_scalar(lf[2] + x[2])
+    for i in range(3):
+        out[3 + i] = lf[3 + i] + x[3 + i]
 
 
 @jit

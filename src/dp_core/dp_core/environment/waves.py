@@ -864,16 +864,24 @@ def _wave_loads(
     w = p - g0
     tau1 = np.zeros(3)
     tau2 = np.zeros(3)
+    # only the real parts are needed: Re(sum r e) = sum (Re r Re e - Im r Im e), the same
+    # products and sums as the complex accumulation's real part
     for i in range(3):
-        a1 = 0j
-        b1 = 0j
-        a2 = 0j
-        b2 = 0j
+        a1 = 0.0
+        b1 = 0.0
+        a2 = 0.0
+        b2 = 0.0
         for c in range(n):
-            a1 += rows1[g0, i, c] * e[c]
-            b1 += rows1[g0 + 1, i, c] * e[c]
-            a2 += rows2[g0, i, c] * d[c]
-            b2 += rows2[g0 + 1, i, c] * d[c]
-        tau1[i] = (a1 + w * (b1 - a1)).real
-        tau2[i] = (a2 + w * (b2 - a2)).real
+            er, ei = e[c].real, e[c].imag
+            dr, di = d[c].real, d[c].imag
+            r = rows1[g0, i, c]
+            a1 += r.real * er - r.imag * ei
+            r = rows1[g0 + 1, i, c]
+            b1 += r.real * er - r.imag * ei
+            r = rows2[g0, i, c]
+            a2 += r.real * dr - r.imag * di
+            r = rows2[g0 + 1, i, c]
+            b2 += r.real * dr - r.imag * di
+        tau1[i] = a1 + w * (b1 - a1)
+        tau2[i] = a2 + w * (b2 - a2)
     return tau1, tau2
