@@ -271,7 +271,9 @@ class Environment:
         """Current velocity over ground ``[V_n, V_e]`` (m/s) at ``t``, ramped as :meth:`forces`."""
         if self.current is None:
             return np.zeros(2)
-        return self.ramp(t) * self.current.velocity_ned(t)
+        k = self.ramp(t)
+        v = self.current.velocity_ned(t)  # a new array
+        return v if k == 1.0 else k * v
 
     @staticmethod
     def wave_params(sec: Section) -> WaveParams | None:
