@@ -88,13 +88,47 @@ class BlendermannCoefficients:
         self, gamma: float, area_frontal: float, area_lateral: float, centroid_ratio: float
     ) -> tuple[float, float, float]:
         """``(C_X, C_Y, C_N)`` at relative wind angle ``gamma`` (rad, Fossen's convention)."""
-        cd_laf = self.cd_l_bow if abs(gamma) <= 0.5 * math.pi else self.cd_l_stern
-        cd_l = cd_laf * area_frontal / area_lateral
-        den = 1.0 - 0.5 * self.delta * (1.0 - cd_l / self.cd_t) * math.sin(2.0 * gamma) ** 2
-        cx = -cd_laf * math.cos(gamma) / den
-        cy = self.cd_t * math.sin(gamma) / den
-        cn = (centroid_ratio - 0.18 * (abs(gamma) - 0.5 * math.pi)) * cy
-        return cx, cy, cn
+        return _blendermann(
+            float(gamma), self.cd_t, self.cd_l_bow, self.cd_l_stern, self.delta,
+            float(area_frontal), float(area_lateral), float(centroid_ratio),
+        )  # fmt: skip
+
+
+@jit
+def _blendermann(
+    gamma: float, cd_t: float, cd_l_bow: float, cd_l_stern: float, delta: float,
+    area_frontal: float, area_lateral: float, centroid_ratio: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """:meth:`BlendermannCoefficients.coefficients` on floats (compiled)."""
+    cd_laf = cd_l_bow if abs(gamma) <= 0.5 * math.pi else cd_l_stern
+    cd_l = cd_laf * area_frontal / area_lateral
+    den = 1.0 - 0.5 * delta * (1.0 - cd_l / cd_t) * math.sin(2.0 * gamma) ** 2
+    cx = -cd_laf * math.cos(gamma) / den
+    cy = cd_t * math.sin(gamma) / den
+    cn = (centroid_ratio - 0.18 * (abs(gamma) - 0.5 * math.pi)) * cy
+    return cx, cy, cn
+
+
+@jit
+def _relative_wind(vn: float, ve: float, psi: float, u: float, v: float) -> tuple[float, float]:
+    """``(V_rw, gamma_rw)`` of eq. 25 from the air velocity ``(vn, ve)`` over ground (NED)."""
+    c, s = math.cos(psi), math.sin(psi)
+    u_air, v_air = c * vn + s * ve, -s * vn + c * ve
+    u_rw = u - u_air
+    v_rw = v - v_air
+    return math.hypot(u_rw, v_rw), -math.atan2(v_rw, u_rw)
+
+
+@jit
+def _wind_load(speed: float, beta: float, psi: float, u: float, v: float, k: np.ndarray):
+    """Wind load ``[X, Y, N]`` (eq. 23-25) of the wind ``speed`` from ``beta`` (NED) on a
+    vessel at heading ``psi`` moving at ``(u, v)``; ``k`` = [CD_t, CD_lAF(0), CD_lAF(pi),
+    delta, A_F, A_L, centroid ratio, rho_air, L_oa]."""
+    # air velocity in NED: -speed [cos beta, sin beta] (it blows away from beta)
+    v_rw, gamma = _relative_wind(-speed * math.cos(beta), -speed * math.sin(beta), psi, u, v)
+    cx, cy, cn = _blendermann(gamma, k[0], k[1], k[2], k[3], k[4], k[5], k[6])
+    q = 0.5 * k[7] * v_rw * v_rw
+    return q * cx * k[4], q * cy * k[5], q * cn * k[5] * k[8]
 
 
 #: Blendermann (1994) parameters [CD_t, CD_lAF(0), CD_lAF(pi), delta, kappa] for a few
@@ -260,6 +294,11 @@ class Wind:
         if not self.loa > 0.0:
             raise ValueError(f"vessel loa must be > 0 m, got {self.loa}")
         self.coefficients = BLENDERMANN[params.vessel_type]
+        c = self.coefficients
+        self._k = np.array(
+            [c.cd_t, c.cd_l_bow, c.cd_l_stern, c.delta, self.area_frontal, self.area_lateral,
+             params.centroid_ratio, params.rho_air, self.loa]
+        )  # fmt: skip
 
         # independent random streams: switching one part off leaves the others unchanged
         rng_gust, rng_speed, rng_dir = (
@@ -335,23 +374,14 @@ class Wind:
         The same relation as :meth:`relative_wind`, for a given air velocity (what an
         anemometer sees, e.g. in the anemometer node from the published wind field).
         """
-        vn, ve = float(air_ned[0]), float(air_ned[1])
-        c, s = math.cos(psi), math.sin(psi)
-        u_air, v_air = c * vn + s * ve, -s * vn + c * ve
-        u_rw = float(nu[0]) - u_air
-        v_rw = float(nu[1]) - v_air
-        return math.hypot(u_rw, v_rw), -math.atan2(v_rw, u_rw)
+        return _relative_wind(float(air_ned[0]), float(air_ned[1]), float(psi), float(nu[0]), float(nu[1]))
 
     def force(self, t: float, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """Wind load ``[X, Y, N]`` (N, N, N*m) in the body frame (eq. 23-24)."""
-        v_rw, gamma = self.relative_wind(t, eta, nu)
-        cx, cy, cn = self.coefficients.coefficients(
-            gamma, self.area_frontal, self.area_lateral, self.params.centroid_ratio
-        )
-        q = 0.5 * self.params.rho_air * v_rw * v_rw
-        return np.array(
-            [q * cx * self.area_frontal, q * cy * self.area_lateral, q * cn * self.area_lateral * self.loa]
-        )
+        if len(eta) != 3 or len(nu) != 3:
+            raise ValueError(f"eta and nu must have 3 elements, got {len(eta)} and {len(nu)}")
+        speed, beta = self.speed_direction(t)
+        return np.array(_wind_load(speed, beta, float(eta[2]), float(nu[0]), float(nu[1]), self._k))
 
 
 @jit
