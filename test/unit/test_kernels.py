@@ -65,3 +65,82 @@ def test_rk4_and_zoh_kernels() -> None:
     before = x1.copy()
     assert not wave_motion._zoh_step(ad, bd, x1, np.array([0.0, math.nan, 0.0]))
     np.testing.assert_array_equal(x1, before)
+
+
+def test_kalman_update_kernels_against_the_textbook_update() -> None:
+    """gain2/gain1 + fuse + symmetrise = K = P H' S^-1, P - K H P, x + K nu (and the
+    scaled correction alpha dx with P - alpha (2 - alpha) K S K')."""
+    from dp_core import kalman_update as ku
+
+    n = 9
+    a = rng.normal(size=(n, n))
+    P0 = a @ a.T + n * np.eye(n)
+    H = np.zeros((2, n))
+    H[0, 0] = H[1, 1] = 1.0
+    R = np.array([[4.0, 0.5], [0.5, 9.0]])
+    inn = np.array([1.5, -2.0])
+    for alpha in (1.0, 0.4):
+        P, s = P0.copy(), np.zeros(n - 3)
+        PHt, K, dx = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n)
+        d2 = ku.gain2(P, H, R[0, 0], R[0, 1], R[1, 1], inn[0], inn[1], PHt, K, dx)
+        S = H @ P0 @ H.T + R
+        K_ref = P0 @ H.T @ np.linalg.inv(S)
+        np.testing.assert_allclose(K, K_ref, rtol=1e-12)
+        np.testing.assert_allclose(dx, K_ref @ inn, rtol=1e-12)
+        assert d2 == pytest.approx(inn @ np.linalg.solve(S, inn), rel=1e-12)
+        pos = ku.fuse(P, K, PHt, s, dx, alpha)
+        ku.symmetrise(P)
+        np.testing.assert_allclose(pos, alpha * (K_ref @ inn)[:3], rtol=1e-12)
+        np.testing.assert_allclose(s, alpha * (K_ref @ inn)[3:], rtol=1e-12)
+        P_ref = P0 - alpha * (2.0 - alpha) * K_ref @ S @ K_ref.T
+        np.testing.assert_allclose(P, P_ref, rtol=1e-10, atol=1e-10)
+    h = rng.normal(size=(1, n))
+    h[0, :3] = 0.0
+    P, PHt, K1, dx = P0.copy(), np.zeros((n, 1)), np.zeros(n), np.zeros(n)
+    d2 = ku.gain1(P, h, 2.0, 0.7, PHt, K1, dx)
+    S1 = float((h @ P0 @ h.T)[0, 0]) + 2.0
+    np.testing.assert_allclose(K1, (P0 @ h.T).ravel() / S1, rtol=1e-12)
+    assert d2 == pytest.approx(0.49 / S1, rel=1e-12)
+    x = rng.normal(size=n)
+    assert ku.predicted(h, x[3:]) == pytest.approx(float((h @ x)[0]), rel=1e-12)
+    F, Qd, Fs = rng.normal(size=(n, n)), np.eye(n), rng.normal(size=(n, n - 3))
+    P, work, new = P0.copy(), np.zeros((n, n)), np.zeros(n)
+    ku.propagate(F, 0.8, 0.6, P, Qd, work, Fs, x[3:], new)
+    np.testing.assert_allclose(F[0:2, 0:2], [[0.8, 0.6], [-0.6, 0.8]])
+    np.testing.assert_allclose(P, F @ P0 @ F.T + Qd, rtol=1e-12)
+    np.testing.assert_allclose(new, Fs @ x[3:], rtol=1e-12)
+
+
+def test_plant_allocation_and_wind_kernels_run_as_their_source() -> None:
+    from dp_core import allocation, plant, thrusters
+    from dp_core.paths import config_path
+
+    tp = thrusters.load_thrusters(config_path("thrusters/supply_rated.yaml"))  # with interaction
+    alloc = allocation.Allocator(tp)
+    for tau in ((1e5, 2e5, 3e6), (5e6, 5e6, 0.0), (0.0, 0.0, 1e9), (-2e5, 1e5, -4e6)):
+        args = (alloc._k, *tau, True, 0.2, -0.1)
+        assert allocation._allocate(*args) == pytest.approx(allocation._allocate.py_func(*args), rel=1e-12)
+    ra = (alloc._k, 0.4, 0.6, 1.0, -2.5, 0.3, 0.5, 0.2, 2.9, 0.1)
+    assert allocation._rate_aware(*ra) == pytest.approx(allocation._rate_aware.py_func(*ra), rel=1e-12)
+    th = thrusters.AzimuthThrusters(tp)
+    x1, x2 = np.array([0.3, 0.5, 0.1, 3.0]), np.array([0.3, 0.5, 0.1, 3.0])
+    cmd = (0.9, 0.1, -2.0, 0.2, 0.1)
+    got = thrusters._step(x1, th._kv, *cmd)
+    assert got == pytest.approx(thrusters._step.py_func(x2, th._kv, *cmd), rel=1e-12)
+    np.testing.assert_allclose(x1, x2, rtol=1e-13)
+    k = rng.normal(size=28)
+    k[27] = 0.0
+    ad, bd = 0.1 * rng.normal(size=(6, 6)), rng.normal(size=(6, 3))
+    outs, xis = [], []
+    for fn in (plant._plant_step, plant._plant_step.py_func):
+        xt, xi, out = np.array([0.3, 0.5, 0.1, 3.0]), np.full(6, 0.01), np.zeros(12)
+        args = (xt, th._kv, *cmd[:4], 0.05, 1e4, 2e4, 3e5, k, np.array([1.0, 2.0, 0.3]),
+                np.array([0.1, 0.0, 0.01]), 0.2, -0.1, True, ad, bd, xi, 1e3, 2e3, 3e4, out)  # fmt: skip
+        outs.append(fn(*args)[1:] + tuple(out))
+        xis.append(xi)
+    np.testing.assert_allclose(outs[0], outs[1], rtol=1e-12)
+    np.testing.assert_allclose(xis[0], xis[1], rtol=1e-12)
+    wk = np.array([0.9, 0.55, 0.8, 0.55, 300.0, 900.0, 0.1, 1.225, 82.8])
+    for beta in (0.0, 1.0, 2.5, -2.0):
+        wl = (15.0, beta, 0.3, 0.5, -0.2, wk)
+        assert wind._wind_load(*wl) == pytest.approx(wind._wind_load.py_func(*wl), rel=1e-12)
