@@ -106,9 +106,8 @@ TAKEOVER_MIN_FRACTION = 0.01
 # An instant computed when sim time is more than this many periods past it is out of
 # lock-step with the plant (its command arrives late, the units lag the allocation's
 # prediction by that much): the prediction is re-anchored to the units' actual state and
-# the failure monitor skips the instant, holding its timers (ControlCycle.reanchor). The
-# plant holds sim time for a command lagging more than max_command_lag_s (0.15 s), so in
-# lock-step the lag is at most two periods.
+# the failure monitor skips the instant. The plant holds sim time for a command lagging
+# more than max_command_lag_s (0.15 s), so in lock-step the lag is at most two periods.
 LOCKSTEP_PERIODS = 2.0
 
 
@@ -629,7 +628,7 @@ class ControllerNode(Node, ABC):
         elif self._thr_state is not None and lag > LOCKSTEP_PERIODS * self.dt + 1e-6:
             # e.g. the graph's start: the plant does not wait for a first command, and the
             # controller's first cycles come in a burst, their commands applied seconds late
-            self.cycle.reanchor(*self._thr_state)
+            self.cycle.allocator.reset_state(*self._thr_state)
             self.resyncs += 1
             self.diagnostics.set_value("resyncs_to_thruster_state", self.resyncs)
             state = None

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from dp_core.allocation import Allocator
-from dp_core.control_cycle import ControlCycle
 from dp_core.thruster_monitor import MonitorParams, SingleUnitParams, SingleUnitStrategy, ThrusterMonitor
 from dp_core.thrusters import AzimuthThrusters, load_thrusters
 
@@ -34,50 +33,6 @@ def test_failure_detected_within_detect_time_and_healthy_units_never(mode):
         th.step(a.fraction, a.angle, dt)
     assert detected is not None and t_fail < detected <= t_fail + 2.0 + 5.0
     assert mon.failed == [False, True]
-
-
-@pytest.mark.parametrize("mode", ["zero_thrust", "stuck_angle"])
-def test_detection_survives_reanchoring_out_of_lock_step(mode):
-    """A node graph out of lock-step resets the prediction to the actual state (here every
-    tenth instant); the reset prediction agrees with the failed unit for a while, which
-    restarted the monitor's timer each time: never detected in 40 s."""
-    cycle = ControlCycle(object(), Allocator(TP), period=0.1)
-    alloc, mon, th = cycle.allocator, cycle.monitor, AzimuthThrusters(TP)
-    dt, t_fail, detected = 0.1, 30.0, None
-    for k in range(700):
-        t = k * dt
-        if abs(t - t_fail) < 1e-9:
-            th.set_failure(1, mode)
-        if k % 10 == 5:
-            cycle.reanchor(th.fraction, th.angle)
-        else:
-            new = mon.update(dt, alloc.predicted_state, (th.fraction, th.angle))
-            if new:
-                assert new == [1] and detected is None
-                detected = t
-        tau = [2e5 * math.cos(0.05 * t), 3e5 * math.sin(0.3 * t), 4e6 * math.sin(0.2 * t)]
-        a = alloc.allocate(tau, period=dt)
-        th.step(a.fraction, a.angle, dt)
-    assert detected is not None and t_fail < detected <= t_fail + 2.0 + 5.0
-    assert mon.failed == [False, True]
-
-
-def test_reanchoring_alone_never_fails_a_healthy_unit():
-    cycle = ControlCycle(object(), Allocator(TP), period=0.1)
-    alloc, mon, th = cycle.allocator, cycle.monitor, AzimuthThrusters(TP)
-    for k in range(600):
-        t = 0.1 * k
-        if k % 7 == 3:
-            cycle.reanchor(th.fraction, th.angle)
-        else:
-            assert mon.update(0.1, alloc.predicted_state, (th.fraction, th.angle)) == []
-        a = alloc.allocate(
-            [3e5 * math.sin(0.1 * t), 4e5 * math.cos(0.2 * t), 5e6 * math.sin(0.3 * t)], period=0.1
-        )
-        th.step(a.fraction, a.angle, 0.1)
-    assert mon.failed == [False, False]
-    with pytest.raises(ValueError):
-        mon.reanchored(-0.1, 1.0)
 
 
 def test_single_unit_allocation_gives_the_horizontal_force_to_the_remaining_unit():

@@ -145,18 +145,6 @@ class ControlCycle:
                 tau = self.allocator.B @ u
             self.controller.take_over(tau)
 
-    def reanchor(self, fraction: Any, angle: Any) -> None:
-        """Reset the allocation's predicted state to the units' actual ``fraction`` (2,) and
-        ``angle`` (2,) (rad): an instant out of lock-step with the plant, whose commands
-        arrive late.  The failure monitor skips the comparison of this instant
-        (:meth:`dp_core.thruster_monitor.ThrusterMonitor.reanchored`), holding running
-        timers for as long as the reset prediction needs to leave the tolerances."""
-        self.allocator.reset_state(fraction, angle)
-        if self.period is not None:
-            p, mp = self.allocator.params, self.monitor.params
-            settle = max(mp.fraction_tolerance / p.max_thrust_rate, mp.angle_tolerance / p.max_slew_rate)
-            self.monitor.reanchored(self.period, settle)
-
     def run(self, gps: Any, gyro: Any, wind: Any = None, thruster_state: Any = None) -> CycleOutput | None:
         """One cycle with the newest readings since the previous one (each may be None).
 

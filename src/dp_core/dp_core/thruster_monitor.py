@@ -78,7 +78,6 @@ class ThrusterMonitor:
         self.reason: list[str] = ["", ""]
         self._since: list[float | None] = [None, None]
         self.time = 0.0
-        self._hold_until = -math.inf  # reanchored: matches keep a running timer until then
 
     def update(self, dt: float, predicted: Any, actual: Any) -> list[int]:
         """Compare one control instant; returns the units declared failed at it.
@@ -103,8 +102,7 @@ class ThrusterMonitor:
                 p.angle_tolerance
             )
             if not (short or off):
-                if self.time >= self._hold_until:
-                    self._since[i] = None
+                self._since[i] = None
                 continue
             if self._since[i] is None:
                 self._since[i] = self.time
@@ -113,20 +111,6 @@ class ThrusterMonitor:
                 self.reason[i] = "no thrust" if short else "azimuth not following its command"
                 new.append(i)
         return new
-
-    def reanchored(self, dt: float, settle: float) -> None:
-        """An instant not compared: the prediction was reset to the units' actual state.
-
-        Time advances by ``dt`` (s).  A prediction reset to a failed unit's actual state
-        agrees with it until the rate limits have carried it past the tolerances again
-        (``settle`` s): for that long a unit that matches keeps a running mismatch timer
-        instead of restarting it, so resets out of lock-step (a loaded node graph) delay
-        detection by at most the instants they cover, not by a whole ``detect_time`` each.
-        """
-        if not (dt >= 0.0 and settle >= 0.0):
-            raise ValueError(f"dt and settle must be >= 0 s, got {dt!r}, {settle!r}")
-        self.time += dt
-        self._hold_until = self.time + settle
 
 
 @dataclass(frozen=True)
