@@ -425,3 +425,23 @@ def test_model_parametric_hull_reads_its_hull_file_and_needs_it(vessel, tmp_path
         wave_load_model_from_section(Section({"model": "parametric_hull"}, str(cfg)), vessel)
     with pytest.raises(ConfigError, match="hull_file"):
         wave_load_model_from_section(Section({"hull_file": "h.yaml"}, str(cfg)), vessel)
+
+
+@pytest.mark.parametrize("model_name", ["parametric", "mss"])
+def test_heading_rows_filled_when_needed_equal_the_full_table(request, model_name):
+    """The RAO rows of a grid heading are filled when the vessel first comes near it; they
+    and the loads are those of the table filled at once."""
+    model = request.getfixturevalue(model_name)
+    p = WaveParams(hs=3.0, tp=9.0, direction_from=0.7)
+    lazy, full = Waves(p, model, seed=3), Waves(p, model, seed=3)
+    full._ensure_rows(0, full._n_grid + 1)
+    assert lazy._filled.sum() < 4
+    for t, psi in ((0.0, 0.1), (5.0, -0.4), (9.0, 3.1), (12.0, 6.27), (15.0, -3.14)):
+        eta = np.array([2.0, -1.0, psi])
+        for a, b in zip(lazy.force(t, eta), full.force(t, eta)):
+            np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(lazy.mean_drift(psi), full.mean_drift(psi))
+    done = lazy._filled
+    assert 4 < done.sum() < lazy._n_grid
+    np.testing.assert_array_equal(lazy._rows1[done], full._rows1[done])
+    np.testing.assert_array_equal(lazy._rows2[done], full._rows2[done])

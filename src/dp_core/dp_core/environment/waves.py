@@ -759,22 +759,44 @@ class Waves:
         n_grid = max(1, round(_TWO_PI / heading_step))
         self._n_grid = n_grid
         self._inv_step = n_grid / _TWO_PI
-        psi_grid = np.arange(n_grid + 1) * (_TWO_PI / n_grid)
-        beta = np.mod(chi[None, :] - psi_grid[:, None], _TWO_PI)  # (n_grid + 1, N)
-        om = np.broadcast_to(comp.omega, beta.shape)
-        rows = np.zeros((2, n_grid + 1, 3, n), dtype=complex)  # [first order, drift]
-        if params.include_first_order:
-            rows[0] = np.moveaxis(_force_complex(load_model, om, beta), 0, 1) * self._amp
-        if params.include_second_order:
-            rows[1] = np.moveaxis(np.asarray(load_model.drift(om, beta)), 0, 1) * self._amp
-        if not np.all(np.isfinite(rows)):
-            raise ValueError("wave load model returned non-finite values")
-        self._rows1 = np.ascontiguousarray(rows[0])
-        self._rows2 = np.ascontiguousarray(rows[1])
+        self._chi = chi
+        # RAO and drift rows per grid heading, filled when the vessel first comes near that
+        # heading (a DP run visits a few of the grid's headings; each row is the same
+        # function of its own heading whenever it is filled)
+        self._rows1 = np.zeros((n_grid + 1, 3, n), dtype=complex)
+        self._rows2 = np.zeros((n_grid + 1, 3, n), dtype=complex)
+        self._filled = np.zeros(n_grid + 1, dtype=bool)
+        self._ensure_rows(0, 1)  # a load model that cannot be evaluated fails here
         # difference-frequency bands of the slowly varying drift (module docstring)
         band = np.floor((comp.omega - comp.omega.min()) / params.drift_band).astype(np.int64)
         self._band = band
         self._n_bands = int(band.max()) + 1
+
+    def _ensure_rows(self, lo: int, hi: int) -> None:
+        """Fill the grid rows ``lo .. hi - 1`` (clipped to the grid) not filled yet."""
+        lo, hi = max(0, lo), min(self._n_grid + 1, hi)
+        todo = np.flatnonzero(~self._filled[lo:hi]) + lo
+        if todo.size == 0:
+            return
+        psi_grid = todo * (_TWO_PI / self._n_grid)
+        beta = np.mod(self._chi[None, :] - psi_grid[:, None], _TWO_PI)  # (rows, N)
+        om = np.broadcast_to(self._omega, beta.shape)
+        params, model = self.params, self.load_model
+        if params.include_first_order:
+            self._rows1[todo] = np.moveaxis(_force_complex(model, om, beta), 0, 1) * self._amp
+        if params.include_second_order:
+            self._rows2[todo] = np.moveaxis(np.asarray(model.drift(om, beta)), 0, 1) * self._amp
+        if not (np.all(np.isfinite(self._rows1[todo])) and np.all(np.isfinite(self._rows2[todo]))):
+            raise ValueError("wave load model returned non-finite values")
+        self._filled[todo] = True
+
+    def _grid_index(self, psi: float) -> int:
+        """Lower grid row of the heading ``psi`` (rad), as the load kernel computes it; the
+        rows around it are filled on the way."""
+        g0 = min(int((psi % _TWO_PI) * self._inv_step), self._n_grid - 1)
+        if not (self._filled[g0] and self._filled[g0 + 1]):
+            self._ensure_rows(g0 - 1, g0 + 3)  # a row either side: rounding at a row's edge
+        return g0
 
     @property
     def n_components(self) -> int:
@@ -800,11 +822,13 @@ class Waves:
         """
         if len(eta) != 3:
             raise ValueError(f"eta must have 3 elements, got {len(eta)}")
+        psi = float(eta[2])
+        self._grid_index(psi)
         return _wave_loads(
             float(t),
             float(eta[0]),
             float(eta[1]),
-            float(eta[2]),
+            psi,
             self._kmat,
             self._eps,
             self._amp,
@@ -819,7 +843,7 @@ class Waves:
     def mean_drift(self, psi: float) -> np.ndarray:
         """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad)."""
         p = (psi % _TWO_PI) * self._inv_step
-        g0 = min(int(p), self._n_grid - 1)
+        g0 = self._grid_index(psi)
         w = p - g0
         m = self._rows2[g0 : g0 + 2].real @ self._amp
         return m[0] + w * (m[1] - m[0])
