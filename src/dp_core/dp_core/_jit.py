@@ -28,10 +28,14 @@ except ImportError:  # pragma: no cover - numba is a pinned dependency
 
 
 def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` of ``fn`` (no fastmath: IEEE results), or ``fn`` itself."""
+    """``numba.njit(cache=True)`` of ``fn`` (no fastmath: IEEE results), or ``fn`` itself.
+
+    The GIL is kept: the kernels run for microseconds, and releasing and retaking it on
+    every call cost a fifth of a batch run (``docs/decisions.md``, 2026-12-20).
+    """
     if not HAVE_NUMBA:
         return fn
-    return numba.njit(cache=True, fastmath=False, nogil=True)(fn)
+    return numba.njit(cache=True, fastmath=False)(fn)
 
 
 @jit
