@@ -30,8 +30,8 @@ except ImportError:  # pragma: no cover - numba is a pinned dependency
 def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
     """``numba.njit(cache=True)`` of ``fn`` (no fastmath: IEEE results), or ``fn`` itself.
 
-    The GIL is kept: the kernels run for microseconds, and releasing and retaking it on
-    every call cost a fifth of a batch run (``docs/decisions.md``, 2026-12-20).
+    The GIL is kept: the kernels run for microseconds, nothing runs them in parallel
+    threads, and releasing and retaking it on every call is pure overhead.
     """
     if not HAVE_NUMBA:
         return fn
