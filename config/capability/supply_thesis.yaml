@@ -21,7 +21,7 @@ capability:
   cases: [intact, azimuth_aft_failed, azimuth_fwd_failed]
   thesis_check: ../scenarios/exp5_full_environment.yaml   # the thesis's 60 kn storm with these thrusters
   level3:
-    enabled: false  # Level 3 runs on the rated file (make capability wall time); set true to run it here
+    enabled: true
     seeds: [1, 2, 3, 4, 5]
     duration: {value: 900.0, unit: s, source: "120 s ramp + 180 s settling + 600 s assessed"}
     warmup: {value: 300.0, unit: s}
