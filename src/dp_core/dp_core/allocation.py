@@ -388,6 +388,11 @@ class Allocator:
         k[_K_SLEW], k[_K_RAMP] = params.max_slew_rate, params.max_thrust_rate
         self._k = k
         self._set_tuning()
+        # compile (or load) the kernels now (pure functions): a controller node's first
+        # cycle is then as fast as the rest
+        _allocate(k, 0.0, 0.0, 0.0, True, 0.0, 0.0)
+        _rate_aware(k, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1)
+        _force_polar(k, 0.0, 0.0, 0.0, 0.0)
 
     def _set_tuning(self) -> None:
         self._k[_K_DEADBAND], self._k[_K_EXPONENT] = self._deadband, self._slew_exponent

@@ -384,6 +384,27 @@ def _filter_design(M: np.ndarray, D: np.ndarray, params: EstimatorParams, dt: fl
     return Phi, Gam, C, G, Qn, L, P, (None if wave is None else A_w)
 
 
+def _warm_kernels(n: int, H2: np.ndarray, H1: np.ndarray, Fs: np.ndarray) -> None:
+    """Compile (or load) the update kernels on scratch arrays: a controller node's first
+    cycle is then as fast as the rest."""
+    P, PHt2, K2, PHt1, K1, dx = (
+        np.eye(n),
+        np.zeros((n, 2)),
+        np.zeros((n, 2)),
+        np.zeros((n, 1)),
+        np.zeros(n),
+        np.zeros(n),
+    )
+    s = np.zeros(n)
+    gain2(P, H2, 1.0, 0.0, 1.0, 0.0, 0.0, PHt2, K2, dx)
+    fuse(P, K2, PHt2, s, dx, 1.0)
+    gain1(P, H1, 1.0, 0.0, PHt1, K1, dx)
+    fuse(P, K1, PHt1, s, dx, 1.0)
+    predicted(H1, s)
+    symmetrise(P)
+    propagate(np.eye(n), 1.0, 0.0, P, np.zeros((n, n)), np.zeros((n, n)), Fs, s, np.zeros(n))
+
+
 # ---------------------------------------------------------------------------
 class KalmanEstimator:
     """Multi-rate Kalman filter for [eta, nu, force bias] in vessel-parallel coordinates.
@@ -479,6 +500,7 @@ class KalmanEstimator:
         self._PHt2, self._K2 = np.zeros((n, 2)), np.zeros((n, 2))
         self._PHt1, self._K1 = np.zeros((n, 1)), np.zeros(n)
         self._dx = np.zeros(n)
+        _warm_kernels(n, self._H_gps, self._H_heading, self._Fs)
         self._frame = 0.0
 
     def redesign(self, params: EstimatorParams, dt: float | None = None) -> None:

@@ -161,6 +161,14 @@ class Plant:
             self._wm_ad, self._wm_bd, self._wm_x = np.zeros((6, 6)), np.zeros((6, 3)), np.zeros(6)
         else:  # the wave-motion model's own matrices and state, stepped in place
             self._wm_ad, self._wm_bd, self._wm_x = wave_motion._ad, wave_motion._bd, wave_motion._x
+        # compile (or load) the step kernel now, on copies of the state: a node's first step
+        # is then as fast as the rest
+        thr = self.thrusters
+        _plant_step(
+            thr._x.copy(), thr._kv, 0.0, 0.0, 0.0, 0.0, self.dt, 0.0, 0.0, 0.0, self.vessel._fast_step.coef,
+            self.eta_lf.copy(), self.nu_lf.copy(), 0.0, 0.0, wave_motion is not None, self._wm_ad,
+            self._wm_bd, self._wm_x.copy(), 0.0, 0.0, 0.0, np.zeros(12),
+        )  # fmt: skip
 
     @property
     def t(self) -> float:

@@ -299,6 +299,7 @@ class Wind:
             [c.cd_t, c.cd_l_bow, c.cd_l_stern, c.delta, self.area_frontal, self.area_lateral,
              params.centroid_ratio, params.rho_air, self.loa]
         )  # fmt: skip
+        _wind_load(0.0, 0.0, 0.0, 0.0, 0.0, self._k)  # compile (or load) the kernel now
 
         # independent random streams: switching one part off leaves the others unchanged
         rng_gust, rng_speed, rng_dir = (
