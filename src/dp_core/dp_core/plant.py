@@ -31,7 +31,7 @@ from dp_core.environment import WaveParams
 from dp_core.frames import wrap_angle, wrap_scalar
 from dp_core.thrusters import AzimuthThrusters, ThrusterParams, _pair
 from dp_core.thrusters import _step as _thruster_step
-from dp_core.vessel import LinearVessel, Vessel, VesselParams, _rk4_step
+from dp_core.vessel import LinearVessel, Vessel, VesselParams, _rk4_step, _vec
 from dp_core.wave_motion import WaveFrequencyMotion, _superpose, _zoh_step
 
 __all__ = ["PLANTS", "Plant", "PlantLoads", "make_plant", "make_wave_motion"]
@@ -60,17 +60,6 @@ class PlantLoads(NamedTuple):
 
 
 _NO_LOADS = PlantLoads()
-
-
-def _three(a: Any, name: str) -> tuple[float, float, float]:
-    """Three floats from an (3,) array or sequence, else a clear ValueError."""
-    if type(a) is np.ndarray and a.shape == (3,):
-        return a.tolist()
-    try:
-        x, y, z = a
-        return float(x), float(y), float(z)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must have shape (3,), got {a!r}") from None
 
 
 def make_wave_motion(
@@ -225,8 +214,8 @@ class Plant:
             loads = _NO_LOADS
         c1, c2 = _pair(cmd_fraction, "cmd_fraction")
         ca1, ca2 = _pair(cmd_angle, "cmd_angle")
-        w0, w1, w2 = _three(loads.low_frequency, "loads.low_frequency")
-        t0, t1, t2 = _three(loads.wave_first, "loads.wave_first")
+        w0, w1, w2 = _vec(loads.low_frequency, 3, "loads.low_frequency")
+        t0, t1, t2 = _vec(loads.wave_first, 3, "loads.wave_first")
         vn, ve = self.current_velocity().tolist()
         thr, v, wm = self.thrusters, self.vessel, self.wave_motion
         out = self._out
