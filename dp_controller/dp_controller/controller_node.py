@@ -109,6 +109,9 @@ TAKEOVER_MIN_FRACTION = 0.01
 # the failure monitor skips the instant. The plant holds sim time for a command lagging
 # more than max_command_lag_s (0.15 s), so in lock-step the lag is at most two periods.
 LOCKSTEP_PERIODS = 2.0
+# Instants in lock-step after a start or a re-anchoring before the failure monitor compares
+# again (the prediction is re-anchored to the units' state until then): 2 s at 10 Hz.
+MONITOR_ARM_INSTANTS = 20
 
 
 class _Gps(NamedTuple):
@@ -315,6 +318,7 @@ class ControllerNode(Node, ABC):
         self._thr_time = -math.inf
         self.takeover: bool | None = None  # decided on the first thruster state before the start
         self.resyncs = 0  # cycles out of lock-step with the plant: prediction re-anchored
+        self._in_lockstep = 0  # instants in lock-step since the last re-anchoring
         self._saturated = False
         self._step_error = ""
         self.setpoints_rejected = 0
@@ -631,6 +635,14 @@ class ControllerNode(Node, ABC):
             self.cycle.allocator.reset_state(*self._thr_state)
             self.resyncs += 1
             self.diagnostics.set_value("resyncs_to_thruster_state", self.resyncs)
+            self._in_lockstep = 0
+            state = None
+        elif state is not None and self._in_lockstep < MONITOR_ARM_INSTANTS:
+            # the failure monitor compares only after a run of instants in lock-step: the
+            # prediction is re-anchored until then (a start-up whose commands were applied
+            # late leaves the units behind a prediction that assumed them on time)
+            self._in_lockstep += 1
+            self.cycle.allocator.reset_state(*state)
             state = None
         try:
             out = self.cycle.run(gps, gyro, wind, state)
