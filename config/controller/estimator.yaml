@@ -74,6 +74,26 @@ estimator:
           tuned: the measured > 0.05 Hz yaw motion is 0.94 deg RMS, but 1 deg here lets
           the filter explain low-frequency yaw as wave motion (exp5/exp6 max heading
           error +0.4/+1.0 deg); 0.3 deg keeps the heading loop as without WF states
+  # Dead reckoning (dp_core.estimator.DeadReckoningParams): when no fix of a reference has
+  # been fused for outage_after, the bias components it observes (GPS: surge, sway;
+  # heading: yaw) are set to the force balance (low-passed -tau) of the last balance_time.
+  dead_reckoning:
+    outage_after:
+      value: 15.0
+      unit: s
+      source: >-
+        tuned on exp6 seeds 3001-3020 (docs/decisions.md 2026-12-20): shorter gaps are
+        bridged better by the filter as it is (10 s GPS jumps within 1 m of the fault-free
+        run: 58/60 without the re-anchoring, 54/60 from 3 s on); 120 s dropouts within
+        20 m: 25/60 without it, 45/60 from 3 s, 41/60 from 15 s
+    balance_time:
+      value: 180.0
+      unit: s
+      source: >-
+        tuned on exp6 seeds 3001-3008 (120 s GPS dropout and 10 s GPS jump at 350/550/650 s;
+        docs/decisions.md 2026-12-20): a 20 s mean follows the wave-drift groups (median
+        46 m off), 120-480 s hold the mean load alike (15-17 m); 180 s is short against
+        bias_time, the time scale of mean load changes
   # Measurement noise, Rn = diag(sigma^2) per sample (thesis eq. 32: Rn = Dv Dv').
   measurement_sigma:
     north: {value: 3.0, unit: m, source: "thesis 2.2.4: Airmar PB200 GPS accuracy 3 m, as 1-sigma"}

@@ -91,12 +91,14 @@ def test_reacquisition_after_an_outage_is_bounded_per_cycle():
     for _ in range(1200):  # 120 s of dead reckoning: covariance grows
         est.predict(np.zeros(3))
         est.correct(None, 0.03 * rng.standard_normal())
-    steps = []
+    steps, north = [], []
     for k in range(600):
         est.predict(np.zeros(3))
         before = est.estimate[0][:2].copy()  # the corrections of the cycle, not its prediction
         fix = (20.0 + 3.0 * rng.standard_normal(), 3.0 * rng.standard_normal())  # really 20 m off
         est.correct(fix if k % 10 == 0 else None, 0.03 * rng.standard_normal())
         steps.append(float(np.hypot(*(est.estimate[0][:2] - before))))
+        north.append(float(est.estimate[0][0]))
     assert max(steps) <= 0.5 + 1e-9
-    assert est.estimate[0][0] == pytest.approx(20.0, abs=1.0)  # it gets there
+    # it gets there: the last 20 s (20 fixes of 3 m noise) average within 1 m of it
+    assert np.mean(north[-200:]) == pytest.approx(20.0, abs=1.0)

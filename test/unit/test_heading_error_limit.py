@@ -10,6 +10,7 @@ on seeds 6, 1001 and 1002; it was checked on seeds 2001-2008 (docs/decisions.md)
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import tempfile
 from pathlib import Path
@@ -40,7 +41,7 @@ def test_bad_limits_are_refused(cls, name, bad):
         dataclasses.replace(p, heading_error_limit=bad)
 
 
-def _run(limit: float | None) -> tuple[float, float]:
+def _run(limit: float | None, dead_reckoning: bool = True) -> tuple[float, float]:
     with tempfile.TemporaryDirectory() as d:
         f = Path(d) / "case.yaml"
         f.write_text(
@@ -52,20 +53,31 @@ def _run(limit: float | None) -> tuple[float, float]:
             " duration: {value: 60.0, unit: s}}\n"
         )
         sc = Scenario.load(f)
-    cp = dataclasses.replace(load_lqg(ROOT / "config" / "controller" / "lqg.yaml"), heading_error_limit=limit)
+    cp = load_lqg(ROOT / "config" / "controller" / "lqg.yaml")
+    est = cp.estimator if dead_reckoning else dataclasses.replace(cp.estimator, dead_reckoning=None)
+    cp = dataclasses.replace(cp, heading_error_limit=limit, estimator=est)
     r = simulate(sc, controller_params=cp)
     e = r.error_ned
     return float(np.hypot(e[:, 0], e[:, 1]).max()), float(np.degrees(np.abs(e[:, 2])).max())
 
 
-def test_gyro_outage_regression_seed_6():
-    """With the shipped limit the regression case holds position; without it, it is lost.
+@pytest.mark.parametrize("limit,dead_reckoning", [(5.0, True), (5.0, False), (None, True)])
+def test_gyro_outage_regression_seed_6(limit, dead_reckoning):
+    """The regression case is held with the shipped limit, with the estimator's dead
+    reckoning (dp_core.estimator.DeadReckoningParams: the yaw bias set to the moment
+    balance, the yaw integral held) and with both; with neither it is lost.
 
     The heading goal (< 10 deg) is not asserted: the dead-reckoned heading drifts past it
     during the outage itself on this seed, a miss reported by ``make robustness``.
     """
-    held_m, held_deg = _run(math.radians(5.0))
-    lost_m, _ = _run(None)
-    print(f"\nlimit 5 deg: {held_m:.1f} m {held_deg:.1f} deg; no limit: {lost_m:.1f} m")
+    held_m, held_deg = _run(None if limit is None else math.radians(limit), dead_reckoning)
+    lost_m, _ = _lost()
+    print(f"\nlimit {limit}, dead reckoning {dead_reckoning}: {held_m:.1f} m {held_deg:.1f} deg")
+    print(f"neither: {lost_m:.1f} m")
     assert held_m < 10.0
     assert lost_m > 50.0
+
+
+@functools.cache
+def _lost() -> tuple[float, float]:
+    return _run(None, dead_reckoning=False)

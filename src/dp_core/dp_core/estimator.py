@@ -48,10 +48,17 @@ from scipy.signal import cont2discrete
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.gating import ReferenceGate
-from dp_core.kalman_update import fuse, gain1, gain2, predicted, propagate, symmetrise
+from dp_core.kalman_update import fuse, fuse_consider, gain1, gain2, predicted, propagate, symmetrise
 from dp_core.memo import memoize
 
-__all__ = ["EstimatorParams", "KalmanEstimator", "WaveModelParams", "estimator_section", "linear_model"]
+__all__ = [
+    "DeadReckoningParams",
+    "EstimatorParams",
+    "KalmanEstimator",
+    "WaveModelParams",
+    "estimator_section",
+    "linear_model",
+]
 
 DOF = ("surge", "sway", "yaw")
 
@@ -236,6 +243,58 @@ class WaveModelParams:
 
 
 @dataclass(frozen=True)
+class DeadReckoningParams:
+    """Bias re-anchoring when a position or heading reference goes silent.
+
+    The random-walk bias states follow the slowly varying environmental force slowly
+    (``bias_change`` per ``bias_time``); until they have settled, the integral action
+    of the control law carries part of the load, which the model does not know. In an
+    outage the prediction would then accelerate the estimate away from where the
+    vessel is, and the controller would follow it. So the estimator keeps the force
+    balance of the last minutes, the low-passed ``-tau`` (the force the environment
+    supplied while the vessel was held on station, at zero mean velocity; the velocity
+    estimate is biased while the bias settles), and when no fix of a reference
+    has been fused for ``outage_after`` seconds it sets the bias components that
+    reference observes to that balance: surge and sway for the GPS, yaw for the
+    heading. The estimate and covariance are not touched, so the command does not
+    step.
+
+    The rest of the outage handling keys on the same :attr:`KalmanEstimator.outage`:
+    while the GPS is out, headings and rates correct only the yaw states (a consider
+    update, :func:`dp_core.kalman_update.fuse_consider`); the controllers hold the
+    integral of the axes in outage (:func:`dp_core.observer.hold_in_outage`); and while
+    the reference is re-acquired (:attr:`KalmanEstimator.reacquiring`) the set-point
+    reference filter rests at the estimate (:meth:`dp_core.reference.ReferenceFilter.hold`).
+
+    Attributes
+    ----------
+    outage_after : float
+        Filter time without a fused fix after which a reference is in outage (s, > 0).
+    balance_time : float
+        Time constant of the force-balance low-pass (s, > 0).
+    """
+
+    outage_after: float
+    balance_time: float
+
+    def __post_init__(self) -> None:
+        for name in ("outage_after", "balance_time"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"dead_reckoning.{name} must be finite and > 0 s, got {getattr(self, name)}")
+            object.__setattr__(self, name, v)
+
+    @classmethod
+    def from_section(cls, sec: Section) -> DeadReckoningParams:
+        """Read a ``dead_reckoning:`` mapping (``outage_after``, ``balance_time``: times)."""
+        sec.reject_unknown({"outage_after", "balance_time"})
+        return cls(
+            outage_after=sec.quantity("outage_after", "time", gt=0.0),
+            balance_time=sec.quantity("balance_time", "time", gt=0.0),
+        )
+
+
+@dataclass(frozen=True)
 class EstimatorParams:
     """Noise model of the Kalman estimator (thesis eq. 30, 32).
 
@@ -263,6 +322,9 @@ class EstimatorParams:
         GPS fixes averaged before the estimate starts (>= 1), at the mean of those
         fixes and of the headings received meanwhile: a single 3 m fix would start
         the estimate, and a set-point reference filter with it, metres off.
+    dead_reckoning : DeadReckoningParams or None
+        Force-balance re-anchoring of the bias at the start of a reference outage
+        (:class:`DeadReckoningParams`); None = the bias is kept as it is.
     """
 
     process_noise: np.ndarray
@@ -272,8 +334,12 @@ class EstimatorParams:
     wave_model: WaveModelParams | None = None
     rate_sigma: float | None = None
     initial_fixes: int = 1
+    dead_reckoning: DeadReckoningParams | None = None
 
     def __post_init__(self) -> None:
+        if self.dead_reckoning is not None and not isinstance(self.dead_reckoning, DeadReckoningParams):
+            kind = type(self.dead_reckoning).__name__
+            raise ValueError(f"dead_reckoning must be DeadReckoningParams or None, got {kind}")
         if isinstance(self.initial_fixes, bool) or not isinstance(self.initial_fixes, int | np.integer):
             raise ValueError(f"initial_fixes must be an integer >= 1, got {self.initial_fixes!r}")
         if self.initial_fixes < 1:
@@ -306,11 +372,14 @@ class EstimatorParams:
                 "rate_of_turn_sigma",
                 "initial_fixes",
                 "wave_model",
+                "dead_reckoning",
             }
         )
         force3 = ("force", "force", "moment")
         wave = sec.section("wave_model") if "wave_model" in sec else None
+        dr = sec.section("dead_reckoning") if "dead_reckoning" in sec else None
         return cls(
+            dead_reckoning=None if dr is None else DeadReckoningParams.from_section(dr),
             rate_sigma=sec.quantity("rate_of_turn_sigma", "angular_rate", None, gt=0.0),
             initial_fixes=sec.integer("initial_fixes", 1, min=1, max=1000),
             wave_model=None if wave is None else WaveModelParams.from_section(wave),
@@ -455,6 +524,7 @@ class KalmanEstimator:
         # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
         self._pending = np.zeros(6)
         self.initialised = False
+        self._reset_dead_reckoning()
 
     # -- design ----------------------------------------------------------------
     def _design(self, params: EstimatorParams, dt: float) -> None:
@@ -500,6 +570,12 @@ class KalmanEstimator:
         self._PHt2, self._K2 = np.zeros((n, 2)), np.zeros((n, 2))
         self._PHt1, self._K1 = np.zeros((n, 1)), np.zeros(n)
         self._dx = np.zeros(n)
+        self._Minv = np.linalg.inv(self._M)
+        self._dr = params.dead_reckoning
+        # the yaw states (heading, r, yaw bias, yaw WF states): what a heading corrects
+        # while the GPS is in outage
+        self._keep_yaw = np.zeros(n)
+        self._keep_yaw[[2, 5, 8] + ([11, 14] if wave is not None else [])] = 1.0
         _warm_kernels(n, self._H_gps, self._H_heading, self._Fs)
         self._frame = 0.0
 
@@ -544,6 +620,71 @@ class KalmanEstimator:
         self._pending[:] = 0.0
         self._s[:] = 0.0
         self._P = self.P_steady.copy()
+        self._reset_dead_reckoning()
+
+    @property
+    def outage_age(self) -> tuple[float, float]:
+        """Filter time (s) since the last fused GPS fix and heading (0 before the start)."""
+        return self._since[0], self._since[1]
+
+    @property
+    def outage(self) -> tuple[bool, bool]:
+        """Whether the GPS and the heading are in outage (no fused fix for
+        ``dead_reckoning.outage_after``); always False without dead reckoning."""
+        dr = self._dr
+        if dr is None:
+            return False, False
+        return self._since[0] >= dr.outage_after, self._since[1] >= dr.outage_after
+
+    @property
+    def reacquiring(self) -> tuple[bool, bool]:
+        """GPS and heading being re-acquired: from the first fix fused after an outage
+        until a fix is fused without the gate bounding its step (:mod:`dp_core.gating`)."""
+        return self._reacq[0], self._reacq[1]
+
+    @property
+    def force_balance(self) -> np.ndarray:
+        """Low-passed ``-tau`` (3,) (N, N, N*m, body frame): the mean environmental force
+        the thrust balanced on station (:class:`DeadReckoningParams`); zeros without it."""
+        return self._balance.copy()
+
+    # -- dead reckoning (DeadReckoningParams) ------------------------------------------
+    def _reset_dead_reckoning(self) -> None:
+        self._since = [0.0, 0.0]  # filter time since the last fused GPS fix, heading
+        self._anchored = [False, False]  # bias re-anchored in the current outage
+        self._reacq = [False, False]  # re-acquiring: the corrections still bounded
+        self._balance = np.zeros(3)
+        self._balance_weight = 0.0  # sum of the low-pass weights so far (unbiased start)
+
+    def _dead_reckoning(self, tau: np.ndarray) -> None:
+        # tau: the period's applied force
+        dr = self._dr
+        a = 1.0 - math.exp(-self.dt / dr.balance_time)
+        w = self._balance_weight
+        self._balance_weight = w = w + a * (1.0 - w)
+        # bias-corrected exponential mean of b = -tau (the model's equilibrium at rest),
+        # frozen on the axes whose reference is in outage (there tau answers the model)
+        new = self._balance - (a / w) * (tau + self._balance)
+        for k, idx in ((0, (0, 1)), (1, (2,))):
+            self._since[k] += self.dt
+            if self._since[k] < dr.outage_after:
+                for i in idx:
+                    self._balance[i] = new[i]
+            elif not self._anchored[k]:  # the outage starts: the bias to the balance
+                b = self._M @ self._s[3:6]
+                for i in idx:
+                    b[i] = self._balance[i]
+                self._s[3:6] = self._Minv @ b
+                self._anchored[k] = True
+
+    def _fused(self, k: int, scale: float) -> None:
+        # scale: the gate's step factor of the correction (< 1: the step was bounded)
+        if self._anchored[k] and self._since[k] >= self._dr.outage_after:
+            self._reacq[k] = True  # first fix after an outage
+        if self._reacq[k] and scale >= 1.0:
+            self._reacq[k] = False
+        self._since[k] = 0.0
+        self._anchored[k] = False
 
     # -- filter --------------------------------------------------------------------
     def predict(self, tau: np.ndarray) -> None:
@@ -553,6 +694,8 @@ class KalmanEstimator:
         s = self._s
         n = self._n_states
         s[n - 3 :] = tau
+        if self._dr is not None:
+            self._dead_reckoning(s[n - 3 :])
         # new = Fs s: body-aligned displacement, new nu, new a_b, new xi; the frame
         # rotation of the covariance since the last step folded into F = Phi J
         da = self._psi - self._frame
@@ -616,6 +759,8 @@ class KalmanEstimator:
             if gate is None or (not gate.frozen("gps", xy) and gate.accept("gps", d2, self.time)):
                 k = 1.0 if gate is None else gate.step_scale("gps", math.hypot(dx[0], dx[1]))
                 self._move(fuse(P, K, PHt, self._s, dx, k), c, sn)
+                if self._dr is not None:
+                    self._fused(0, k)
         if psi is not None:
             if self._nw:
                 inn = _wrap(psi - self._psi - self._s[11])
@@ -630,14 +775,28 @@ class KalmanEstimator:
                         gate.step_scale("heading", abs(dx[2])),
                         gate.step_scale("gps", math.hypot(dx[0], dx[1])),
                     )
-                self._move(fuse(P, K, PHt, self._s, dx, k), math.cos(self._frame), math.sin(self._frame))
+                self._fuse1(P, K, PHt, self._H_heading, self._sig2[2], dx, k)
+                if self._dr is not None:
+                    self._fused(1, k)
         if rate is not None and self.params.rate_sigma is not None:
             inn = rate - predicted(self._H_rate, self._s)
             PHt, K = self._PHt1, self._K1
             gain1(P, self._H_rate, self.params.rate_sigma**2, inn, PHt, K, dx)
             k = 1.0 if gate is None else gate.step_scale("gps", math.hypot(dx[0], dx[1]))
-            self._move(fuse(P, K, PHt, self._s, dx, k), math.cos(self._frame), math.sin(self._frame))
+            self._fuse1(P, K, PHt, self._H_rate, self.params.rate_sigma**2, dx, k)
         symmetrise(P)
+
+    def _fuse1(
+        self, P: np.ndarray, K: np.ndarray, PHt: np.ndarray, H: np.ndarray, r: float, dx: np.ndarray, k: float
+    ) -> None:
+        # a heading or rate correction; with the GPS in outage it corrects the yaw states only
+        # (Schmidt-Kalman, dp_core.kalman_update.fuse_consider): through the model's sway-yaw
+        # coupling a 2 deg noisy heading would otherwise walk a position no fix anchors
+        if self.outage[0]:
+            d = fuse_consider(P, K, PHt, H, np.array([[r]]), self._s, dx, k, self._keep_yaw)
+        else:
+            d = fuse(P, K, PHt, self._s, dx, k)
+        self._move(d, math.cos(self._frame), math.sin(self._frame))
 
     def _move(self, d: tuple[float, float, float], c: float, sn: float) -> None:
         """Add a heading-aligned correction ``d`` (north, east, heading) to eta_hat in NED."""

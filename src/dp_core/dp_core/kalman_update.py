@@ -22,7 +22,7 @@ import numpy as np
 
 from dp_core._jit import jit
 
-__all__ = ["fuse", "gain1", "gain2", "predicted", "propagate", "symmetrise"]
+__all__ = ["fuse", "fuse_consider", "gain1", "gain2", "predicted", "propagate", "symmetrise"]
 
 
 @jit
@@ -138,6 +138,27 @@ def fuse(P: np.ndarray, K: np.ndarray, PHt: np.ndarray, s: np.ndarray, dx: np.nd
     for i in range(3, n):
         s[i - 3] += alpha * dx[i]
     return alpha * dx[0], alpha * dx[1], alpha * dx[2]
+
+
+def fuse_consider(
+    P: np.ndarray, K: np.ndarray, PHt: np.ndarray, H: np.ndarray, R: np.ndarray,
+    s: np.ndarray, dx: np.ndarray, alpha: float, keep: np.ndarray,
+) -> tuple[float, float, float]:  # fmt: skip
+    """:func:`fuse` with the states where ``keep`` (n,) is 0 as *consider* states
+    (Schmidt-Kalman): the measurement does not correct them, and the covariance stays
+    consistent with that gain, ``P <- P - K~ PH'' - PH' K~' + K~ S K~'`` with
+    ``K~ = alpha K`` zeroed in the consider rows and ``S = H PH' + R`` (``R`` (m, m)).
+
+    With ``keep`` all ones this is :func:`fuse`.  Plain numpy: used only in an outage.
+    """
+    n = P.shape[0]
+    m = PHt.shape[1]
+    Kt = alpha * K.reshape((n, m)) * keep[:, None]
+    S = H @ PHt + R
+    P -= Kt @ PHt.T + PHt @ Kt.T - Kt @ S @ Kt.T
+    d = alpha * keep * dx
+    s[: n - 3] += d[3:]
+    return float(d[0]), float(d[1]), float(d[2])
 
 
 @jit

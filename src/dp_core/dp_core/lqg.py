@@ -50,6 +50,7 @@ from dp_core.observer import (
     command_filter_section,
     conditional_integration,
     heading_error_limit_section,
+    hold_in_outage,
     reference_filter_section,
 )
 
@@ -393,6 +394,7 @@ class LQGController(ObserverController):
         dz = self._Iz @ xu
         if self._saturated and self.params.anti_windup:
             conditional_integration(dz, self._WG, self._tau_d - self._tau_applied)
+        hold_in_outage(dz, self.estimator.outage)
         if self._free_heading:
             dz[2] = 0.0
         self._z += dz

@@ -48,6 +48,7 @@ __all__ = [
     "command_filter_section",
     "command_filter_times",
     "conditional_integration",
+    "hold_in_outage",
     "reference_filter_section",
 ]
 
@@ -152,6 +153,28 @@ def check_shared_params(params: Any) -> None:
             got = params.heading_error_limit
             raise ValueError(f"heading_error_limit must be in (0, pi] rad or None, got {got!r}")
         object.__setattr__(params, "heading_error_limit", limit)
+
+
+def hold_in_outage(dz: np.ndarray, outage: tuple[bool, bool]) -> np.ndarray:
+    """Zero the integral increments of the axes whose reference is in outage.
+
+    In dead reckoning the estimated error is the model's own prediction, not a
+    measurement: integrating it would unwind the integral that holds the load.
+
+    Parameters
+    ----------
+    dz : numpy.ndarray, shape (3,)
+        Proposed increment of the integral state, [position (2), heading] (modified in
+        place and returned).
+    outage : (bool, bool)
+        GPS and heading in outage (:attr:`dp_core.estimator.KalmanEstimator.outage`).
+    """
+    gps, heading = outage
+    if gps:
+        dz[0:2] = 0.0
+    if heading:
+        dz[2] = 0.0
+    return dz
 
 
 def conditional_integration(dz: np.ndarray, WG: np.ndarray, excess: np.ndarray) -> np.ndarray:
@@ -399,6 +422,9 @@ class ObserverController:
         if self._reference is None:
             vn = ve = rd = 0.0
         else:
+            pos, head = est.reacquiring
+            if pos or head:
+                self._reference.hold((est._n, est._e, est._psi), pos, head)
             ref = self._reference.step((est._n, est._e, est._psi), (nd, ed, psid))
             nd, ed, psid, vn, ve, rd = ref[0:6].tolist()
         if self._free_heading:

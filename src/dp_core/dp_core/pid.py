@@ -51,6 +51,7 @@ from dp_core.observer import (
     command_filter_section,
     conditional_integration,
     heading_error_limit_section,
+    hold_in_outage,
     reference_filter_section,
 )
 from dp_core.reference import reference_filter
@@ -301,6 +302,7 @@ class PIDController(ObserverController):
             c, s = math.cos(psi), math.sin(psi)
             Rt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
             conditional_integration(dz, self._Minv @ (-self._gains.Ki @ Rt), self._tau_d - self._tau_applied)
+        hold_in_outage(dz, self.estimator.outage)
         if self._free_heading:
             dz[2] = 0.0
         self._z += dz

@@ -105,6 +105,26 @@ class ReferenceFilter:
         self._state[:] = 0.0
         self._started = False
 
+    def hold(self, eta: Any, position: bool, heading: bool) -> None:
+        """Put the reference at rest at the pose ``eta`` (3,) in position and/or heading.
+
+        Used while a reference is re-acquired after an outage
+        (:attr:`dp_core.estimator.KalmanEstimator.reacquiring`): the regulator then damps
+        the motion without pulling towards a set point the estimate has not found yet,
+        and the filter brings the vessel back from where it is once the estimate has
+        settled.  No effect before the first :meth:`step`.
+        """
+        if not self._started:
+            return
+        st = self._state
+        if position:
+            st[0], st[1] = float(eta[0]), float(eta[1])
+            st[3:5] = 0.0
+            st[6:8] = 0.0
+        if heading:
+            st[2] += wrap_angle(float(eta[2]) - st[2])
+            st[5] = st[8] = 0.0
+
     def step(self, eta_start: Any, setpoint: Any) -> np.ndarray:
         """Advance one period towards ``setpoint``; returns the state (a view).
 
