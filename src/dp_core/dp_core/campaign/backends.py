@@ -8,7 +8,11 @@ the order.
   no server; the spec reaches each worker once through the initializer.
 * :class:`DaskBackend` - a ``distributed.Client`` to a running scheduler
   (``tcp://HOST:PORT``) or to a ``distributed.LocalCluster`` it starts on
-  127.0.0.1; the spec is scattered once to every worker.
+  127.0.0.1; the spec is scattered once to every worker.  A LocalCluster's workers are
+  forked (Linux) from this process, which has already imported the simulator and loaded
+  its compiled kernels while validating the spec, as the pool's are, and run without
+  the statistical profiler and with quieter event-loop monitors
+  (:data:`LOCAL_CLUSTER_CONFIG`).
 """
 
 from __future__ import annotations
@@ -25,9 +29,21 @@ from typing import Any
 from dp_core.campaign.spec import CampaignSpec, Case
 from dp_core.campaign.worker import init_worker, run_case, run_case_in_pool
 
-__all__ = ["Backend", "BackendError", "DaskBackend", "LocalPool"]
+__all__ = ["LOCAL_CLUSTER_CONFIG", "Backend", "BackendError", "DaskBackend", "LocalPool"]
 
 OnResult = Callable[[dict[str, Any]], None]
+
+#: Dask settings while a LocalCluster of :class:`DaskBackend` runs (its scheduler, nannies
+#: and workers): no sampling profiler in the workers (a thread walking the task's stack
+#: every 10 ms), event-loop health checks every second instead of every 20 ms, the
+#: memory and system monitors every second and every 5 s.  Each is bookkeeping for
+#: the dashboard and for warnings; none changes what or where a case computes.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
 
 
 class BackendError(RuntimeError):
@@ -135,6 +151,7 @@ class DaskBackend(Backend):
         self.connect_timeout = connect_timeout
         self.client: Any = None
         self.cluster: Any = None
+        self._config = contextlib.ExitStack()
 
     def start(self) -> None:
         os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -142,11 +159,13 @@ class DaskBackend(Backend):
         for name in ("distributed", "distributed.client", "distributed.comm", "distributed.core"):
             logging.getLogger(name).setLevel(logging.CRITICAL)
         try:
+            import dask
             from distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - distributed is a pinned dependency
             raise BackendError(f"Dask backend needs the 'distributed' package: {exc}") from None
         try:
             if self.address is None:
+                self._config.enter_context(dask.config.set(_local_cluster_config()))
                 self.cluster = LocalCluster(
                     n_workers=self.workers,
                     threads_per_worker=1,
@@ -203,3 +222,17 @@ class DaskBackend(Backend):
             with contextlib.suppress(Exception):
                 self.cluster.close(timeout=10)
             self.cluster = None
+        self._config.close()
+
+
+def _local_cluster_config() -> dict[str, Any]:
+    """:data:`LOCAL_CLUSTER_CONFIG`, with workers forked rather than spawned on Linux.
+
+    A spawned worker imports the simulator and loads every compiled kernel before its
+    first case (about 2.5 s of CPU on the reference machine); a forked one starts
+    with them, as a pool worker does.
+    """
+    cfg = dict(LOCAL_CLUSTER_CONFIG)
+    if sys.platform.startswith("linux"):
+        cfg["distributed.worker.multiprocessing-method"] = "fork"
+    return cfg
