@@ -266,6 +266,37 @@ def test_same_metrics_on_dask_local_cluster(reference: tuple[Path, dict], tmp_pa
     assert metrics_by_case(out) == rows
 
 
+def _worker_state() -> tuple[bool, bool, bool]:
+    """In a Dask worker: simulator imported before any case, profiler on, fast event-loop ticks."""
+    import dask
+
+    tick = dask.config.get("distributed.admin.tick.interval")
+    return (
+        "dp_core.simulate" in sys.modules,
+        bool(dask.config.get("distributed.worker.profile.enabled")),
+        tick in ("20ms", 0.02),
+    )
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers are forked on Linux only")
+def test_local_cluster_workers_forked_without_profiler(tmp_path: Path) -> None:
+    """LocalCluster workers start from the validated parent (simulator loaded), quietly; config restored."""
+    import dask
+
+    from dp_core.campaign.backends import DaskBackend
+
+    load_spec(write_spec(tmp_path))  # imports the simulator and loads its kernels, as dp-campaign does
+    before = dask.config.get("distributed.worker.profile.enabled")
+    backend = DaskBackend(None, workers=1, connect_timeout=30.0)
+    backend.start()
+    try:
+        states = list(backend.client.run(_worker_state).values())
+    finally:
+        backend.close()
+    assert states == [(True, False, False)]
+    assert dask.config.get("distributed.worker.profile.enabled") == before
+
+
 def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_path: Path) -> None:
     """``dask scheduler`` + two ``dask worker`` processes on loopback, as docs/campaigns.md says."""
     spec, rows = reference

@@ -229,8 +229,7 @@ def _local_cluster_config() -> dict[str, Any]:
     """:data:`LOCAL_CLUSTER_CONFIG`, with workers forked rather than spawned on Linux.
 
     A spawned worker imports the simulator and loads every compiled kernel before its
-    first case (about 2.5 s of CPU on the reference machine); a forked one starts
-    with them, as a pool worker does.
+    first case; a forked one starts with them, as a pool worker does.
     """
     cfg = dict(LOCAL_CLUSTER_CONFIG)
     if sys.platform.startswith("linux"):
