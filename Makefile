@@ -80,11 +80,11 @@ capability: setup
 		$(CAPABILITY_ARGS)
 
 bench: setup
-	$(PY) bench/batch_speed.py
-	$(PY) bench/graph_rtf.py
-	$(PY) bench/campaign_speed.py
-	$(PY) bench/recorder_crash.py
-	$(PY) bench/foxglove_cost.py
+	$(WS) python bench/batch_speed.py
+	$(WS) python bench/graph_rtf.py
+	$(WS) python bench/campaign_speed.py
+	$(WS) python bench/recorder_crash.py
+	$(WS) python bench/foxglove_cost.py
 
 lint: setup
 	$(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check .
