@@ -142,14 +142,18 @@ def test_heading_leaves_the_surge_sway_states_alone_in_a_gps_outage():
     assert np.all(np.linalg.eigvalsh(P) > -1e-9 * np.abs(P).max())
 
 
-@pytest.mark.parametrize("alpha", [1.0, 0.4])
-def test_consider_update_with_nothing_considered_is_the_kalman_update(alpha):
-    rng = np.random.default_rng(6)
-    n = 6
-    A = rng.standard_normal((n, n))
-    P0 = A @ A.T + n * np.eye(n)
+def _covariance_and_heading_row(seed: int, n: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """A random covariance (n, n), positive definite, and a measurement row of state 2."""
+    A = np.random.default_rng(seed).standard_normal((n, n))
     H = np.zeros((1, n))
     H[0, 2] = 1.0
+    return A @ A.T + n * np.eye(n), H
+
+
+@pytest.mark.parametrize("alpha", [1.0, 0.4])
+def test_consider_update_with_nothing_considered_is_the_kalman_update(alpha):
+    P0, H = _covariance_and_heading_row(6)
+    n = P0.shape[0]
     out = []
     for f in ("plain", "consider"):
         P, s = P0.copy(), np.arange(n - 3, dtype=float)
@@ -166,12 +170,8 @@ def test_consider_update_with_nothing_considered_is_the_kalman_update(alpha):
 
 def test_consider_update_covariance_is_that_of_its_gain():
     """Joseph form: P+ = (I - K~H) P (I - K~H)' + K~ R K~' for the gain with zeroed rows."""
-    rng = np.random.default_rng(7)
-    n = 6
-    A = rng.standard_normal((n, n))
-    P = A @ A.T + n * np.eye(n)
-    H = np.zeros((1, n))
-    H[0, 2] = 1.0
+    P, H = _covariance_and_heading_row(7)
+    n = P.shape[0]
     keep = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0])
     PHt, K, dx = np.zeros((n, 1)), np.zeros(n), np.zeros(n)
     gain1(P, H, 0.5, 0.7, PHt, K, dx)
