@@ -206,6 +206,13 @@ def _write_variant(tmp_path, old: str, new: str) -> Path:
         ),
         ("  bias_time:", "  bias_tme:", "estimator.bias_tme"),
         ("    heading: {value: 2.0, unit: deg", "    heading: {value: .nan, unit: deg", "heading"),
+        ("    outage_after:\n      value: 15.0", "    outage_after:\n      value: -15.0", "outage_after"),
+        (
+            "    balance_time:\n      value: 180.0\n      unit: s",
+            "    balance_time:\n      value: 180.0\n      unit: m",
+            "balance_time",
+        ),
+        ("    outage_after:", "    outage_afterr:", "dead_reckoning.outage_afterr"),
     ],
 )
 def test_bad_yaml_raises_config_error_naming_file_and_key(tmp_path, old, new, key):
