@@ -679,8 +679,8 @@ class KalmanEstimator:
 
     def _fused(self, k: int, scale: float) -> None:
         # scale: the gate's step factor of the correction (< 1: the step was bounded)
-        if self._anchored[k] and self._since[k] >= self._dr.outage_after:
-            self._reacq[k] = True  # first fix after an outage
+        if self._anchored[k]:
+            self._reacq[k] = True  # the first fix after an outage
         if self._reacq[k] and scale >= 1.0:
             self._reacq[k] = False
         self._since[k] = 0.0
