@@ -572,6 +572,8 @@ class KalmanEstimator:
         self._dx = np.zeros(n)
         self._Minv = np.linalg.inv(self._M)
         self._dr = params.dead_reckoning
+        if self._dr is not None:  # the force-balance low-pass's weight per period
+            self._balance_alpha = 1.0 - math.exp(-dt / self._dr.balance_time)
         # the yaw states (heading, r, yaw bias, yaw WF states): what a heading corrects
         # while the GPS is in outage
         self._keep_yaw = np.zeros(n)
@@ -646,34 +648,36 @@ class KalmanEstimator:
     def force_balance(self) -> np.ndarray:
         """Low-passed ``-tau`` (3,) (N, N, N*m, body frame): the mean environmental force
         the thrust balanced on station (:class:`DeadReckoningParams`); zeros without it."""
-        return self._balance.copy()
+        return np.array(self._balance)
 
     # -- dead reckoning (DeadReckoningParams) ------------------------------------------
     def _reset_dead_reckoning(self) -> None:
         self._since = [0.0, 0.0]  # filter time since the last fused GPS fix, heading
         self._anchored = [False, False]  # bias re-anchored in the current outage
         self._reacq = [False, False]  # re-acquiring: the corrections still bounded
-        self._balance = np.zeros(3)
+        self._balance = [0.0, 0.0, 0.0]  # low-passed -tau (N, N, N*m)
         self._balance_weight = 0.0  # sum of the low-pass weights so far (unbiased start)
 
     def _dead_reckoning(self, tau: np.ndarray) -> None:
-        # tau: the period's applied force
+        # tau: the period's applied force; floats, not arrays: this runs every period
         dr = self._dr
-        a = 1.0 - math.exp(-self.dt / dr.balance_time)
+        a = self._balance_alpha
         w = self._balance_weight
         self._balance_weight = w = w + a * (1.0 - w)
-        # bias-corrected exponential mean of b = -tau (the model's equilibrium at rest),
-        # frozen on the axes whose reference is in outage (there tau answers the model)
-        new = self._balance - (a / w) * (tau + self._balance)
+        c = a / w  # bias-corrected exponential mean of b = -tau (the model at rest)
+        t = tau.tolist()
+        bal = self._balance
+        since = self._since
         for k, idx in ((0, (0, 1)), (1, (2,))):
-            self._since[k] += self.dt
-            if self._since[k] < dr.outage_after:
+            since[k] += self.dt
+            if since[k] < dr.outage_after:
                 for i in idx:
-                    self._balance[i] = new[i]
+                    bal[i] -= c * (t[i] + bal[i])
             elif not self._anchored[k]:  # the outage starts: the bias to the balance
+                # (the balance stays frozen on this axis: there tau answers the model)
                 b = self._M @ self._s[3:6]
                 for i in idx:
-                    b[i] = self._balance[i]
+                    b[i] = bal[i]
                 self._s[3:6] = self._Minv @ b
                 self._anchored[k] = True
 
