@@ -44,5 +44,8 @@ scenario:
       gamma: 3.3
       direction_from: {value: 45.0, unit: deg, source: "collinear with wind and current"}
       spreading: 2
+      # the thesis reproduction's loads (the supply vessel's default is ShipX:
+      # ../vessel/supply.yaml wave_loads; with it see the *_shipx.yaml variant)
+      model: parametric
   evaluation:
     warmup: {value: 300.0, unit: s}

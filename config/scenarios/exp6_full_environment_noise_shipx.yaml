@@ -1,7 +1,8 @@
 # Experiment 6 with the ShipX (Veres) wave loads of the MSS supply vessel instead of the
 # parametric hull: first-order force RAOs, mean and slowly varying drift from
-# ../vessel/supply_shipx.npz (docs/data-sources.md). Not the thesis default: with these
-# loads exp6 (seed 6) exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15).
+# ../vessel/supply_shipx.npz (docs/data-sources.md): the supply vessel's default
+# (../vessel/supply.yaml wave_loads), named here. The thesis experiments keep the parametric
+# loads: with these exp6 (seed 6) exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15).
 # Thesis experiment 6 (fig. 23-24): experiment 5 plus GPS (3 m) and gyrocompass (2 deg)
 # white noise: the vessel holds and the thruster commands stay smooth.
 scenario:

@@ -145,3 +145,12 @@ vessel:
       estimate (see comment): hull + bulwark 88 m * 3.0 m = 264, forecastle 28 m * 2.6 m = 73,
       accommodation 22 m * 8.4 m = 185, wheelhouse 14 m * 2.8 m = 39, masts and exhausts ~30
       -> 591 m^2 (A_L/Loa^2 = 0.076)
+
+  # Wave loads of a scenario for this vessel whose waves: mapping names no model
+  # (dp_core.environment.wave_load_choice): the ShipX (Veres) first-order force RAOs and
+  # mean and slowly varying drift of this vessel, the compact copy of MSS supply.mat
+  # (docs/data-sources.md; MIT licence in LICENSE.supply_shipx). The thesis experiments
+  # (exp5, exp6) choose model: parametric, the loads their results were reproduced with.
+  wave_loads:
+    model: shipx
+    shipx_file: supply_shipx.npz   # relative to this file

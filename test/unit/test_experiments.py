@@ -95,6 +95,8 @@ def _write_scenario(tmp_path: Path, text: str) -> Path:
         d.mkdir(exist_ok=True)
         for src in (SCENARIOS.parent / sub).glob("*.yaml"):
             (d / src.name).write_text(src.read_text())
+        for src in (SCENARIOS.parent / sub).glob("*.npz"):  # the vessel's ShipX tables
+            (d / src.name).write_bytes(src.read_bytes())
     (tmp_path / "scenarios").mkdir(exist_ok=True)
     p = tmp_path / "scenarios" / "bad.yaml"
     p.write_text(text)

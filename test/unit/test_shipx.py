@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from mss_data import SUPPLY_MAT, needs_mat
 
 from dp_core.config import ConfigError, Section
@@ -69,13 +71,57 @@ def _env(tmp_path: Path, waves: dict) -> Section:
         ({"model": "wamit"}, r"environment\.waves\.model: .*parametric, parametric_hull, shipx"),
         ({"model": "shipx"}, r"environment\.waves\.shipx_file: missing"),
         ({"model": "shipx", "shipx_file": "nope.npz"}, r"shipx_file: file not found: nope.npz"),
-        ({"shipx_file": "x.npz"}, r"shipx_file: only allowed with model: shipx"),
+        ({"model": "parametric", "shipx_file": "x.npz"}, r"shipx_file: only allowed with model: shipx"),
+        ({"shipx_file": "x.npz"}, r"shipx_file: only allowed with a model: key .*vessel\.wave_loads"),
+        ({"hull_file": "h.yaml"}, r"hull_file: only allowed with a model: key"),
     ],
 )
 def test_bad_load_model_is_one_line(tmp_path, waves, match):
     vp = load_vessel(REPO / "config" / "vessel" / "supply.yaml")
     with pytest.raises(ConfigError, match=match) as info:
         Environment.from_section(_env(tmp_path, waves), vp, seed=1)
+    assert "\n" not in str(info.value)
+
+
+def test_supply_vessel_defaults_to_shipx(tmp_path):
+    """Without ``model`` the supply vessel file's ``wave_loads`` (ShipX) chooses; a scenario's
+    own ``model`` wins; a vessel file without ``wave_loads`` gives the parametric hull."""
+    vp = load_vessel(REPO / "config" / "vessel" / "supply.yaml")
+    assert isinstance(Environment.from_section(_env(tmp_path, {}), vp, seed=1).waves.load_model, MssWaveLoads)
+    own = Environment.from_section(_env(tmp_path, {"model": "parametric"}), vp, seed=1)
+    assert isinstance(own.waves.load_model, ParametricWaveLoads)
+    bare = dataclasses.replace(vp, wave_loads=None)
+    assert isinstance(
+        Environment.from_section(_env(tmp_path, {}), bare, seed=1).waves.load_model, ParametricWaveLoads
+    )
+    # the same tables as a scenario naming the vessel's file itself
+    named = {"model": "shipx", "shipx_file": str(REPO / "config" / "vessel" / "supply_shipx.npz")}
+    w_default = Environment.from_section(_env(tmp_path, {}), vp, seed=1).waves
+    w_named = Environment.from_section(_env(tmp_path, named), vp, seed=1).waves
+    np.testing.assert_array_equal(w_default.mean_drift(0.7), w_named.mean_drift(0.7))
+
+
+@pytest.mark.parametrize(
+    ("wave_loads", "match"),
+    [
+        ({}, r"supply.yaml: vessel\.wave_loads\.model: missing"),
+        ({"model": "wamit"}, r"vessel\.wave_loads\.model: must be one of"),
+        ({"model": "shipx"}, r"vessel\.wave_loads\.shipx_file: missing"),
+        ({"model": "shipx", "shipx_file": "nope.npz"}, r"vessel\.wave_loads\.shipx_file: file not found"),
+        (
+            {"model": "parametric", "hull_file": "h.yaml"},
+            r"wave_loads\.hull_file: only allowed with model: parametric_hull",
+        ),
+        ({"model": "parametric", "colour": "red"}, r"vessel\.wave_loads\.colour: unknown key"),
+    ],
+)
+def test_bad_vessel_wave_loads_fail_at_load(tmp_path, wave_loads, match):
+    data = yaml.safe_load((REPO / "config" / "vessel" / "supply.yaml").read_text())
+    data["vessel"]["wave_loads"] = wave_loads
+    bad = tmp_path / "supply.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=match) as info:
+        load_vessel(bad)
     assert "\n" not in str(info.value)
 
 

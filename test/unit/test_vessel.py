@@ -316,6 +316,10 @@ def test_linear_vessel_matches_eq29_solution(params):
 # -- bad YAML ----------------------------------------------------------------------
 def _write_variant(tmp_path: Path, edit) -> Path:
     data = yaml.safe_load(SUPPLY.read_text())
+    # the copy lives elsewhere: its ShipX file named by absolute path
+    data["vessel"]["wave_loads"]["shipx_file"] = str(
+        SUPPLY.parent / data["vessel"]["wave_loads"]["shipx_file"]
+    )
     edit(data["vessel"])
     path = tmp_path / "bad_vessel.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -227,6 +227,9 @@ def test_scenario_with_waves_needs_the_vessel_wave_frequency(tmp_path):
     vessel = (REPO / "config" / "vessel" / "supply.yaml").read_text()
     start = vessel.index("  wave_frequency:")
     end = vessel.index("\n  # Cross-flow drag")
+    vessel = vessel.replace(
+        "shipx_file: supply_shipx.npz", f"shipx_file: {REPO / 'config' / 'vessel' / 'supply_shipx.npz'}"
+    )
     (tmp_path / "vessel.yaml").write_text(vessel[:start] + vessel[end + 1 :])
     sc = Scenario.load(SCENARIOS / "exp5_full_environment.yaml")
     sc = dataclasses.replace(sc, files={**sc.files, "vessel": tmp_path / "vessel.yaml"})

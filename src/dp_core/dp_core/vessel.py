@@ -143,6 +143,10 @@ class VesselParams:
     wave_frequency : WaveFrequencyParams or None
         Added mass and damping at a wave frequency, for the first-order wave motion
         (:mod:`dp_core.wave_motion`); needed only when a scenario has waves.
+    wave_loads : Section or None
+        The vessel file's ``wave_loads:`` mapping: the wave-load model (and its file,
+        relative to the vessel file) of a scenario whose ``waves:`` names no ``model``
+        (:func:`dp_core.environment.wave_load_model_from_section`); None: parametric.
     linear_damping : str
         What the linear damping ``D`` acts on: ``"relative"`` (the thesis's eq. 20,
         ``D nu_r``: a steady current then loads the hull with ``D v_c`` on top of the
@@ -172,6 +176,7 @@ class VesselParams:
     x_g: float
     wave_frequency: WaveFrequencyParams | None = None
     linear_damping: str = "relative"
+    wave_loads: Section | None = None
 
     def __post_init__(self) -> None:
         if self.linear_damping not in LINEAR_DAMPING:
@@ -189,6 +194,8 @@ class VesselParams:
                 raise ValueError(f"{key} must have shape (3, 3), got {arr.shape}")
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
+        if self.wave_loads is not None and not isinstance(self.wave_loads, Section):
+            raise ValueError(f"wave_loads must be a Section or None, got {self.wave_loads!r}")
         if self.wave_frequency is not None and not isinstance(self.wave_frequency, WaveFrequencyParams):
             raise ValueError(
                 f"wave_frequency must be WaveFrequencyParams or None, got {self.wave_frequency!r}"
@@ -210,7 +217,9 @@ class VesselParams:
             value out of range, or an inertia matrix that is not symmetric
             positive definite.
         """
-        sec.reject_unknown(["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency", "linear_damping"])
+        sec.reject_unknown(
+            ["name", *_SCALAR_FIELDS, *_MATRIX_FIELDS, "wave_frequency", "linear_damping", "wave_loads"]
+        )
         length = {k: sec.quantity(k, "length", gt=0.0) for k in ("lpp", "loa", "beam", "draft")}
         if length["loa"] < length["lpp"]:
             raise sec.error("loa", f"must be >= lpp ({length['lpp']:g} m), got {length['loa']:g} m")
@@ -231,8 +240,16 @@ class VesselParams:
             if "wave_frequency" in sec
             else None
         )
+        wave_loads = None
+        if "wave_loads" in sec:
+            from dp_core.environment import validate_wave_load_choice  # environment needs no vessel
+
+            wave_loads = sec.section("wave_loads")
+            wave_loads.reject_unknown(["model", "shipx_file", "hull_file", "source"])
+            validate_wave_load_choice(wave_loads, required=True)
         return cls(
             wave_frequency=wave_frequency,
+            wave_loads=wave_loads,
             linear_damping=sec.string("linear_damping", "relative", choices=list(LINEAR_DAMPING)),
             name=sec.string("name"),
             mass=mass,

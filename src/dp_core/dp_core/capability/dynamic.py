@@ -45,6 +45,7 @@ import yaml
 
 from dp_core.capability.spec import CapabilitySpec
 from dp_core.capability.static import Level1Result
+from dp_core.environment import MODEL_FILE_KEYS
 
 __all__ = ["direction_limit", "level3", "run_jobs", "scenario_dict", "transient"]
 
@@ -84,9 +85,9 @@ def scenario_dict(
     if hs > 0.0:
         waves: dict[str, Any] = {"hs": _q(hs, "m"), "tp": _q(tp, "s"), "gamma": spec.table.gamma,
                                  "direction_from": _q(from_deg, "deg"), "spreading": 0}  # fmt: skip
-        if spec.waves["model"] == "shipx":
-            waves["model"] = "shipx"
-            waves["shipx_file"] = str(spec.waves["shipx_file"])
+        waves["model"] = spec.waves["model"]  # explicit: the spec's choice, not the vessel's again
+        if spec.waves["file"] is not None:
+            waves[MODEL_FILE_KEYS[spec.waves["model"]]] = str(spec.waves["file"])
         env["waves"] = waves
     if cur > 0.0:
         env["current"] = {"speed": _q(cur, "m/s"), "direction_to": _q((from_deg + 180.0) % 360.0, "deg")}

@@ -149,11 +149,13 @@ def load_spec(path: str | Path) -> CapabilitySpec:
     for k in ("controller", "sensors"):
         if k in fs:
             files[k] = _file(fs, path.parent, k)
+    vessel = load_vessel(files["vessel"])
     ws = sec.section("waves", optional=True)
-    ws.reject_unknown({"model", "shipx_file"})
-    waves = {"model": ws.string("model", "parametric", choices=["parametric", "shipx"])}
-    if waves["model"] == "shipx":
-        waves["shipx_file"] = _file(ws, path.parent, "shipx_file")
+    ws.reject_unknown({"model", "shipx_file", "hull_file"})
+    from dp_core.environment import wave_load_choice
+
+    _, model, wave_file = wave_load_choice(ws, vessel)  # without model: the vessel file's
+    waves = {"model": model, "file": wave_file}
     from dp_core.environment.wind import BLENDERMANN
 
     ds = sec.section("directions", optional=True)
@@ -207,7 +209,7 @@ def load_spec(path: str | Path) -> CapabilitySpec:
         name=sec.string("name", path.stem),
         path=path,
         files=files,
-        vessel=load_vessel(files["vessel"]),
+        vessel=vessel,
         thrusters=load_thrusters(files["thrusters"]),
         table=BeaufortTable.load(files["environments"]),
         waves=waves,

@@ -81,14 +81,9 @@ class StaticCapability:
         self.spec = spec
         vp, tp = spec.vessel, spec.thrusters
         if wave_model is None:
-            if spec.waves["model"] == "shipx":
-                from dp_core.environment.shipx import shipx_wave_loads
+            from dp_core.environment import wave_load_model
 
-                wave_model = shipx_wave_loads(spec.waves["shipx_file"])
-            else:
-                from dp_core.environment.waves import ParametricWaveLoads
-
-                wave_model = ParametricWaveLoads.from_vessel(vp)
+            wave_model = wave_load_model(spec.waves["model"], spec.waves["file"], vp)
         self.wave_model = wave_model
         self.vessel = Vessel(vp)
         self._phi = 2.0 * math.pi * np.arange(N_EDGES) / N_EDGES

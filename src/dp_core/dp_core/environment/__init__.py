@@ -38,10 +38,14 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         include_first_order: true
         include_second_order: true
         drift_band: {value: 0.1, unit: rad/s}   # slowly varying drift: component pairs < 0.1-0.2 rad/s apart
-        model: shipx                      # shipx | parametric (default) | parametric_hull
+        model: shipx                      # shipx | parametric | parametric_hull (default: below)
         shipx_file: ../vessel/supply_shipx.npz  # model shipx: .npz copy or MSS .mat, relative path
         # model parametric_hull: hull_file: ../vessel/supply_wave_hull.yaml (HullShape: an
         # asymmetric waterline and stern reflection for the drift; parametric: symmetric hull)
+
+Without ``model`` the vessel file's ``wave_loads:`` mapping (same keys, files relative to
+the vessel file) chooses, e.g. ShipX for the supply vessel; a vessel file without one
+gives ``parametric``.
 
 ``ramp: {value: 120.0, unit: s}`` (optional, default 0) switches the environment on
 smoothly over that time (:meth:`Environment.ramp`).
@@ -77,6 +81,7 @@ from dp_core.environment.wind import BLENDERMANN, Wind, WindParams
 __all__ = [
     "BLENDERMANN",
     "GUST_SPECTRA",
+    "MODEL_FILE_KEYS",
     "Current",
     "CurrentParams",
     "EnvForces",
@@ -95,6 +100,9 @@ __all__ = [
     "relative_wave_heading",
     "spectral_moment",
     "sub_seed",
+    "validate_wave_load_choice",
+    "wave_load_choice",
+    "wave_load_model",
     "wave_load_model_from_section",
 ]
 
@@ -143,37 +151,80 @@ def load_hull_shape(path: str | Path) -> HullShape:
     return HullShape(**values)
 
 
-def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
-    """The load model a ``waves:`` mapping selects (``model: parametric | shipx``).
+#: File key of each wave-load model that needs one.
+MODEL_FILE_KEYS = {"shipx": "shipx_file", "parametric_hull": "hull_file"}
 
-    ``shipx_file`` (needed with ``model: shipx``) is relative to the file the section
-    comes from; see :mod:`dp_core.environment.shipx`.
+
+def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str, Path | None]:
+    """The wave-load model a mapping names and its file: ``(model, path or None)``.
+
+    ``sec`` is a scenario's ``waves:`` mapping or a vessel file's ``wave_loads:``.
+    ``model`` is one of ``parametric`` (default unless ``required``), ``parametric_hull``
+    (with ``hull_file``) or ``shipx`` (with ``shipx_file``); a file key belongs only to
+    its model and is relative to the file ``sec`` comes from (it must exist).
     """
-    from dp_core.environment.shipx import WAVE_LOAD_MODELS, shipx_wave_loads
+    from dp_core.environment.shipx import WAVE_LOAD_MODELS
 
-    model = waves_sec.string("model", "parametric", choices=list(WAVE_LOAD_MODELS))
-    if "hull_file" in waves_sec and model != "parametric_hull":
-        raise waves_sec.error("hull_file", "only allowed with model: parametric_hull")
+    model = sec.string("model", ... if required else "parametric", choices=list(WAVE_LOAD_MODELS))
+    own = MODEL_FILE_KEYS.get(model)
+    for other_model, key in MODEL_FILE_KEYS.items():
+        if key in sec and key != own:
+            raise sec.error(key, f"only allowed with model: {other_model}")
+    if own is None:
+        return model, None
+    rel = sec.string(own)
+    path = (Path(sec.file).parent / rel).resolve()
+    if not path.is_file():
+        what = "a ShipX .npz or MSS .mat" if own == "shipx_file" else "a hull: mapping, HullShape"
+        raise sec.error(own, f"file not found: {rel} ({what})")
+    return model, path
+
+
+def wave_load_model(model: str, path: Path | None, vessel_params: Any) -> WaveLoadModel:
+    """Build the wave-load model ``model`` (a name of :func:`validate_wave_load_choice`)."""
     if model == "parametric":
-        if "shipx_file" in waves_sec:
-            raise waves_sec.error("shipx_file", "only allowed with model: shipx")
         return ParametricWaveLoads.from_vessel(vessel_params)
     if model == "parametric_hull":
-        if "shipx_file" in waves_sec:
-            raise waves_sec.error("shipx_file", "only allowed with model: shipx")
-        rel = waves_sec.string("hull_file")
-        hull_path = (Path(waves_sec.file).parent / rel).resolve()
-        if not hull_path.is_file():
-            raise waves_sec.error("hull_file", f"file not found: {rel} (a hull: mapping, HullShape)")
-        return ParametricWaveLoads.from_vessel(vessel_params, hull=load_hull_shape(hull_path))
-    rel = waves_sec.string("shipx_file")
-    path = (Path(waves_sec.file).parent / rel).resolve()
-    if not path.is_file():
-        raise waves_sec.error("shipx_file", f"file not found: {rel} (a ShipX .npz or MSS .mat)")
-    try:
+        return ParametricWaveLoads.from_vessel(vessel_params, hull=load_hull_shape(path))
+    if model == "shipx":
+        from dp_core.environment.shipx import shipx_wave_loads
+
         return shipx_wave_loads(path)
+    raise ValueError(f"unknown wave-load model {model!r}")
+
+
+def wave_load_choice(waves_sec: Section, vessel_params: Any) -> tuple[Section, str, Path | None]:
+    """Which mapping chooses the wave loads, and its ``(model, path)``.
+
+    The scenario's ``waves:`` when it names a ``model``; otherwise the vessel file's
+    ``wave_loads:`` when it has one (``vessel_params.wave_loads``, e.g. ShipX for the
+    supply vessel); otherwise ``parametric``.
+    """
+    default = getattr(vessel_params, "wave_loads", None)
+    if "model" in waves_sec or default is None:
+        return (waves_sec, *validate_wave_load_choice(waves_sec))
+    for key in MODEL_FILE_KEYS.values():
+        if key in waves_sec:
+            raise waves_sec.error(
+                key,
+                f"only allowed with a model: key (without one the vessel file's {default.prefix} applies)",
+            )
+    return (default, *validate_wave_load_choice(default, required=True))
+
+
+def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
+    """The load model a ``waves:`` mapping selects (:func:`wave_load_choice`).
+
+    ``shipx_file`` / ``hull_file`` are relative to the file of the mapping that names
+    them; see :mod:`dp_core.environment.shipx`.
+    """
+    sec, model, path = wave_load_choice(waves_sec, vessel_params)
+    try:
+        return wave_load_model(model, path, vessel_params)
     except ConfigError as exc:
-        raise waves_sec.error("shipx_file", str(exc)) from None
+        if model != "shipx":
+            raise
+        raise sec.error("shipx_file", str(exc)) from None
 
 
 class EnvForces(NamedTuple):
@@ -323,7 +374,7 @@ class Environment:
             Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
         wave_load_model : WaveLoadModel, optional
             RAO source for the waves; default: what ``waves.model`` selects
-            (:func:`wave_load_model_from_section`; ``parametric`` when absent).
+            (:func:`wave_load_model_from_section`; the vessel's default when absent).
         parts : collection of {"current", "wind", "waves"}
             The parts to build (the others are off); the plant needs only the current.
             The whole section is validated either way.
