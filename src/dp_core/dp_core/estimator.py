@@ -20,7 +20,7 @@ varying force states (a random-walk "bias" as in DP observers, Fossen 2011 ch. 1
 which makes the estimate unbiased under constant loads.
 
 *Multi-rate fusion.*  A covariance-propagating (time-varying) Kalman filter,
-started from the steady-state covariance that ``control.dlqe`` returns for the
+started from the steady-state covariance that ``dp_core.lq_design.dlqe`` returns for the
 discretised model.  Fixed steady-state gains per measurement subset would each be
 designed as if that subset arrived at every control step, which gives the 1 Hz
 GPS too little weight; the optimal filter for 1 Hz GPS and 10 Hz gyro is
@@ -41,14 +41,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import control
 import numpy as np
-from scipy.signal import cont2discrete
 
 from dp_core.config import Section, load_yaml
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.gating import ReferenceGate
 from dp_core.kalman_update import fuse, fuse_consider, gain1, gain2, predicted, propagate, symmetrise
+from dp_core.lq_design import dlqe, zoh
 from dp_core.memo import memoize
 
 __all__ = [
@@ -412,7 +411,7 @@ def estimator_section(sec: Section) -> EstimatorParams:
 
 @memoize
 def _filter_design(M: np.ndarray, D: np.ndarray, params: EstimatorParams, dt: float) -> tuple:
-    """ZOH model, noise matrices and the ``control.dlqe`` steady state of the filter.
+    """ZOH model, noise matrices and the ``dp_core.lq_design.dlqe`` steady state of the filter.
 
     Returns ``(Phi, Gamma, C, G, Qn, L, P, A_w)`` (``A_w`` None without the wave model);
     pure in its arguments, computed once per distinct design (:mod:`dp_core.memo`).
@@ -434,7 +433,7 @@ def _filter_design(M: np.ndarray, D: np.ndarray, params: EstimatorParams, dt: fl
         A[9:, 9:] = A_w
         B[9:, 3:] = B_w
         C[:, 9:] = C_w
-    Phi, Gam_all, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 6))), dt, method="zoh")
+    Phi, Gam_all = zoh(A, B, dt)
     Gam = Gam_all[:, :3]
     # Discrete noise: white noise held over the step has variance (intensity)/dt and
     # enters through its ZOH input matrix; the bias random walk adds W_b*dt per step.
@@ -449,7 +448,7 @@ def _filter_design(M: np.ndarray, D: np.ndarray, params: EstimatorParams, dt: fl
     G = np.hstack(G_parts)
     Qn = np.diag(np.concatenate(q_parts))
     Rn = np.diag(params.sigma**2)
-    L, P, _ = control.dlqe(Phi, G, C, Qn, Rn)
+    L, P, _ = dlqe(Phi, G, C, Qn, Rn)
     return Phi, Gam, C, G, Qn, L, P, (None if wave is None else A_w)
 
 
@@ -489,10 +488,10 @@ class KalmanEstimator:
     ``y = p + eta_w``: the estimate of eta and nu is then the low-frequency
     (wave-filtered) motion, which is what the regulator must act on.
 
-    discretised with a zero-order hold (``scipy.signal.cont2discrete``).  The bias
+    discretised with a zero-order hold (``dp_core.lq_design.zoh``).  The bias
     is carried as the acceleration ``a_b = M^-1 b`` so that the covariance is
     well scaled.  The covariance starts from the steady-state solution of
-    ``control.dlqe`` (all three measurements every step) and is then propagated
+    ``dp_core.lq_design.dlqe`` (all three measurements every step) and is then propagated
     each period; GPS and gyro corrections are applied whenever they arrive
     (sequentially; their noises are independent), heading innovations wrapped.
 

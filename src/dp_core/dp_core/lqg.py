@@ -4,13 +4,13 @@ The pieces, in the order the thesis introduces them:
 
 * :func:`dp_core.estimator.linear_model` -- the plant linearised at nu = 0 (eq. 28-29).
 * :func:`table1_eigenvalues` -- the untuned continuous design of thesis Table 1
-  (``control.lqr`` / ``control.lqe`` with Q = R = Qn = Rn = I).
+  (``dp_core.lq_design.lqr`` / ``dp_core.lq_design.lqe`` with Q = R = Qn = Rn = I).
 * :class:`LQGParams` -- LQR weights (eq. 31, written by Bryson's rule in
   ``config/controller/lqg.yaml``), integral weight (eq. 36), LQE noise (eq. 32,
   :class:`dp_core.estimator.EstimatorParams`), control period and anti-windup switch.
 * :class:`LQGController` -- observer-based regulator with integral action
   (eq. 33-38), discretised with a zero-order hold and designed with
-  ``control.dlqr``; the loop around it (estimator, reference filter, command
+  ``dp_core.lq_design.dlqr``; the loop around it (estimator, reference filter, command
   low-pass, feed-forward, anti-windup) is :class:`dp_core.observer.ObserverController`.
 
 Where this departs from the thesis, and why
@@ -36,13 +36,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import control
 import numpy as np
-from scipy.signal import cont2discrete
 
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, estimator_section, linear_model
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
+from dp_core.lq_design import dlqr, lqe, lqr, zoh
 from dp_core.memo import memoize
 from dp_core.observer import (
     ObserverController,
@@ -95,8 +94,8 @@ def _sorted_eig(e: np.ndarray) -> np.ndarray:
 def table1_eigenvalues(M: Any, D: Any) -> dict[str, np.ndarray]:
     """Eigenvalues of thesis Table 1: plant, and untuned regulator and estimator.
 
-    Continuous design with Q = I (6x6), R = I (3x3) for ``control.lqr`` and
-    Qn = I, Rn = I for ``control.lqe``.  As in eq. 32 (Qn = B_w B_w'), the process
+    Continuous design with Q = I (6x6), R = I (3x3) for ``dp_core.lq_design.lqr`` and
+    Qn = I, Rn = I for ``dp_core.lq_design.lqe``.  As in eq. 32 (Qn = B_w B_w'), the process
     noise enters where the force does (B_w = B times a unit noise force), so with
     unit weights actuation is expensive, the noise is negligible, and the closed
     loops keep the plant's eigenvalues.
@@ -108,8 +107,8 @@ def table1_eigenvalues(M: Any, D: Any) -> dict[str, np.ndarray]:
         eig(A - L C); each sorted by real then imaginary part (complex arrays).
     """
     A, B, C = linear_model(M, D)
-    K, _, _ = control.lqr(A, B, np.eye(6), np.eye(3))
-    L, _, _ = control.lqe(A, B, C, np.eye(3), np.eye(3))
+    K, _, _ = lqr(A, B, np.eye(6), np.eye(3))
+    L, _, _ = lqe(A, B, C, np.eye(3), np.eye(3))
     return {
         "plant": _sorted_eig(np.linalg.eigvals(A)),
         "regulator": _sorted_eig(np.linalg.eigvals(A - B @ K)),
@@ -265,9 +264,9 @@ class LQGGains:
     K : numpy.ndarray, shape (3, 6)
         The plain regulator (eq. 33) for the same Q, R.
     L : numpy.ndarray, shape (n, 3)
-        Steady-state predictor gain from ``control.dlqe`` (estimator with bias states and, n = 15, WF states;
-        GPS and heading every period, without the rate of turn); the running filter starts from its
-        covariance.
+        Steady-state predictor gain from ``dp_core.lq_design.dlqe`` (estimator with bias
+        states and, n = 15, WF states; GPS and heading every period, without the rate of
+        turn); the running filter starts from its covariance.
     Ad, Bd : numpy.ndarray
         Zero-order-hold plant (6, 6), (6, 3) at the control period.
     Ad_aug, Bd_aug : numpy.ndarray
@@ -290,7 +289,7 @@ class LQGGains:
 
 @memoize
 def design_gains(M: Any, D: Any, params: LQGParams) -> tuple[np.ndarray, ...]:
-    """Discrete regulator design: ZOH plant and augmentation, ``control.dlqr``.
+    """Discrete regulator design: ZOH plant and augmentation, ``dp_core.lq_design.dlqr``.
 
     Returns ``(K_x, K_e, K, Ad, Bd, Ad_aug, Bd_aug, eig)`` where ``eig`` are the
     closed-loop eigenvalues of the design actually used (augmented if
@@ -298,16 +297,15 @@ def design_gains(M: Any, D: Any, params: LQGParams) -> tuple[np.ndarray, ...]:
     """
     A, B, C = linear_model(M, D)
     dt = params.dt
-    Ad, Bd, _, _, _ = cont2discrete((A, B, C, np.zeros((3, 3))), dt, method="zoh")
-    K, _, eig = control.dlqr(Ad, Bd, np.diag(params.Q), np.diag(params.R))
+    Ad, Bd = zoh(A, B, dt)
+    K, _, eig = dlqr(Ad, Bd, np.diag(params.Q), np.diag(params.R))
     # eq. 36 with z_dot = +e_b (the thesis integrates ybar - y = -e_b)
     A_aug = np.block([[A, np.zeros((6, 3))], [C, np.zeros((3, 3))]])
     B_aug = np.vstack([B, np.zeros((3, 3))])
-    C_aug = np.eye(9)
-    Ad_aug, Bd_aug, _, _, _ = cont2discrete((A_aug, B_aug, C_aug, np.zeros((9, 3))), dt, method="zoh")
+    Ad_aug, Bd_aug = zoh(A_aug, B_aug, dt)
     if params.integral:
         Q_aug = np.diag(np.concatenate([params.Q, params.Qi]))
-        K_aug, _, eig = control.dlqr(Ad_aug, Bd_aug, Q_aug, np.diag(params.R))
+        K_aug, _, eig = dlqr(Ad_aug, Bd_aug, Q_aug, np.diag(params.R))
         K_x, K_e = np.asarray(K_aug[:, :6]), np.asarray(K_aug[:, 6:])
     else:
         K_x, K_e = np.asarray(K), np.zeros((3, 3))

@@ -15,9 +15,9 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from dp_core.frames import wrap_angle
+from dp_core.lq_design import zoh
 
 __all__ = ["ReferenceFilter", "reference_filter"]
 
@@ -39,7 +39,7 @@ def reference_filter(omega: float, zeta: float, dt: float) -> tuple[np.ndarray, 
         raise ValueError(f"omega, zeta and dt must be finite and > 0, got {omega}, {zeta}, {dt}")
     A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-(w**3), -(2 * z + 1) * w**2, -(2 * z + 1) * w]])
     B = np.array([[0.0], [0.0], [w**3]])
-    Ad, Bd, _, _, _ = cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt, method="zoh")
+    Ad, Bd = zoh(A, B, dt)
     return Ad, Bd
 
 
