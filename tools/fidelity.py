@@ -13,7 +13,9 @@ Rows ``{"quantity", "reference", "project", "ratio", "band", "pass"}``:
   12 s are given as its check);
 * first-order motion RAO amplitudes (surge, sway, yaw) at 3 frequencies x 4 headings:
   ShipX's motion RAOs against the project's wave-frequency motion model driven by ShipX's
-  force RAOs (:class:`dp_core.wave_motion.WaveFrequencyMotion`, band 30 %);
+  force RAOs (:class:`dp_core.wave_motion.WaveFrequencyMotion`, band 30 %), and against the
+  motion of ``first_order_motion: rao`` (:class:`dp_core.rao_motion.RaoWaveMotion`, the supply
+  vessel's default) as realised in the time domain (band 5 %);
 * wind coefficients C_X, C_Y, C_N against Blendermann's (1994) formulas written out here
   with the same areas (band 5 %);
 * current load (2 kn) from 0, 45, 90 deg against cross-flow strip theory (ITTC-1957
@@ -46,6 +48,7 @@ from dp_core.environment.shipx import load_shipx, shipx_wave_loads  # noqa: E402
 from dp_core.environment.spectra import jonswap  # noqa: E402
 from dp_core.environment.waves import ParametricWaveLoads, WaveParams, Waves  # noqa: E402
 from dp_core.environment.wind import BLENDERMANN, Wind, WindParams  # noqa: E402
+from dp_core.rao_motion import RaoWaveMotion  # noqa: E402
 from dp_core.vessel import Vessel, load_vessel  # noqa: E402
 from dp_core.wave_motion import WaveFrequencyMotion  # noqa: E402
 
@@ -158,6 +161,48 @@ def motion_rows(vp: Any) -> list[dict[str, Any]]:
     return rows
 
 
+def rao_motion_rows() -> list[dict[str, Any]]:
+    """The motion of ``first_order_motion: rao`` as realised: a long-crested sea per heading
+    drives :class:`dp_core.rao_motion.RaoWaveMotion` (vessel at rest at the origin); the
+    complex response at every component's frequency is recovered from 1 h of the motion by
+    least squares and compared with ShipX's motion RAO at that frequency."""
+    _, motion = load_shipx(NPZ)
+    loads = shipx_wave_loads(NPZ)
+    t = np.arange(0.0, 3600.0, 0.5)
+    rows: list[dict[str, Any]] = []
+    cases = {}
+    for d in (180, 135, 90, 45):
+        p = WaveParams(hs=SEA["hs"], tp=10.0, gamma=SEA["gamma"], direction_from=math.radians(d))
+        waves = Waves(p, loads, seed=1)
+        wm = RaoWaveMotion(waves, motion)
+        x = np.array([wm.at(tk, np.zeros(3))[:3] for tk in t])  # (nt, 3)
+        c = waves.components
+        phase = np.outer(t, c.omega) + c.phase
+        basis = np.hstack([np.cos(phase), -np.sin(phase)])
+        coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+        n = c.omega.size
+        realised = np.abs(coef[:n] + 1j * coef[n:]).T / c.amplitude  # (3, n)
+        pick = [int(np.argmin(np.abs(c.omega - w))) for w in (0.5, 0.63, 0.8)]
+        om = c.omega[pick]
+        ref = _interp_table(motion.freqs, motion.headings, motion.motion_amp, om, math.radians(d) + math.pi)
+        cases[d] = (om, ref, realised[:, pick])
+    for k, (dof, unit) in enumerate((("surge", "m/m"), ("sway", "m/m"), ("yaw", "rad/m"))):
+        floor = 0.1 * max(float(np.max(r[k])) for _, r, _ in cases.values())
+        for d, (om, ref, proj) in cases.items():
+            for i, w in enumerate(om):
+                if ref[k, i] < floor:
+                    continue
+                _judge(
+                    rows,
+                    f"motion RAO {dof} ({unit}), waves from {d} deg, {w:.3f} rad/s, rao",
+                    ref[k, i],
+                    proj[k, i],
+                    BANDS["shipx"],
+                    floor,
+                )
+    return rows
+
+
 def blendermann(row: Any, gamma: float, a_f: float, a_l: float, s_l: float) -> tuple[float, float, float]:
     """Blendermann (1994) as in Fossen (2021) eq. 10.27-10.30, written out independently."""
     cdl_af = row.cd_l_bow if abs(gamma) <= math.pi / 2 else row.cd_l_stern
@@ -245,6 +290,8 @@ def main(argv: list[str] | None = None) -> int:
             for tp in CHECK_TP
         },
         "First-order motion RAO amplitudes (reference ShipX motion RAOs)": motion_rows(vp),
+        "First-order motion of `first_order_motion: rao`, realised (the supply vessel's default; "
+        "reference ShipX motion RAOs)": rao_motion_rows(),
         "Wind coefficients (reference Blendermann 1994, same areas)": wind_rows(vp),
         "Current load at 2 kn (reference cross-flow strip theory; N, N*m)": current_rows(vp),
     }

@@ -1,8 +1,9 @@
 # Experiment 5 with the ShipX (Veres) wave loads of the MSS supply vessel instead of the
 # parametric hull: first-order force RAOs, mean and slowly varying drift from
-# ../vessel/supply_shipx.npz (docs/data-sources.md): the supply vessel's default
-# (../vessel/supply.yaml wave_loads), named here. The thesis experiments keep the parametric
-# loads: with these exp6 (seed 6) exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15).
+# ../vessel/supply_shipx.npz (docs/data-sources.md), and the first-order motion from its
+# motion RAOs: the supply vessel's default (../vessel/supply.yaml wave_loads), named
+# here. The thesis experiments keep the parametric loads: with these exp6 (seed 6)
+# exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15 and 2026-12-20).
 # Thesis experiment 5 (fig. 21-22): full environment, 2 kn current, 4 m (13 ft) waves,
 # 60 kn wind, collinear from the starboard bow quarter; perfect sensors.
 # The vessel holds position with the thrusters near maximum.
@@ -51,5 +52,6 @@ scenario:
       spreading: 2
       model: shipx  # ShipX tables instead of the parametric hull
       shipx_file: ../vessel/supply_shipx.npz
+      first_order_motion: rao  # the wave-frequency motion from ShipX's motion RAOs
   evaluation:
     warmup: {value: 300.0, unit: s}

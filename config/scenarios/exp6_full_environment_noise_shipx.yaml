@@ -1,8 +1,9 @@
 # Experiment 6 with the ShipX (Veres) wave loads of the MSS supply vessel instead of the
 # parametric hull: first-order force RAOs, mean and slowly varying drift from
-# ../vessel/supply_shipx.npz (docs/data-sources.md): the supply vessel's default
-# (../vessel/supply.yaml wave_loads), named here. The thesis experiments keep the parametric
-# loads: with these exp6 (seed 6) exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15).
+# ../vessel/supply_shipx.npz (docs/data-sources.md), and the first-order motion from its
+# motion RAOs: the supply vessel's default (../vessel/supply.yaml wave_loads), named
+# here. The thesis experiments keep the parametric loads: with these exp6 (seed 6)
+# exceeds the 10 m hold bound (docs/decisions.md, 2026-12-15 and 2026-12-20).
 # Thesis experiment 6 (fig. 23-24): experiment 5 plus GPS (3 m) and gyrocompass (2 deg)
 # white noise: the vessel holds and the thruster commands stay smooth.
 scenario:
@@ -50,5 +51,6 @@ scenario:
       spreading: 2
       model: shipx  # ShipX tables instead of the parametric hull
       shipx_file: ../vessel/supply_shipx.npz
+      first_order_motion: rao  # the wave-frequency motion from ShipX's motion RAOs
   evaluation:
     warmup: {value: 300.0, unit: s}

@@ -151,6 +151,10 @@ vessel:
   # mean and slowly varying drift of this vessel, the compact copy of MSS supply.mat
   # (docs/data-sources.md; MIT licence in LICENSE.supply_shipx). The thesis experiments
   # (exp5, exp6) choose model: parametric, the loads their results were reproduced with.
+  # The first-order motion from ShipX's motion RAOs (dp_core.rao_motion: exact against
+  # ShipX by construction, roll-yaw coupling included), not from the 3-DOF model driven by
+  # the force RAOs (dp_core.wave_motion: beam-sea yaw 3-6x ShipX's, results/fidelity.md).
   wave_loads:
     model: shipx
     shipx_file: supply_shipx.npz   # relative to this file
+    first_order_motion: rao

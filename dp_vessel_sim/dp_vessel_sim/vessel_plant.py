@@ -241,17 +241,19 @@ class VesselPlant(Node):
             sc = Scenario.load(p["scenario_file"])
             vp, tp = sc.params["vessel"], sc.params["thrusters"]
             seed = sc.seed if p["seed"] < 0 else p["seed"]
-            current = Environment.from_section(sc.environment, vp, seed, parts=("current",))
+            # the waves too: with first_order_motion: rao the plant makes that motion itself
+            env = Environment.from_section(sc.environment, vp, seed, parts=("current", "waves"))
             self.plant = make_plant(
                 sc.plant,
                 vp,
                 tp,
                 sc.dt,
                 wave_params=Environment.wave_params(sc.environment),
-                current_ned=current.current_ned,
+                current_ned=env.current_ned,
                 eta0=sc.initial_eta,
                 nu0=sc.initial_nu,
                 vessel_file=sc.files["vessel"],
+                environment=env,
             )
         except ConfigError as exc:
             raise StartupError(f"{self.get_name()}: {exc}") from None
@@ -383,7 +385,9 @@ class VesselPlant(Node):
 
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
-        if name == WAVES and self.plant.wave_motion is None:
+        if name == WAVES and not self.plant.wave_load_driven:
+            if self.plant.wave_motion is not None:  # motion from RAOs: the load moves nothing
+                return
             if np.any(w != 0.0):  # the disturbances node sends zeros in a calm scenario
                 self.diagnostics.drop(
                     "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"

@@ -194,3 +194,28 @@ def test_commands_stamped_in_the_future_or_too_old_are_dropped(plant):
     assert plant.set_parameters([Parameter("max_stamp_age_s", value=5.0)])[0].successful
     sub(_command_msg(plant, [0.5 * k[0], 0.5 * k[1]], [0.0, 0.0], plant.t - 3.0))
     assert plant.cmd_fraction == pytest.approx([0.5, 0.5])
+
+
+def test_motion_from_raos_is_the_batch_plants_and_ignores_the_wave_load(context, tmp_path):
+    """first_order_motion: rao: the node's plant makes the wave-frequency motion from the
+    ShipX motion RAOs of the same sea as the batch plant, and a first-order wave load
+    from the disturbances node moves nothing (no diagnostics either)."""
+    cfg = SCENARIO.parents[1]
+    text = (
+        (cfg / "scenarios" / "exp6_full_environment_noise_shipx.yaml").read_text().replace("../", f"{cfg}/")
+    )
+    path = tmp_path / "exp6_shipx.yaml"
+    path.write_text(text)
+    node = VesselPlant(context=context, parameter_overrides=[Parameter("scenario_file", value=str(path))])
+    try:
+        assert not node.plant.wave_load_driven
+        ref = build(Scenario.load(path))["plant"]
+        big = convert.wrench_msg(np.array([1e7, 1e7, 1e9]), 0.0)
+        for _ in range(200):  # 10 s, with an absurd first-order load every step
+            node._on_wrench("waves", big)
+            node._step()
+            ref.step([0.0, 0.0], ref.thrusters.angle)
+        np.testing.assert_allclose(node.plant.eta, ref.eta, atol=1e-9)
+        assert "no waves" not in node.diagnostics._message
+    finally:
+        node.destroy_node()

@@ -29,6 +29,7 @@ from dp_core._jit import jit
 from dp_core.config import ConfigError
 from dp_core.environment import WaveParams
 from dp_core.frames import wrap_angle, wrap_scalar
+from dp_core.rao_motion import RaoWaveMotion
 from dp_core.thrusters import AzimuthThrusters, ThrusterParams, _pair
 from dp_core.thrusters import _step as _thruster_step
 from dp_core.vessel import LinearVessel, Vessel, VesselParams, _rk4_step, _vec
@@ -63,11 +64,18 @@ _NO_LOADS = PlantLoads()
 
 
 def make_wave_motion(
-    wave_params: WaveParams | None, vessel_params: Any, dt: float, vessel_file: Any = "vessel"
-) -> WaveFrequencyMotion | None:
+    wave_params: WaveParams | None,
+    vessel_params: Any,
+    dt: float,
+    vessel_file: Any = "vessel",
+    environment: Any = None,
+) -> WaveFrequencyMotion | RaoWaveMotion | None:
     """The first-order wave-motion model of a run, or None when it has no first-order waves.
 
     ``wave_params`` is the run's sea state (``Environment.wave_params`` of its scenario).
+    ``environment`` (the run's :class:`dp_core.environment.Environment` with its waves):
+    when it carries motion RAOs (``first_order_motion: rao``) the motion comes from them
+    (:class:`dp_core.rao_motion.RaoWaveMotion`, same sea, same start-up ramp).
 
     Raises
     ------
@@ -76,6 +84,12 @@ def make_wave_motion(
     """
     if wave_params is None or not wave_params.include_first_order:
         return None
+    if environment is not None and getattr(environment, "motion_rao", None) is not None:
+        if environment.waves is None:
+            raise ValueError("environment has motion RAOs but no waves (build it with its waves)")
+        return RaoWaveMotion(
+            environment.waves, environment.motion_rao, environment.ramp, environment.ramp_rate
+        )
     if vessel_params.wave_frequency is None:
         raise ConfigError(
             f"{vessel_file}: vessel.wave_frequency: missing; the scenario has first-order waves, "
@@ -95,9 +109,10 @@ class Plant:
         The actuators (their state is the plant's).
     dt : float
         Step (s); the wave-frequency model, if any, must be discretised at it.
-    wave_motion : WaveFrequencyMotion, optional
-        First-order wave motion; None without first-order waves (then ``eta`` is the
-        low-frequency pose).
+    wave_motion : WaveFrequencyMotion or RaoWaveMotion, optional
+        First-order wave motion: driven by the first-order load of each step, or from
+        motion RAOs (:mod:`dp_core.rao_motion`, which ignores the load); None without
+        first-order waves (then ``eta`` is the low-frequency pose).
     current_ned : callable, optional
         ``current_ned(t) -> (2,)`` current velocity over ground (m/s, NED), e.g.
         ``Environment.current_ned``; None = still water.
@@ -119,7 +134,7 @@ class Plant:
         vessel: Vessel | LinearVessel,
         thrusters: AzimuthThrusters,
         dt: float,
-        wave_motion: WaveFrequencyMotion | None = None,
+        wave_motion: WaveFrequencyMotion | RaoWaveMotion | None = None,
         current_ned: Callable[[float], np.ndarray] | None = None,
         eta0: Any = None,
         nu0: Any = None,
@@ -130,6 +145,15 @@ class Plant:
         self.thrusters = thrusters
         self.dt = float(dt)
         self.wave_motion = wave_motion
+        self._rao = wave_motion if isinstance(wave_motion, RaoWaveMotion) else None
+        if self._rao is not None:
+            wave_motion = None  # the step kernel integrates no load-driven motion
+        elif wave_motion is not None and not isinstance(wave_motion, WaveFrequencyMotion):
+            raise ValueError(
+                f"wave_motion must be a WaveFrequencyMotion or RaoWaveMotion, got {wave_motion!r}"
+            )
+        #: True when the first-order wave load drives the motion (the step reads it)
+        self.wave_load_driven = wave_motion is not None
         self._current = current_ned
         self.eta_lf = np.zeros(3) if eta0 is None else np.array(eta0, dtype=float)
         self.nu_lf = np.zeros(3) if nu0 is None else np.array(nu0, dtype=float)
@@ -144,6 +168,8 @@ class Plant:
             wave_motion.step(np.zeros(3))  # at rest with no load: stays at rest
         self.k = 0
         self._stepped = False
+        if self._rao is not None:
+            self._superpose_rao()
         self.tau_thrusters = np.zeros(3)  # thrust of the last step
         self._out = np.zeros(12)
         if wave_motion is None:
@@ -158,6 +184,13 @@ class Plant:
             self.eta_lf.copy(), self.nu_lf.copy(), 0.0, 0.0, wave_motion is not None, self._wm_ad,
             self._wm_bd, self._wm_x.copy(), 0.0, 0.0, 0.0, np.zeros(12),
         )  # fmt: skip
+
+    def _superpose_rao(self) -> None:
+        """``eta, nu`` from the low-frequency state and the motion RAOs at the present time."""
+        lf = np.concatenate([self.eta_lf, self.nu_lf])
+        out = np.empty(6)
+        _superpose(lf, self._rao.at(self.k * self.dt, self.eta_lf), out)
+        self.eta, self.nu = out[0:3], out[3:6]
 
     @property
     def t(self) -> float:
@@ -175,6 +208,8 @@ class Plant:
         if isinstance(k, bool) or not isinstance(k, int) or k < 0:
             raise ValueError(f"k must be an integer >= 0, got {k!r}")
         self.k = k
+        if self._rao is not None:
+            self._superpose_rao()
 
     def current_velocity(self) -> np.ndarray:
         """Current velocity over ground at the present time (m/s, NED)."""
@@ -217,21 +252,23 @@ class Plant:
         w0, w1, w2 = _vec(loads.low_frequency, 3, "loads.low_frequency")
         t0, t1, t2 = _vec(loads.wave_first, 3, "loads.wave_first")
         vn, ve = self.current_velocity().tolist()
-        thr, v, wm = self.thrusters, self.vessel, self.wave_motion
+        thr, v, driven = self.thrusters, self.vessel, self.wave_load_driven
         out = self._out
         ok, X, Y, N = _plant_step(
             thr._x, thr._kv, c1, c2, ca1, ca2, self.dt, w0, w1, w2, v._fast_step.coef,
-            self.eta_lf, self.nu_lf, vn, ve, wm is not None, self._wm_ad, self._wm_bd, self._wm_x,
+            self.eta_lf, self.nu_lf, vn, ve, driven, self._wm_ad, self._wm_bd, self._wm_x,
             t0, t1, t2, out,
         )  # fmt: skip
         if not ok:
             raise ValueError(f"loads.wave_first must be finite, got {loads.wave_first}")
         self.eta_lf, self.nu_lf = out[0:3].copy(), out[3:6].copy()
-        if wm is None:
-            self.eta, self.nu = self.eta_lf, self.nu_lf
-        else:
+        if driven:
             self.eta, self.nu = out[6:9].copy(), out[9:12].copy()
+        else:
+            self.eta, self.nu = self.eta_lf, self.nu_lf
         self.k += 1
+        if self._rao is not None:
+            self._superpose_rao()
         self._stepped = True
         self.tau_thrusters = np.array((X, Y, N))
         return self.tau_thrusters
@@ -279,15 +316,17 @@ def make_plant(
     eta0: Any = None,
     nu0: Any = None,
     vessel_file: Any = "vessel",
+    environment: Any = None,
 ) -> Plant:
-    """A :class:`Plant` of model ``plant`` ("nonlinear" or "linear") for a scenario's files.
+    """A :class:`Plant` of model ``plant`` ("nonlinear" or "linear") for a scenario's files
+    (``environment``: see :func:`make_wave_motion`).
 
     Raises
     ------
     ConfigError
         First-order waves without the vessel's ``wave_frequency`` data.
     """
-    wave_motion = make_wave_motion(wave_params, vessel_params, dt, vessel_file)
+    wave_motion = make_wave_motion(wave_params, vessel_params, dt, vessel_file, environment)
     return Plant(
         PLANTS[plant](vessel_params),
         AzimuthThrusters(thruster_params),

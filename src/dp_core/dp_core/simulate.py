@@ -306,6 +306,7 @@ def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
         eta0=scenario.initial_eta,
         nu0=scenario.initial_nu,
         vessel_file=scenario.files["vessel"],
+        environment=environment,
     )
     _, make_controller = controller_table()[scenario.controller_type]
     controller = make_controller(plant.vessel.M, plant.vessel.D, cp, vp)

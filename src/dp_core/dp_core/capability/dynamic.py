@@ -86,6 +86,7 @@ def scenario_dict(
         waves: dict[str, Any] = {"hs": _q(hs, "m"), "tp": _q(tp, "s"), "gamma": spec.table.gamma,
                                  "direction_from": _q(from_deg, "deg"), "spreading": 0}  # fmt: skip
         waves["model"] = spec.waves["model"]  # explicit: the spec's choice, not the vessel's again
+        waves["first_order_motion"] = spec.waves["first_order_motion"]
         if spec.waves["file"] is not None:
             waves[MODEL_FILE_KEYS[spec.waves["model"]]] = str(spec.waves["file"])
         env["waves"] = waves

@@ -42,6 +42,8 @@ may be absent or carry ``enabled: false``; units such as kn and deg are converte
         shipx_file: ../vessel/supply_shipx.npz  # model shipx: .npz copy or MSS .mat, relative path
         # model parametric_hull: hull_file: ../vessel/supply_wave_hull.yaml (HullShape: an
         # asymmetric waterline and stern reflection for the drift; parametric: symmetric hull)
+        first_order_motion: rao           # rao: motion from the shipx_file's motion RAOs;
+                                          # force (default): dp_core.wave_motion driven by the load
 
 Without ``model`` the vessel file's ``wave_loads:`` mapping (same keys, files relative to
 the vessel file) chooses, e.g. ShipX for the supply vessel; a vessel file without one
@@ -80,6 +82,7 @@ from dp_core.environment.wind import BLENDERMANN, Wind, WindParams
 
 __all__ = [
     "BLENDERMANN",
+    "FIRST_ORDER_MOTIONS",
     "GUST_SPECTRA",
     "MODEL_FILE_KEYS",
     "Current",
@@ -95,6 +98,7 @@ __all__ = [
     "Wind",
     "WindParams",
     "cos2s_spreading",
+    "first_order_motion_choice",
     "jonswap",
     "load_hull_shape",
     "relative_wave_heading",
@@ -126,7 +130,7 @@ def _enabled_part(sec: Section, key: str) -> Section | None:
 
 
 #: Keys of ``waves:`` that choose the load model (read here, not by :class:`WaveParams`).
-_LOAD_MODEL_KEYS = ("model", "shipx_file", "hull_file")
+_LOAD_MODEL_KEYS = ("model", "shipx_file", "hull_file", "first_order_motion")
 
 
 def _sea_state_section(waves_sec: Section) -> Section:
@@ -153,12 +157,17 @@ def load_hull_shape(path: str | Path) -> HullShape:
 
 #: File key of each wave-load model that needs one.
 MODEL_FILE_KEYS = {"shipx": "shipx_file", "parametric_hull": "hull_file"}
+#: Values of ``first_order_motion``: the motion model driven by the first-order force
+#: (:class:`dp_core.wave_motion.WaveFrequencyMotion`, default) or the ShipX motion RAOs
+#: (:class:`dp_core.rao_motion.RaoWaveMotion`, needs ``model: shipx``).
+FIRST_ORDER_MOTIONS = ("force", "rao")
 
 
 def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str, Path | None]:
     """The wave-load model a mapping names and its file: ``(model, path or None)``.
 
-    ``sec`` is a scenario's ``waves:`` mapping or a vessel file's ``wave_loads:``.
+    ``sec`` is a scenario's ``waves:`` mapping or a vessel file's ``wave_loads:``; its
+    ``first_order_motion`` (:data:`FIRST_ORDER_MOTIONS`) is checked here too.
     ``model`` is one of ``parametric`` (default unless ``required``), ``parametric_hull``
     (with ``hull_file``) or ``shipx`` (with ``shipx_file``); a file key belongs only to
     its model and is relative to the file ``sec`` comes from (it must exist).
@@ -166,6 +175,11 @@ def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str
     from dp_core.environment.shipx import WAVE_LOAD_MODELS
 
     model = sec.string("model", ... if required else "parametric", choices=list(WAVE_LOAD_MODELS))
+    motion = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
+    if motion == "rao" and model != "shipx":
+        raise sec.error(
+            "first_order_motion", f"rao needs model: shipx (its file's motion RAOs), got model: {model}"
+        )
     own = MODEL_FILE_KEYS.get(model)
     for other_model, key in MODEL_FILE_KEYS.items():
         if key in sec and key != own:
@@ -203,13 +217,21 @@ def wave_load_choice(waves_sec: Section, vessel_params: Any) -> tuple[Section, s
     default = getattr(vessel_params, "wave_loads", None)
     if "model" in waves_sec or default is None:
         return (waves_sec, *validate_wave_load_choice(waves_sec))
-    for key in MODEL_FILE_KEYS.values():
+    for key in (*MODEL_FILE_KEYS.values(), "first_order_motion"):
         if key in waves_sec:
             raise waves_sec.error(
                 key,
                 f"only allowed with a model: key (without one the vessel file's {default.prefix} applies)",
             )
     return (default, *validate_wave_load_choice(default, required=True))
+
+
+def first_order_motion_choice(waves_sec: Section, vessel_params: Any) -> tuple[str, Path | None]:
+    """``("force", None)`` or ``("rao", shipx_file)``: how the first-order motion is made,
+    from the mapping that chooses the wave loads (:func:`wave_load_choice`)."""
+    sec, _, path = wave_load_choice(waves_sec, vessel_params)
+    kind = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
+    return kind, (path if kind == "rao" else None)
 
 
 def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
@@ -267,6 +289,7 @@ class Environment:
         wind: Wind | None = None,
         waves: Waves | None = None,
         ramp_time: float = 0.0,
+        motion_rao: Any = None,
     ):
         if not (math.isfinite(ramp_time) and ramp_time >= 0.0):
             raise ValueError(f"ramp_time must be finite and >= 0 s, got {ramp_time}")
@@ -274,6 +297,9 @@ class Environment:
         self.wind = wind
         self.waves = waves
         self.ramp_time = float(ramp_time)
+        #: ShipX motion RAOs (``dp_core.mss.MssMotionData``) when the scenario takes the
+        #: first-order motion from them (``first_order_motion: rao``), else None.
+        self.motion_rao = motion_rao
 
     def ramp(self, t: float) -> float:
         """Start-up factor in [0, 1]: 0.5 (1 - cos(pi t / ramp_time)) until ``ramp_time``, then 1.
@@ -286,6 +312,12 @@ class Environment:
         if t <= 0.0:
             return 0.0
         return 0.5 * (1.0 - math.cos(math.pi * t / self.ramp_time))
+
+    def ramp_rate(self, t: float) -> float:
+        """Time derivative (1/s) of :meth:`ramp`."""
+        if t >= self.ramp_time or t <= 0.0:
+            return 0.0
+        return 0.5 * math.pi / self.ramp_time * math.sin(math.pi * t / self.ramp_time)
 
     def forces(
         self, t: float, eta: np.ndarray, nu: np.ndarray, wave_eta: np.ndarray | None = None
@@ -402,4 +434,11 @@ class Environment:
                 else wave_load_model_from_section(_enabled_part(sec, "waves"), vessel_params)
             )
             waves = Waves(params, model, sub_seed(seed, "waves"))
-        return cls(current, wind, waves, ramp_time)
+        motion_rao = None
+        if waves is not None:
+            kind, path = first_order_motion_choice(_enabled_part(sec, "waves"), vessel_params)
+            if kind == "rao":
+                from dp_core.environment.shipx import load_shipx
+
+                motion_rao = load_shipx(path)[1]
+        return cls(current, wind, waves, ramp_time, motion_rao)

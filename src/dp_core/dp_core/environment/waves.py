@@ -743,6 +743,8 @@ class Waves:
             raise ValueError(f"heading_step must be in (0, 30 deg], got {heading_step}")
         self.params = params
         self.load_model = load_model
+        self.seed = seed
+        self.heading_step = heading_step
         comp = WaveComponents.draw(params, np.random.default_rng(seed))
         self.components = comp
         n = comp.omega.size

@@ -1,0 +1,113 @@
+"""First-order (wave-frequency) motion from motion RAOs, superposed on the low-frequency model.
+
+The alternative to :mod:`dp_core.wave_motion` (a linear model driven by the first-order
+force) when the vessel's seakeeping data carry motion RAOs, as ShipX's do: the
+wave-frequency displacement is the superposition, over the sea's regular components,
+of each component's amplitude times the motion RAO at its frequency and at its
+direction relative to the vessel (as MSS does), so it matches ShipX's motion by
+construction, including the couplings (roll into yaw) a 3-DOF model lacks::
+
+    xi_k(t) = r(t) Re sum_c A_c H_k(omega_c, beta_c) exp(j theta_c),
+    theta_c = omega_c t - k_c . x + eps_c,
+
+with ``H`` the complex motion RAO (surge, sway in m/m, yaw in rad/m), ``x`` the
+low-frequency position, ``r(t)`` the environment's start-up ramp, and ``xi_dot`` its
+time derivative (the ``j omega_c`` RAO plus the ramp's rate).  The components, the
+heading grid and the summation kernel are those of the wave loads
+(:class:`dp_core.environment.waves.Waves` with the same sea state and seed), so the
+motion and the loads of a run come from the same sea.
+
+Selected with ``first_order_motion: rao`` next to ``model: shipx`` in a scenario's
+``waves:`` (or a vessel file's ``wave_loads:``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from dp_core.environment.waves import MssWaveLoads, Waves
+
+__all__ = ["RaoWaveMotion"]
+
+
+class _RateRao:
+    """The RAO of the velocity: ``j omega H`` (a load model with no drift)."""
+
+    def __init__(self, rao: MssWaveLoads) -> None:
+        self._rao = rao
+
+    def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        return 1j * np.asarray(omega) * self._rao.force_complex(omega, beta_rel)
+
+    def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        f = self.force_complex(omega, beta_rel)
+        return np.abs(f), np.angle(f)
+
+    def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
+        return np.zeros((3, *np.broadcast(np.asarray(omega), np.asarray(beta_rel)).shape))
+
+
+def motion_rao_model(motion: Any) -> MssWaveLoads:
+    """The motion RAOs of ``motion`` (``dp_core.mss.MssMotionData``) as a table model:
+    interpolated, mirrored and closed in heading exactly as the force RAOs are."""
+    zeros = np.zeros_like(np.asarray(motion.motion_amp, dtype=float))
+    tables = SimpleNamespace(
+        freqs=motion.freqs,
+        headings=motion.headings,
+        force_amp=motion.motion_amp,
+        force_phase=motion.motion_phase,
+        drift=zeros,
+    )
+    return MssWaveLoads(tables)
+
+
+class RaoWaveMotion:
+    """Wave-frequency motion of a sea from motion RAOs (module docstring).
+
+    Parameters
+    ----------
+    waves : Waves
+        The run's sea (its parameters and seed give the same components).
+    motion : object
+        Motion RAOs with the fields of ``dp_core.mss.MssMotionData`` (``freqs``,
+        ``headings``, ``motion_amp``, ``motion_phase``).
+    ramp, ramp_rate : callable, optional
+        Start-up factor ``r(t)`` in [0, 1] and its rate (1/s): ``Environment.ramp`` and
+        ``Environment.ramp_rate``; default none (factor 1).
+    """
+
+    def __init__(
+        self,
+        waves: Waves,
+        motion: Any,
+        ramp: Callable[[float], float] | None = None,
+        ramp_rate: Callable[[float], float] | None = None,
+    ) -> None:
+        if not isinstance(waves, Waves):
+            raise ValueError(f"waves must be a Waves, got {type(waves).__name__}")
+        if (ramp is None) != (ramp_rate is None):
+            raise ValueError("ramp and ramp_rate go together")
+        params = dataclasses.replace(waves.params, include_first_order=True, include_second_order=False)
+        rao = motion_rao_model(motion)
+        self._disp = Waves(params, rao, waves.seed, heading_step=waves.heading_step)
+        self._rate = Waves(params, _RateRao(rao), waves.seed, heading_step=waves.heading_step)
+        if not np.array_equal(self._disp.components.phase, waves.components.phase):
+            raise ValueError("the motion's sea differs from the loads' (same parameters and seed expected)")
+        self._ramp, self._ramp_rate = ramp, ramp_rate
+
+    def at(self, t: float, eta_lf: np.ndarray) -> np.ndarray:
+        """``[xi, xi_dot]`` (6,): body-frame surge, sway (m), yaw (rad) and their rates at
+        time ``t`` (s) for the low-frequency pose ``eta_lf = [north, east, psi]``."""
+        x = np.empty(6)
+        x[:3] = self._disp.force(t, eta_lf)[0]
+        x[3:] = self._rate.force(t, eta_lf)[0]
+        if self._ramp is not None:
+            r = self._ramp(t)
+            x[3:] = r * x[3:] + self._ramp_rate(t) * x[:3]
+            x[:3] *= r
+        return x
