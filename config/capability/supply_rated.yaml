@@ -8,9 +8,10 @@ capability:
     environments: beaufort_dnv_st_0111.yaml
     controller: ../controller/lqg.yaml
     sensors: ../sensors/pb200.yaml
-  waves:
+  waves:   # the supply vessel's ShipX loads and motion RAOs (its wave_loads), named here
     model: shipx
     shipx_file: ../vessel/supply_shipx.npz
+    first_order_motion: rao
   wind_vessel_type: offshore_supply
   current_load: vessel   # vessel: the simulator's eq. 20 current load (as Level 3); drag: cross-flow drag only
   heading: {value: 0.0, unit: deg, source: "vessel heads north; directions are relative to the bow"}

@@ -241,8 +241,11 @@ class VesselPlant(Node):
             sc = Scenario.load(p["scenario_file"])
             vp, tp = sc.params["vessel"], sc.params["thrusters"]
             seed = sc.seed if p["seed"] < 0 else p["seed"]
-            # the waves too: with first_order_motion: rao the plant makes that motion itself
-            env = Environment.from_section(sc.environment, vp, seed, parts=("current", "waves"))
+            # the sea too when the plant makes the first-order motion from the motion RAOs
+            rao = Environment.motion_from_raos(sc.environment, vp)
+            env = Environment.from_section(
+                sc.environment, vp, seed, parts=("current", "waves") if rao else ("current",)
+            )
             self.plant = make_plant(
                 sc.plant,
                 vp,

@@ -368,6 +368,13 @@ class Environment:
         waves_sec = _enabled_part(sec, "waves")
         return None if waves_sec is None else WaveParams.from_section(_sea_state_section(waves_sec))
 
+    @staticmethod
+    def motion_from_raos(sec: Section, vessel_params: Any) -> bool:
+        """Whether an ``environment:`` mapping's waves take their first-order motion from
+        motion RAOs (``first_order_motion: rao``; the plant then needs the sea itself)."""
+        waves_sec = _enabled_part(sec, "waves")
+        return waves_sec is not None and first_order_motion_choice(waves_sec, vessel_params)[0] == "rao"
+
     def air_velocity_ned(self, t: float) -> np.ndarray:
         """Air velocity over ground ``[V_n, V_e]`` (m/s), zero without wind.
 
