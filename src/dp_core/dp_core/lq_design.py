@@ -42,17 +42,25 @@ def _symmetric(name: str, a: object, n: int) -> np.ndarray:
     return m
 
 
+def _square(name: str, a: object) -> np.ndarray:
+    m = _matrix(name, a)
+    return _matrix(name, m, m.shape[0], m.shape[0])
+
+
+def _regulator_problem(A: object, B: object, Q: object, R: object) -> tuple[np.ndarray, ...]:
+    """``A`` (n, n), ``B`` (n, m), ``Q`` (n, n) and ``R`` (m, m) checked, as float arrays."""
+    A = _square("A", A)
+    n = A.shape[0]
+    B = _matrix("B", B, n)
+    return A, B, _symmetric("Q", Q, n), _symmetric("R", R, B.shape[1])
+
+
 def lqr(A: object, B: object, Q: object, R: object) -> Gains:
     """Continuous LQR: ``K, X, E`` for ``u = -K x`` minimising ``int x'Qx + u'Ru``.
 
     ``X`` solves ``A'X + XA - XBR^-1B'X + Q = 0``, ``K = R^-1 B'X``, ``E = eig(A - BK)``.
     """
-    A = _matrix("A", A)
-    n = A.shape[0]
-    A = _matrix("A", A, n, n)
-    B = _matrix("B", B, n)
-    m = B.shape[1]
-    Q, R = _symmetric("Q", Q, n), _symmetric("R", R, m)
+    A, B, Q, R = _regulator_problem(A, B, Q, R)
     X = scipy.linalg.solve_continuous_are(A, B, Q, R)
     K = np.linalg.solve(R, B.T @ X)
     E, _ = np.linalg.eig(A - B @ K)
@@ -77,13 +85,8 @@ def dlqr(A: object, B: object, Q: object, R: object) -> Gains:
     ``X`` solves the discrete algebraic Riccati equation, ``K = (B'XB + R)^-1 B'XA``,
     ``E = eig(A - BK)``.
     """
-    A = _matrix("A", A)
-    n = A.shape[0]
-    A = _matrix("A", A, n, n)
-    B = _matrix("B", B, n)
-    m = B.shape[1]
-    Q, R = _symmetric("Q", Q, n), _symmetric("R", R, m)
-    S = np.zeros((n, m))  # no cross weight; passed as python-control does, same arithmetic
+    A, B, Q, R = _regulator_problem(A, B, Q, R)
+    S = np.zeros(B.shape)  # no cross weight; passed as python-control does, same arithmetic
     X = scipy.linalg.solve_discrete_are(A, B, Q, R, e=None, s=S)
     K = scipy.linalg.solve(B.T @ X @ B + R, B.T @ X @ A + S.T)
     E = scipy.linalg.eigvals(A - B @ K)
@@ -93,9 +96,8 @@ def dlqr(A: object, B: object, Q: object, R: object) -> Gains:
 def dlqe(A: object, G: object, C: object, QN: object, RN: object) -> Gains:
     """Discrete steady-state predictor gain ``L, P, E`` (python-control's ``dlqe``):
     ``L = A P C' (C P C' + RN)^-1`` with ``P`` the steady one-step prediction covariance."""
-    A = _matrix("A", A)
+    A = _square("A", A)
     n = A.shape[0]
-    A = _matrix("A", A, n, n)
     G = _matrix("G", G, n)
     C = _matrix("C", C, None, n)
     QN = _symmetric("QN", QN, G.shape[1])
@@ -110,9 +112,8 @@ def dlqe(A: object, G: object, C: object, QN: object, RN: object) -> Gains:
 def zoh(A: object, B: object, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Zero-order-hold discretisation ``(Ad, Bd)`` of ``x_dot = A x + B u`` over ``dt`` (s):
     ``expm(dt [[A, B], [0, 0]])`` split into its top blocks."""
-    A = _matrix("A", A)
+    A = _square("A", A)
     n = A.shape[0]
-    A = _matrix("A", A, n, n)
     B = _matrix("B", B, n)
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be finite and > 0, got {dt}")
