@@ -134,7 +134,6 @@ def motion_rows(vp: Any) -> list[dict[str, Any]]:
     _, motion = load_shipx(NPZ)
     model = WaveFrequencyMotion(vp.M_RB, vp.wave_frequency, 0.05)
     loads = shipx_wave_loads(NPZ)
-    rows: list[dict[str, Any]] = []
     omegas = (0.5, 0.63, 0.8)
     cases = {}
     for d in (180, 135, 90, 45):  # waves FROM, off the bow: following, stern-quartering, beam, bow-quartering
@@ -143,21 +142,22 @@ def motion_rows(vp: Any) -> list[dict[str, Any]]:
         f = loads.force_complex(om, np.full_like(om, beta))  # (3, n)
         proj = np.abs(np.einsum("nij,jn->in", model.response(om), f))
         ref = _interp_table(motion.freqs, motion.headings, motion.motion_amp, om, beta)
-        cases[d] = (ref, proj)
+        cases[d] = (om, ref, proj)
+    return _motion_judged(cases, "{w:.2f} rad/s", BANDS["motion"])
+
+
+def _motion_judged(cases: dict, label: str, band: float) -> list[dict[str, Any]]:
+    """Rows of motion RAO amplitudes, ``cases[d] = (omegas, reference (3, n), project (3, n))``
+    for waves from ``d`` deg; ``label`` formats the frequency ``w`` at the end of the name."""
+    rows: list[dict[str, Any]] = []
     for k, (dof, unit) in enumerate((("surge", "m/m"), ("sway", "m/m"), ("yaw", "rad/m"))):
-        floor = 0.1 * max(float(np.max(r[k])) for r, _ in cases.values())
-        for d, (ref, proj) in cases.items():
-            for i, w in enumerate(omegas):
+        floor = 0.1 * max(float(np.max(r[k])) for _, r, _ in cases.values())
+        for d, (om, ref, proj) in cases.items():
+            for i, w in enumerate(om):
                 if ref[k, i] < floor:  # e.g. sway in following seas: nothing to compare
                     continue
-                _judge(
-                    rows,
-                    f"motion RAO {dof} ({unit}), waves from {d} deg, {w:.2f} rad/s",
-                    ref[k, i],
-                    proj[k, i],
-                    BANDS["motion"],
-                    floor,
-                )
+                name = f"motion RAO {dof} ({unit}), waves from {d} deg, " + label.format(w=w)
+                _judge(rows, name, ref[k, i], proj[k, i], band, floor)
     return rows
 
 
@@ -169,7 +169,6 @@ def rao_motion_rows() -> list[dict[str, Any]]:
     _, motion = load_shipx(NPZ)
     loads = shipx_wave_loads(NPZ)
     t = np.arange(0.0, 3600.0, 0.5)
-    rows: list[dict[str, Any]] = []
     cases = {}
     for d in (180, 135, 90, 45):
         p = WaveParams(hs=SEA["hs"], tp=10.0, gamma=SEA["gamma"], direction_from=math.radians(d))
@@ -186,21 +185,7 @@ def rao_motion_rows() -> list[dict[str, Any]]:
         om = c.omega[pick]
         ref = _interp_table(motion.freqs, motion.headings, motion.motion_amp, om, math.radians(d) + math.pi)
         cases[d] = (om, ref, realised[:, pick])
-    for k, (dof, unit) in enumerate((("surge", "m/m"), ("sway", "m/m"), ("yaw", "rad/m"))):
-        floor = 0.1 * max(float(np.max(r[k])) for _, r, _ in cases.values())
-        for d, (om, ref, proj) in cases.items():
-            for i, w in enumerate(om):
-                if ref[k, i] < floor:
-                    continue
-                _judge(
-                    rows,
-                    f"motion RAO {dof} ({unit}), waves from {d} deg, {w:.3f} rad/s, rao",
-                    ref[k, i],
-                    proj[k, i],
-                    BANDS["shipx"],
-                    floor,
-                )
-    return rows
+    return _motion_judged(cases, "{w:.3f} rad/s, rao", BANDS["shipx"])
 
 
 def blendermann(row: Any, gamma: float, a_f: float, a_l: float, s_l: float) -> tuple[float, float, float]:
