@@ -44,7 +44,8 @@ bounded by the same wall timeout; past it the stale wrench is zeroed with a WARN
 A second vessel in the same ROS domain (its own namespace) runs with
 ``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
 joining it at the time it finds it, so both vessels share one sim time; it never
-paces or holds sim time itself.
+paces sim time itself.  It exits at its duration, or once the followed ``/clock`` has
+stopped and has no publisher left (the leader's last message may be lost).
 
 Publishes ``/dp/vessel/odom`` (ground truth, map ENU / base_link FLU) at
 ``odom_rate_hz``, ``/dp/vessel/odom_lf`` (the low-frequency state alone, without
@@ -108,6 +109,8 @@ DEFAULT_CLOCK_RATE_HZ = 5.0
 # Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
 # the plant re-anchors (the achieved rtf drops).
 MAX_CATCH_UP_STEPS = 50
+# wall seconds without a new /clock before a follower asks whether its source has gone
+CLOCK_GONE_AFTER_S = 2.0
 _ZERO3 = np.zeros(3)
 
 
@@ -295,6 +298,7 @@ class VesselPlant(Node):
         self._disturbance_wait = _LateInputWait(self.diagnostics, "waits for a late disturbance wrench")
         self.follow_clock = p["follow_clock"]
         self._clock_k: int | None = None  # step of the newest /clock followed
+        self._clock_wall = 0.0  # wall time it arrived
         self._joined = False  # the follower has jumped to the clock's time
         if self.follow_clock:
             self.pub_clock = None
@@ -385,6 +389,26 @@ class VesselPlant(Node):
 
     def _on_clock(self, msg: ClockMsg) -> None:
         self._clock_k = math.floor(stamp_to_sec(msg.clock) / self.dt + 1e-6)
+        self._clock_wall = time.monotonic()
+
+    def _clock_source_gone(self) -> bool:
+        """A follower caught up with a /clock that stopped and has no publisher left.
+
+        The leading plant exits at its duration; its last /clock (best effort) may never
+        arrive, so a follower one clock period short would otherwise wait for ever.
+        """
+        return (
+            self.k >= self._clock_k
+            and time.monotonic() - self._clock_wall > CLOCK_GONE_AFTER_S
+            and self.count_publishers(TOPICS.clock.name) == 0
+        )
+
+    def _finish(self, why: str) -> None:
+        self.finished = True
+        self.get_logger().info(f"{why}: exiting")
+        self._publish_state()
+        # spin() then leaves with ExternalShutdownException; run_node cleans up.
+        rclpy.try_shutdown(context=self.context)
 
     def _on_wrench(self, name: str, msg: WrenchStamped) -> None:
         w = convert.parse_wrench(msg)
@@ -481,6 +505,9 @@ class VesselPlant(Node):
             if not self._joined:  # join the other vessel's sim time where it is, not from 0
                 self.plant.start_at(max(self.k, self._clock_k))
                 self._joined = True
+            elif self._clock_source_gone():
+                self._finish(f"the followed /clock stopped at {self._clock_k * self.dt:g} s")
+                return
             due = self._clock_k
         else:
             due = self._anchor_k + int((time.monotonic() - self._anchor_wall) * self.rtf / self.dt)
@@ -497,11 +524,7 @@ class VesselPlant(Node):
                 break
             self._step()
             if self.duration > 0.0 and self.t >= self.duration - 1e-9:
-                self.finished = True
-                self.get_logger().info(f"duration {self.duration:g} s reached: exiting")
-                self._publish_state()
-                # spin() then leaves with ExternalShutdownException; run_node cleans up.
-                rclpy.try_shutdown(context=self.context)
+                self._finish(f"duration {self.duration:g} s reached")
                 break
 
     def _step(self) -> None:

@@ -81,4 +81,4 @@ def test_two_namespaced_vessels_each_hold_their_own_setpoint(tmp_path: Path, gra
         assert np.allclose(held[:2], sp[:2], atol=1e-6), (name, held)
     # one sim time: B's ground truth is stamped on A's clock grid and ends with it
     ta, tb = np.array(runs["va"].poses)[:, 0], np.array(runs["vb"].poses)[:, 0]
-    assert abs(ta[-1] - tb[-1]) < 0.2
+    assert abs(ta[-1] - tb[-1]) < 0.25  # one /clock period (5 Hz): the last may be lost

@@ -48,3 +48,37 @@ def test_follower_joins_the_clock_where_it_is_and_steps_to_it(context):
         assert stamps and min(stamps) >= 12.3 - 1e-9, stamps
     finally:
         node.destroy_node()
+
+
+def test_follower_exits_when_the_followed_clock_stops_and_its_source_is_gone(context, monkeypatch):
+    """The leader's last /clock (best effort) may be lost: the follower must not wait for ever."""
+    import dp_vessel_sim.vessel_plant as vp
+
+    node = VesselPlant(
+        context=context,
+        parameter_overrides=[
+            Parameter("scenario_file", value=str(SCENARIO)),
+            Parameter("follow_clock", value=True),
+            Parameter("duration_s", value=20.0),
+        ],
+    )
+    publishers = [1]
+    monkeypatch.setattr(node, "count_publishers", lambda topic: publishers[0])
+    shutdowns = []
+    monkeypatch.setattr(vp.rclpy, "try_shutdown", lambda context=None: shutdowns.append(context))
+    try:
+        node._on_clock(convert.clock_msg(10.0))
+        node._on_tick()
+        node._on_clock(convert.clock_msg(19.8))  # the leader's 20 s message never comes
+        for _ in range(10):  # a bounded catch-up per tick
+            node._on_tick()
+        assert node.t == pytest.approx(19.8)
+        node._clock_wall -= vp.CLOCK_GONE_AFTER_S + 1.0  # the clock has been quiet long enough
+        node._on_tick()
+        assert not node.finished and not shutdowns, "a publisher is still there: only a pause"
+        publishers[0] = 0
+        node._on_tick()
+        assert node.finished and shutdowns
+        assert node.t == pytest.approx(19.8)
+    finally:
+        node.destroy_node()
