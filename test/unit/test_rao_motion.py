@@ -79,6 +79,21 @@ def test_rate_is_the_time_derivative_with_the_ramp(tmp_path):
     np.testing.assert_allclose(wm.at(50.0, eta)[:3], 0.5 * full.at(50.0, eta)[:3], rtol=1e-12)
 
 
+def test_one_kernel_equals_the_two_wave_sums_to_the_bit(tmp_path):
+    """The fused displacement/rate kernel against each table's own wave-load sum
+    (``Waves.force``), over headings across the grid (rows filled on the way)."""
+    wm = _motion(_env(tmp_path, spreading=4))
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        t = float(rng.uniform(0.0, 3000.0))
+        eta = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-7.0, 7.0)])
+        x = wm.at(t, eta)
+        np.testing.assert_array_equal(x[:3], wm._disp.force(t, eta)[0])
+        np.testing.assert_array_equal(x[3:], wm._rate.force(t, eta)[0])
+    with pytest.raises(ValueError, match="3 elements"):
+        wm.at(0.0, np.zeros(2))
+
+
 def test_batch_run_superposes_the_rao_motion():
     data = yaml.safe_load(SHIPX_EXP6.read_text())
     data["scenario"]["environment"]["waves"]["first_order_motion"] = "rao"

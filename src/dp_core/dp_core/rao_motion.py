@@ -13,9 +13,10 @@ construction, including the couplings (roll into yaw) a 3-DOF model lacks::
 with ``H`` the complex motion RAO (surge, sway in m/m, yaw in rad/m), ``x`` the
 low-frequency position, ``r(t)`` the environment's start-up ramp, and ``xi_dot`` its
 time derivative (the ``j omega_c`` RAO plus the ramp's rate).  The components, the
-heading grid and the summation kernel are those of the wave loads
+heading grid and the summation are those of the wave loads
 (:class:`dp_core.environment.waves.Waves` with the same sea state and seed), so the
-motion and the loads of a run come from the same sea.
+motion and the loads of a run come from the same sea; one kernel evaluates each
+component's phasor once for the displacement and the rate.
 
 Selected with ``first_order_motion: rao`` next to ``model: shipx`` in a scenario's
 ``waves:`` (or a vessel file's ``wave_loads:``).
@@ -24,15 +25,19 @@ Selected with ``first_order_motion: rao`` next to ``model: shipx`` in a scenario
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
+from dp_core._jit import jit
 from dp_core.environment.waves import MssWaveLoads, Waves
 
 __all__ = ["RaoWaveMotion"]
+
+_TWO_PI = 2.0 * math.pi
 
 
 class _RateRao:
@@ -103,11 +108,72 @@ class RaoWaveMotion:
     def at(self, t: float, eta_lf: np.ndarray) -> np.ndarray:
         """``[xi, xi_dot]`` (6,): body-frame surge, sway (m), yaw (rad) and their rates at
         time ``t`` (s) for the low-frequency pose ``eta_lf = [north, east, psi]``."""
-        x = np.empty(6)
-        x[:3] = self._disp.force(t, eta_lf)[0]
-        x[3:] = self._rate.force(t, eta_lf)[0]
+        if len(eta_lf) != 3:
+            raise ValueError(f"eta_lf must have 3 elements, got {len(eta_lf)}")
+        psi = float(eta_lf[2])
+        kmat, eps, rows_disp, inv_step, n_grid = self._disp.first_order_tables(psi)
+        rows_rate = self._rate.first_order_tables(psi)[2]
+        x = _first_order_pair(
+            float(t),
+            float(eta_lf[0]),
+            float(eta_lf[1]),
+            psi,
+            kmat,
+            eps,
+            rows_disp,
+            rows_rate,
+            inv_step,
+            n_grid,
+        )
         if self._ramp is not None:
             r = self._ramp(t)
             x[3:] = r * x[3:] + self._ramp_rate(t) * x[:3]
             x[:3] *= r
         return x
+
+
+@jit
+def _first_order_pair(
+    t: float,
+    north: float,
+    east: float,
+    psi: float,
+    kmat: np.ndarray,
+    eps: np.ndarray,
+    rows_a: np.ndarray,
+    rows_b: np.ndarray,
+    inv_step: float,
+    n_grid: int,
+) -> np.ndarray:
+    """The first-order sums of two row tables of the same components, ``[a (3), b (3)]``:
+    the phasors once, then for each table the products and sums of the wave-load
+    kernel's first-order part (``dp_core.environment.waves``), so each half equals
+    ``Waves.force(t, eta)[0]`` of that table to the bit."""
+    n = eps.shape[0]
+    er = np.empty(n)
+    ei = np.empty(n)
+    for c in range(n):
+        theta = kmat[c, 0] * t + kmat[c, 1] * north + kmat[c, 2] * east + eps[c]
+        er[c] = math.cos(theta)
+        ei[c] = math.sin(theta)
+    p = (psi % _TWO_PI) * inv_step
+    g0 = min(int(p), n_grid - 1)
+    w = p - g0
+    out = np.empty(6)
+    for i in range(3):
+        a0 = 0.0
+        a1 = 0.0
+        b0 = 0.0
+        b1 = 0.0
+        for c in range(n):
+            r = rows_a[g0, i, c]
+            a0 += r.real * er[c] - r.imag * ei[c]
+            r = rows_a[g0 + 1, i, c]
+            a1 += r.real * er[c] - r.imag * ei[c]
+            r = rows_b[g0, i, c]
+            b0 += r.real * er[c] - r.imag * ei[c]
+            r = rows_b[g0 + 1, i, c]
+            b1 += r.real * er[c] - r.imag * ei[c]
+        out[i] = a0 + w * (a1 - a0)
+        out[3 + i] = b0 + w * (b1 - b0)
+    return out

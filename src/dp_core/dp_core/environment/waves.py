@@ -842,6 +842,13 @@ class Waves:
             self._n_grid,
         )
 
+    def first_order_tables(self, psi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
+        """``(kmat, eps, rows1, inv_step, n_grid)`` of the first-order sum, with the grid rows
+        around the heading ``psi`` (rad) filled: for kernels that sum another quantity of
+        the same components (``dp_core.rao_motion``) exactly as :meth:`force` does."""
+        self._grid_index(psi)
+        return self._kmat, self._eps, self._rows1, self._inv_step, self._n_grid
+
     def mean_drift(self, psi: float) -> np.ndarray:
         """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad)."""
         p = (psi % _TWO_PI) * self._inv_step
