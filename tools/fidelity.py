@@ -7,7 +7,9 @@ Rows ``{"quantity", "reference", "project", "ratio", "band", "pass"}``:
   the ShipX tables (linear in frequency and heading, its own code) over the whole
   spectrum, and over the band the simulator realises (``WaveParams.band``, 0.5-3 omega_p);
   project = the simulator's realised mean drift ``sum A_i^2 D_i`` (:meth:`Waves.mean_drift`,
-  mean of 5 seeds) with ``model: shipx`` (band 5 %), with the symmetric parametric hull and with
+  mean of 5 seeds) with ``model: shipx`` (band 5 %; against the whole spectrum with
+  ``mean_drift: full_spectrum``, the supply vessel's default, which adds the steady drift
+  outside the band, against the band's integral without it), with the symmetric parametric hull and with
   the asymmetric one of ``config/vessel/supply_wave_hull.yaml`` (``model: parametric_hull``, 30 %;
   its shape parameters were fitted to these rows at Tp 10 s, so the same rows at Tp 8 s and
   12 s are given as its check);
@@ -101,10 +103,11 @@ def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[
             beta = math.radians(d) + math.pi  # MSS heading: direction of travel relative to the bow
             dens = _interp_table(wave.freqs, wave.headings, wave.drift, omega, beta)
             ref[key][d] = 2.0 * np.trapezoid(s * dens, omega, axis=-1)
-    models = {"shipx": shipx_wave_loads(NPZ), "parametric": ParametricWaveLoads.from_vessel(vp),
+    shipx = shipx_wave_loads(NPZ)
+    models = {"shipx": shipx, "shipx_full": shipx, "parametric": ParametricWaveLoads.from_vessel(vp),
               "parametric_hull": ParametricWaveLoads.from_vessel(vp, hull=load_hull_shape(HULL))}  # fmt: skip
     rows: list[dict[str, Any]] = []
-    runs = [("shipx", "band", "shipx, ShipX over the realised band"), ("shipx", "full", "shipx"),
+    runs = [("shipx", "band", "shipx, ShipX over the realised band"), ("shipx_full", "full", "shipx"),
             ("parametric", "full", "parametric"), ("parametric_hull", "full", "parametric_hull")]  # fmt: skip
     if hull_only:
         runs = [("parametric_hull", "full", f"parametric_hull, Tp {tp:g} s")]
@@ -114,7 +117,9 @@ def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[
         proj[name] = {}
         for d in DIRECTIONS:
             p = WaveParams(hs=SEA["hs"], tp=tp, gamma=SEA["gamma"], direction_from=math.radians(d))
-            proj[name][d] = np.mean([Waves(p, model, seed=k).mean_drift(0.0) for k in DRIFT_SEEDS], axis=0)
+            full = name.endswith("_full")  # mean_drift: full_spectrum
+            drifts = [Waves(p, model, seed=k, full_spectrum_drift=full).mean_drift(0.0) for k in DRIFT_SEEDS]
+            proj[name][d] = np.mean(drifts, axis=0)
     for name, key, label in runs:
         for k, dof in enumerate(("X", "Y", "N")):
             floor = 0.1 * max(abs(ref[key][d][k]) for d in DIRECTIONS)
@@ -124,7 +129,7 @@ def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[
                     f"mean drift {dof}, waves from {d} deg, {label}",
                     ref[key][d][k],
                     proj[name][d][k],
-                    BANDS[name],
+                    BANDS[name.removesuffix("_full")],
                     floor,
                 )
     return rows
@@ -289,7 +294,9 @@ def main(argv: list[str] | None = None) -> int:
         "Written by `make fidelity` (tools/fidelity.py; its docstring defines every reference).",
         "A row passes when |project - reference| <= band x max(|reference|, a tenth of the largest",
         "reference of the same quantity). Mean drift of the project: the simulator's realised mean",
-        f"drift, averaged over seeds {', '.join(map(str, DRIFT_SEEDS))}.",
+        f"drift, averaged over seeds {', '.join(map(str, DRIFT_SEEDS))}; the `shipx` rows with",
+        "`mean_drift: full_spectrum` (the supply vessel's default: plus the steady drift of the",
+        "spectrum outside the realised band), the band rows and the parametric ones without it.",
         "",
     ]
     for title, rs in sections.items():

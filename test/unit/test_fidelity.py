@@ -17,13 +17,6 @@ REPO = Path(__file__).resolve().parents[2]
 
 #: Rows outside their band, with the reason (docs/decisions.md, 2026-12-15).
 KNOWN_MISSES = {
-    # the simulator realises the spectrum over 0.5-3 omega_p; ShipX's short-wave drift above
-    # 3 omega_p (1 % of the energy) moves these by 6-8 % (the band-limited rows pass)
-    "mean drift X, waves from 180 deg, shipx",
-    "mean drift N, waves from 90 deg, shipx",
-    "mean drift N, waves from 135 deg, shipx",
-    "mean drift N, waves from 225 deg, shipx",
-    "mean drift N, waves from 270 deg, shipx",
     # parametric hull: reflection-only drift has no motion-induced added resistance (ShipX's
     # surge peak near 1.1-1.2 rad/s) and the wrong yaw sign in stern-quartering seas
     "mean drift X, waves from 45 deg, parametric",

@@ -28,10 +28,38 @@ def test_wave_loads_kernel() -> None:
     rows1 = rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n))
     rows2 = rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n))
     band = np.sort(rng.integers(0, 5, n)).astype(np.int64)
+    tail = rng.normal(size=(n_grid + 1, 3))
     for psi in (-3.0, 0.0, 1.3, 6.2):
-        args = (12.5, 3.0, -2.0, psi, kmat, eps, amp, rows1, rows2, band, 5, n_grid / (2 * math.pi), n_grid)
+        args = (
+            12.5,
+            3.0,
+            -2.0,
+            psi,
+            kmat,
+            eps,
+            amp,
+            rows1,
+            rows2,
+            band,
+            5,
+            n_grid / (2 * math.pi),
+            n_grid,
+            tail,
+        )
         for a, b in zip(waves._wave_loads(*args), waves._wave_loads.py_func(*args)):
             np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+
+
+def test_first_order_pair_kernel() -> None:
+    from dp_core import rao_motion
+
+    n, n_grid = 40, 12
+    kmat, eps = rng.normal(size=(n, 3)), rng.uniform(0, 2 * math.pi, n)
+    rows = [rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n)) for _ in range(2)]
+    for psi in (-3.0, 0.0, 1.3, 6.2):
+        args = (12.5, 3.0, -2.0, psi, kmat, eps, *rows, n_grid / (2 * math.pi), n_grid)
+        got = rao_motion._first_order_pair(*args)
+        np.testing.assert_allclose(got, rao_motion._first_order_pair.py_func(*args), rtol=1e-12, atol=1e-12)
 
 
 def test_waterplane_kernel() -> None:

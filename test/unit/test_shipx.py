@@ -97,8 +97,13 @@ def test_supply_vessel_defaults_to_shipx(tmp_path):
     # the same tables as a scenario naming the vessel's file itself
     named = {"model": "shipx", "shipx_file": str(REPO / "config" / "vessel" / "supply_shipx.npz")}
     w_default = Environment.from_section(_env(tmp_path, {}), vp, seed=1).waves
-    w_named = Environment.from_section(_env(tmp_path, named), vp, seed=1).waves
+    w_named = Environment.from_section(
+        _env(tmp_path, {**named, "mean_drift": "full_spectrum"}), vp, seed=1
+    ).waves
     np.testing.assert_array_equal(w_default.mean_drift(0.7), w_named.mean_drift(0.7))
+    # the vessel's default adds the drift outside the realised band; a scenario's model alone does not
+    w_band = Environment.from_section(_env(tmp_path, named), vp, seed=1).waves
+    assert w_default.full_spectrum_drift and not w_band.full_spectrum_drift
 
 
 @pytest.mark.parametrize(

@@ -245,7 +245,9 @@ class VesselParams:
             from dp_core.environment import validate_wave_load_choice  # environment needs no vessel
 
             wave_loads = sec.section("wave_loads")
-            wave_loads.reject_unknown(["model", "shipx_file", "hull_file", "first_order_motion", "source"])
+            wave_loads.reject_unknown(
+                ["model", "shipx_file", "hull_file", "first_order_motion", "mean_drift", "source"]
+            )
             validate_wave_load_choice(wave_loads, required=True)
         return cls(
             wave_frequency=wave_frequency,

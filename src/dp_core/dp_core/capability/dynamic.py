@@ -87,6 +87,7 @@ def scenario_dict(
                                  "direction_from": _q(from_deg, "deg"), "spreading": 0}  # fmt: skip
         waves["model"] = spec.waves["model"]  # explicit: the spec's choice, not the vessel's again
         waves["first_order_motion"] = spec.waves["first_order_motion"]
+        waves["mean_drift"] = spec.waves["mean_drift"]
         if spec.waves["file"] is not None:
             waves[MODEL_FILE_KEYS[spec.waves["model"]]] = str(spec.waves["file"])
         env["waves"] = waves

@@ -151,12 +151,13 @@ def load_spec(path: str | Path) -> CapabilitySpec:
             files[k] = _file(fs, path.parent, k)
     vessel = load_vessel(files["vessel"])
     ws = sec.section("waves", optional=True)
-    ws.reject_unknown({"model", "shipx_file", "hull_file", "first_order_motion"})
-    from dp_core.environment import first_order_motion_choice, wave_load_choice
+    ws.reject_unknown({"model", "shipx_file", "hull_file", "first_order_motion", "mean_drift"})
+    from dp_core.environment import first_order_motion_choice, mean_drift_choice, wave_load_choice
 
     _, model, wave_file = wave_load_choice(ws, vessel)  # without model: the vessel file's
     motion, _ = first_order_motion_choice(ws, vessel)
-    waves = {"model": model, "file": wave_file, "first_order_motion": motion}
+    waves = {"model": model, "file": wave_file, "first_order_motion": motion,
+             "mean_drift": mean_drift_choice(ws, vessel)}  # fmt: skip
     from dp_core.environment.wind import BLENDERMANN
 
     ds = sec.section("directions", optional=True)

@@ -84,6 +84,7 @@ __all__ = [
     "BLENDERMANN",
     "FIRST_ORDER_MOTIONS",
     "GUST_SPECTRA",
+    "MEAN_DRIFTS",
     "MODEL_FILE_KEYS",
     "Current",
     "CurrentParams",
@@ -101,6 +102,7 @@ __all__ = [
     "first_order_motion_choice",
     "jonswap",
     "load_hull_shape",
+    "mean_drift_choice",
     "relative_wave_heading",
     "spectral_moment",
     "sub_seed",
@@ -130,7 +132,7 @@ def _enabled_part(sec: Section, key: str) -> Section | None:
 
 
 #: Keys of ``waves:`` that choose the load model (read here, not by :class:`WaveParams`).
-_LOAD_MODEL_KEYS = ("model", "shipx_file", "hull_file", "first_order_motion")
+_LOAD_MODEL_KEYS = ("model", "shipx_file", "hull_file", "first_order_motion", "mean_drift")
 
 
 def _sea_state_section(waves_sec: Section) -> Section:
@@ -161,13 +163,18 @@ MODEL_FILE_KEYS = {"shipx": "shipx_file", "parametric_hull": "hull_file"}
 #: (:class:`dp_core.wave_motion.WaveFrequencyMotion`, default) or the ShipX motion RAOs
 #: (:class:`dp_core.rao_motion.RaoWaveMotion`, needs ``model: shipx``).
 FIRST_ORDER_MOTIONS = ("force", "rao")
+#: Values of ``mean_drift``: the mean drift of the realised components only (default, the
+#: thesis's) or plus the steady drift of the spectrum outside the realised band
+#: (:mod:`dp_core.environment.drift_tail`), as the static capability balance integrates it.
+MEAN_DRIFTS = ("realised", "full_spectrum")
 
 
 def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str, Path | None]:
     """The wave-load model a mapping names and its file: ``(model, path or None)``.
 
     ``sec`` is a scenario's ``waves:`` mapping or a vessel file's ``wave_loads:``; its
-    ``first_order_motion`` (:data:`FIRST_ORDER_MOTIONS`) is checked here too.
+    ``first_order_motion`` (:data:`FIRST_ORDER_MOTIONS`) and ``mean_drift``
+    (:data:`MEAN_DRIFTS`) are checked here too.
     ``model`` is one of ``parametric`` (default unless ``required``), ``parametric_hull``
     (with ``hull_file``) or ``shipx`` (with ``shipx_file``); a file key belongs only to
     its model and is relative to the file ``sec`` comes from (it must exist).
@@ -176,6 +183,7 @@ def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str
 
     model = sec.string("model", ... if required else "parametric", choices=list(WAVE_LOAD_MODELS))
     motion = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
+    sec.string("mean_drift", "realised", choices=list(MEAN_DRIFTS))
     if motion == "rao" and model != "shipx":
         raise sec.error(
             "first_order_motion", f"rao needs model: shipx (its file's motion RAOs), got model: {model}"
@@ -217,7 +225,7 @@ def wave_load_choice(waves_sec: Section, vessel_params: Any) -> tuple[Section, s
     default = getattr(vessel_params, "wave_loads", None)
     if "model" in waves_sec or default is None:
         return (waves_sec, *validate_wave_load_choice(waves_sec))
-    for key in (*MODEL_FILE_KEYS.values(), "first_order_motion"):
+    for key in (*MODEL_FILE_KEYS.values(), "first_order_motion", "mean_drift"):
         if key in waves_sec:
             raise waves_sec.error(
                 key,
@@ -232,6 +240,13 @@ def first_order_motion_choice(waves_sec: Section, vessel_params: Any) -> tuple[s
     sec, _, path = wave_load_choice(waves_sec, vessel_params)
     kind = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
     return kind, (path if kind == "rao" else None)
+
+
+def mean_drift_choice(waves_sec: Section, vessel_params: Any) -> str:
+    """``realised`` or ``full_spectrum`` (:data:`MEAN_DRIFTS`), from the mapping that
+    chooses the wave loads (:func:`wave_load_choice`)."""
+    sec = wave_load_choice(waves_sec, vessel_params)[0]
+    return sec.string("mean_drift", "realised", choices=list(MEAN_DRIFTS))
 
 
 def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
@@ -434,13 +449,18 @@ class Environment:
             if "wind" in parts:
                 wind = Wind(wp, vessel_params, sub_seed(seed, "wind"))
         params = cls.wave_params(sec)
+        # the load-model choice is checked whichever parts are built (a scenario's load)
+        full = (
+            params is not None
+            and mean_drift_choice(_enabled_part(sec, "waves"), vessel_params) == "full_spectrum"
+        )
         if params is not None and "waves" in parts:
             model = (
                 wave_load_model
                 if wave_load_model is not None
                 else wave_load_model_from_section(_enabled_part(sec, "waves"), vessel_params)
             )
-            waves = Waves(params, model, sub_seed(seed, "waves"))
+            waves = Waves(params, model, sub_seed(seed, "waves"), full_spectrum_drift=full)
         motion_rao = None
         if waves is not None:
             kind, path = first_order_motion_choice(_enabled_part(sec, "waves"), vessel_params)

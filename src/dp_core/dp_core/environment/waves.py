@@ -87,6 +87,7 @@ import numpy as np
 
 from dp_core._jit import jit
 from dp_core.config import Section
+from dp_core.environment.drift_tail import mean_drift_outside_band
 from dp_core.environment.spectra import G, cos2s_spreading, jonswap
 
 __all__ = [
@@ -729,6 +730,10 @@ class Waves:
         Spacing (rad) of the precomputed vessel-heading grid.
     g : float
         Gravity for the deep-water dispersion relation (m/s^2).
+    full_spectrum_drift : bool
+        Add the steady mean drift of the spectrum outside the realised band to the
+        second-order load (:mod:`dp_core.environment.drift_tail`); default off: the mean
+        drift of the realised components only.
     """
 
     def __init__(
@@ -738,6 +743,7 @@ class Waves:
         seed: int = 0,
         heading_step: float = math.radians(5.0),
         g: float = G,
+        full_spectrum_drift: bool = False,
     ) -> None:
         if not 0.0 < heading_step <= math.radians(30.0):
             raise ValueError(f"heading_step must be in (0, 30 deg], got {heading_step}")
@@ -767,6 +773,9 @@ class Waves:
         # function of its own heading whenever it is filled)
         self._rows1 = np.zeros((n_grid + 1, 3, n), dtype=complex)
         self._rows2 = np.zeros((n_grid + 1, 3, n), dtype=complex)
+        # steady drift of the spectrum outside the band per grid heading (zero when off)
+        self.full_spectrum_drift = bool(full_spectrum_drift) and params.include_second_order
+        self._tail = np.zeros((n_grid + 1, 3))
         self._filled = np.zeros(n_grid + 1, dtype=bool)
         self._ensure_rows(0, 1)  # a load model that cannot be evaluated fails here
         # difference-frequency bands of the slowly varying drift (module docstring)
@@ -788,6 +797,8 @@ class Waves:
             self._rows1[todo] = np.moveaxis(_force_complex(model, om, beta), 0, 1) * self._amp
         if params.include_second_order:
             self._rows2[todo] = np.moveaxis(np.asarray(model.drift(om, beta)), 0, 1) * self._amp
+        if self.full_spectrum_drift:
+            self._tail[todo] = mean_drift_outside_band(params, model, psi_grid)
         if not (np.all(np.isfinite(self._rows1[todo])) and np.all(np.isfinite(self._rows2[todo]))):
             raise ValueError("wave load model returned non-finite values")
         self._filled[todo] = True
@@ -840,6 +851,7 @@ class Waves:
             self._n_bands,
             self._inv_step,
             self._n_grid,
+            self._tail,
         )
 
     def first_order_tables(self, psi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
@@ -850,12 +862,14 @@ class Waves:
         return self._kmat, self._eps, self._rows1, self._inv_step, self._n_grid
 
     def mean_drift(self, psi: float) -> np.ndarray:
-        """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad)."""
+        """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad),
+        plus the drift outside the band with ``full_spectrum_drift``."""
         p = (psi % _TWO_PI) * self._inv_step
         g0 = self._grid_index(psi)
         w = p - g0
         m = self._rows2[g0 : g0 + 2].real @ self._amp
-        return m[0] + w * (m[1] - m[0])
+        tail = self._tail[g0 : g0 + 2]
+        return m[0] + w * (m[1] - m[0]) + (tail[0] + w * (tail[1] - tail[0]))
 
 
 @jit
@@ -873,13 +887,15 @@ def _wave_loads(
     n_bands: int,
     inv_step: float,
     n_grid: int,
+    tail: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """First- and second-order loads of :meth:`Waves.force` (the summation kernel).
 
     Phasors ``e_c = exp(j theta_c)``, ``theta_c = omega_c t - k_c . x + eps_c``; the
     heading-grid rows ``g0`` and ``g0 + 1`` against them, interpolated linearly in psi;
     the banded drift ``Re[sum_c A_c D_c e_c conj(S_b(c))]`` with ``S_b = Q_{b-1} + Q_b +
-    Q_{b+1}`` and ``Q_b = sum_{c in b} A_c e_c`` (module docstring).
+    Q_{b+1}`` and ``Q_b = sum_{c in b} A_c e_c`` (module docstring), plus the steady
+    drift outside the band ``tail`` (grid rows, zero when off: adding it is exact).
     """
     n = eps.shape[0]
     e = np.empty(n, dtype=np.complex128)
@@ -916,5 +932,5 @@ def _wave_loads(
             r = rows2[g0 + 1, i, c]
             b2 += r.real * dr - r.imag * di
         tau1[i] = a1 + w * (b1 - a1)
-        tau2[i] = a2 + w * (b2 - a2)
+        tau2[i] = a2 + w * (b2 - a2) + (tail[g0, i] + w * (tail[g0 + 1, i] - tail[g0, i]))
     return tau1, tau2
