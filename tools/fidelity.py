@@ -7,12 +7,17 @@ Rows ``{"quantity", "reference", "project", "ratio", "band", "pass"}``:
   the ShipX tables (linear in frequency and heading, its own code) over the whole
   spectrum, and over the band the simulator realises (``WaveParams.band``, 0.5-3 omega_p);
   project = the simulator's realised mean drift ``sum A_i^2 D_i`` (:meth:`Waves.mean_drift`,
-  mean of 5 seeds) with ``model: shipx`` (band 5 %; against the whole spectrum with
-  ``mean_drift: full_spectrum``, the supply vessel's default, which adds the steady drift
-  outside the band, against the band's integral without it), with the symmetric parametric hull and with
+  mean of 5 seeds) with ``model: shipx`` (band 5 %): against the whole spectrum with
+  ``mean_drift: full_spectrum`` (the supply vessel's default: the simulator's mean drift is
+  then its own integral of the table, so these rows check that it applies the right one),
+  and the realised components alone against the band's integral (the realisation's check);
+  with the symmetric parametric hull and with
   the asymmetric one of ``config/vessel/supply_wave_hull.yaml`` (``model: parametric_hull``, 30 %;
   its shape parameters were fitted to these rows at Tp 10 s, so the same rows at Tp 8 s and
   12 s are given as its check);
+* the same with ``model: shipx`` and ``mean_drift: full_spectrum`` in sea states those rows
+  do not cover: long-crested at Tp 8 and 12 s, and short-crested (``cos^2s``, s = 2) at
+  Tp 10 s against a 181-point direction quadrature (band 5 %);
 * first-order motion RAO amplitudes (surge, sway, yaw) at 3 frequencies x 4 headings:
   ShipX's motion RAOs against the project's wave-frequency motion model driven by ShipX's
   force RAOs (:class:`dp_core.wave_motion.WaveFrequencyMotion`, band 30 %), and against the
@@ -47,7 +52,7 @@ import numpy as np  # noqa: E402
 
 from dp_core.environment import load_hull_shape  # noqa: E402
 from dp_core.environment.shipx import load_shipx, shipx_wave_loads  # noqa: E402
-from dp_core.environment.spectra import jonswap  # noqa: E402
+from dp_core.environment.spectra import cos2s_spreading, jonswap  # noqa: E402
 from dp_core.environment.waves import ParametricWaveLoads, WaveParams, Waves  # noqa: E402
 from dp_core.environment.wind import BLENDERMANN, Wind, WindParams  # noqa: E402
 from dp_core.rao_motion import RaoWaveMotion  # noqa: E402
@@ -149,6 +154,39 @@ def motion_rows(vp: Any) -> list[dict[str, Any]]:
         ref = _interp_table(motion.freqs, motion.headings, motion.motion_amp, om, beta)
         cases[d] = (om, ref, proj)
     return _motion_judged(cases, "{w:.2f} rad/s", BANDS["motion"])
+
+
+def shipx_sea_state_rows() -> list[dict[str, Any]]:
+    """ShipX mean drift with ``mean_drift: full_spectrum`` in sea states the Tp 10 s rows do
+    not cover: long-crested at Tp 8 and 12 s, and short-crested (cos^2s, s = 2) at Tp 10 s
+    against a 181-point direction quadrature of the table integral (band 5 %)."""
+    wave, _ = load_shipx(NPZ)
+    model = shipx_wave_loads(NPZ)
+    omega = np.linspace(0.02, 4.0, 4000)
+    theta = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 181)
+    cases = [(tp, 0.0) for tp in CHECK_TP] + [(SEA["tp"], 2.0)]
+    rows: list[dict[str, Any]] = []
+    for tp, s in cases:
+        spec = jonswap(omega, SEA["hs"], tp, SEA["gamma"])
+        dirs, w = (np.zeros(1), np.ones(1)) if s == 0.0 else (theta, cos2s_spreading(theta, s))
+        ref, proj = {}, {}
+        for d in DIRECTIONS:
+            per = [2.0 * np.trapezoid(spec * _interp_table(wave.freqs, wave.headings, wave.drift, omega,
+                                                           math.radians(d) + th + math.pi), omega, axis=-1)
+                   for th in dirs]  # fmt: skip
+            ref[d] = np.asarray(per[0]) if s == 0.0 else np.trapezoid(np.array(per).T * w, dirs, axis=-1)
+            p = WaveParams(
+                hs=SEA["hs"], tp=tp, gamma=SEA["gamma"], direction_from=math.radians(d), spreading=s
+            )
+            drifts = [Waves(p, model, seed=k, full_spectrum_drift=True).mean_drift(0.0) for k in DRIFT_SEEDS]
+            proj[d] = np.mean(drifts, axis=0)
+        label = f"shipx, Tp {tp:g} s" + ("" if s == 0.0 else f", spreading {s:g}")
+        for k, dof in enumerate(("X", "Y", "N")):
+            floor = 0.1 * max(abs(ref[d][k]) for d in DIRECTIONS)
+            for d in DIRECTIONS:
+                _judge(rows, f"mean drift {dof}, waves from {d} deg, {label}", ref[d][k], proj[d][k],
+                       BANDS["shipx"], floor)  # fmt: skip
+    return rows
 
 
 def _motion_judged(cases: dict, label: str, band: float) -> list[dict[str, Any]]:
@@ -279,6 +317,8 @@ def main(argv: list[str] | None = None) -> int:
             "reference ShipX)": drift_rows(vp, tp, hull_only=True)
             for tp in CHECK_TP
         },
+        "Mean wave drift of `model: shipx` with `mean_drift: full_spectrum` in other sea states "
+        "(Hs 4 m; N, N*m; reference ShipX)": shipx_sea_state_rows(),
         "First-order motion RAO amplitudes (reference ShipX motion RAOs)": motion_rows(vp),
         "First-order motion of `first_order_motion: rao`, realised (the supply vessel's default; "
         "reference ShipX motion RAOs)": rao_motion_rows(),
@@ -295,8 +335,9 @@ def main(argv: list[str] | None = None) -> int:
         "A row passes when |project - reference| <= band x max(|reference|, a tenth of the largest",
         "reference of the same quantity). Mean drift of the project: the simulator's realised mean",
         f"drift, averaged over seeds {', '.join(map(str, DRIFT_SEEDS))}; the `shipx` rows with",
-        "`mean_drift: full_spectrum` (the supply vessel's default: plus the steady drift of the",
-        "spectrum outside the realised band), the band rows and the parametric ones without it.",
+        "`mean_drift: full_spectrum` (the supply vessel's default: the mean drift is the simulator's",
+        "own spectral integral of the table), the band rows (the realised components) and the",
+        "parametric ones without it.",
         "",
     ]
     for title, rs in sections.items():

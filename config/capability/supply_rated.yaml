@@ -12,7 +12,7 @@ capability:
     model: shipx
     shipx_file: ../vessel/supply_shipx.npz
     first_order_motion: rao
-    mean_drift: full_spectrum   # plus the steady drift outside the realised band, as Level 1
+    mean_drift: full_spectrum   # the spectral integral, as Level 1; the components give the slow drift
   wind_vessel_type: offshore_supply
   current_load: vessel   # vessel: the simulator's eq. 20 current load (as Level 3); drag: cross-flow drag only
   heading: {value: 0.0, unit: deg, source: "vessel heads north; directions are relative to the bow"}

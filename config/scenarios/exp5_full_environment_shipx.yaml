@@ -53,6 +53,6 @@ scenario:
       model: shipx  # ShipX tables instead of the parametric hull
       shipx_file: ../vessel/supply_shipx.npz
       first_order_motion: rao  # the wave-frequency motion from ShipX's motion RAOs
-      mean_drift: full_spectrum  # plus the steady drift of the spectrum outside the realised band
+      mean_drift: full_spectrum  # the mean drift as the spectral integral (slow drift from the components)
   evaluation:
     warmup: {value: 300.0, unit: s}

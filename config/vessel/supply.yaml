@@ -154,10 +154,10 @@ vessel:
   # The first-order motion from ShipX's motion RAOs (dp_core.rao_motion: exact against
   # ShipX by construction, roll-yaw coupling included), not from the 3-DOF model driven by
   # the force RAOs (dp_core.wave_motion: beam-sea yaw 3-6x ShipX's, results/fidelity.md).
-  # The mean drift of the whole spectrum: the realised band's components plus the steady
-  # drift of the short and long waves outside it (dp_core.environment.drift_tail; above
-  # 3 omega_p about 1 % of the energy gives 6-8 % of ShipX's head-sea surge drift), as the
-  # static capability balance integrates it.
+  # The mean drift as the sea state's spectral integral (dp_core.environment.spectral_drift):
+  # the whole spectrum, not only the realised band (short waves drift strongly), and the
+  # spreading followed inside the direction bins; the components give the slowly varying
+  # drift. The static capability balance integrates the same.
   wave_loads:
     model: shipx
     shipx_file: supply_shipx.npz   # relative to this file

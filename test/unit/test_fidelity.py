@@ -53,12 +53,25 @@ KNOWN_MISSES = {
 
 
 @pytest.fixture(scope="module")
-def rows():
+def tool():
     spec = importlib.util.spec_from_file_location("fidelity_tool", REPO / "tools" / "fidelity.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    vp = mod.load_vessel(mod.VESSEL)
-    return mod.drift_rows(vp) + mod.motion_rows(vp) + mod.wind_rows(vp) + mod.current_rows(vp)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def rows(tool):
+    vp = tool.load_vessel(tool.VESSEL)
+    return tool.drift_rows(vp) + tool.motion_rows(vp) + tool.wind_rows(vp) + tool.current_rows(vp)
+
+
+def test_shipx_full_spectrum_mean_drift_in_other_sea_states(tool):
+    """Tp 8 / 12 s long-crested and Tp 10 s short-crested (s = 2): within 5 % everywhere."""
+    sel = tool.shipx_sea_state_rows()
+    assert len(sel) == 3 * 3 * 8
+    for r in sel:
+        assert r["band"] == 0.05 and r["pass"], r
 
 
 def test_rows_have_the_documented_fields(rows):

@@ -163,9 +163,9 @@ MODEL_FILE_KEYS = {"shipx": "shipx_file", "parametric_hull": "hull_file"}
 #: (:class:`dp_core.wave_motion.WaveFrequencyMotion`, default) or the ShipX motion RAOs
 #: (:class:`dp_core.rao_motion.RaoWaveMotion`, needs ``model: shipx``).
 FIRST_ORDER_MOTIONS = ("force", "rao")
-#: Values of ``mean_drift``: the mean drift of the realised components only (default, the
-#: thesis's) or plus the steady drift of the spectrum outside the realised band
-#: (:mod:`dp_core.environment.drift_tail`), as the static capability balance integrates it.
+#: Values of ``mean_drift``: the mean drift of the realised components (default, the
+#: thesis's) or the sea state's spectral integral, the components giving the slowly varying
+#: part (:mod:`dp_core.environment.spectral_drift`), as the static capability balance has it.
 MEAN_DRIFTS = ("realised", "full_spectrum")
 
 

@@ -87,8 +87,8 @@ import numpy as np
 
 from dp_core._jit import jit
 from dp_core.config import Section
-from dp_core.environment.drift_tail import mean_drift_outside_band
 from dp_core.environment.spectra import G, cos2s_spreading, jonswap
+from dp_core.environment.spectral_drift import spectral_mean_drift
 
 __all__ = [
     "HullShape",
@@ -731,9 +731,10 @@ class Waves:
     g : float
         Gravity for the deep-water dispersion relation (m/s^2).
     full_spectrum_drift : bool
-        Add the steady mean drift of the spectrum outside the realised band to the
-        second-order load (:mod:`dp_core.environment.drift_tail`); default off: the mean
-        drift of the realised components only.
+        Make the mean of the second-order load the sea state's spectral integral
+        (:mod:`dp_core.environment.spectral_drift`: the whole spectrum, the spreading
+        followed inside the direction bins), the components giving the slowly varying
+        part; default off: the mean drift of the realised components.
     """
 
     def __init__(
@@ -773,7 +774,7 @@ class Waves:
         # function of its own heading whenever it is filled)
         self._rows1 = np.zeros((n_grid + 1, 3, n), dtype=complex)
         self._rows2 = np.zeros((n_grid + 1, 3, n), dtype=complex)
-        # steady drift of the spectrum outside the band per grid heading (zero when off)
+        # steady correction per grid heading: spectral mean drift - the components' (zero when off)
         self.full_spectrum_drift = bool(full_spectrum_drift) and params.include_second_order
         self._tail = np.zeros((n_grid + 1, 3))
         self._filled = np.zeros(n_grid + 1, dtype=bool)
@@ -798,7 +799,8 @@ class Waves:
         if params.include_second_order:
             self._rows2[todo] = np.moveaxis(np.asarray(model.drift(om, beta)), 0, 1) * self._amp
         if self.full_spectrum_drift:
-            self._tail[todo] = mean_drift_outside_band(params, model, psi_grid)
+            realised = self._rows2[todo].real @ self._amp  # sum_c A_c^2 D_c, (rows, 3)
+            self._tail[todo] = spectral_mean_drift(params, model, psi_grid) - realised
         if not (np.all(np.isfinite(self._rows1[todo])) and np.all(np.isfinite(self._rows2[todo]))):
             raise ValueError("wave load model returned non-finite values")
         self._filled[todo] = True
@@ -862,8 +864,9 @@ class Waves:
         return self._kmat, self._eps, self._rows1, self._inv_step, self._n_grid
 
     def mean_drift(self, psi: float) -> np.ndarray:
-        """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad),
-        plus the drift outside the band with ``full_spectrum_drift``."""
+        """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad);
+        with ``full_spectrum_drift`` the spectral integral instead (interpolated between
+        grid headings as the rows are)."""
         p = (psi % _TWO_PI) * self._inv_step
         g0 = self._grid_index(psi)
         w = p - g0
@@ -895,7 +898,7 @@ def _wave_loads(
     heading-grid rows ``g0`` and ``g0 + 1`` against them, interpolated linearly in psi;
     the banded drift ``Re[sum_c A_c D_c e_c conj(S_b(c))]`` with ``S_b = Q_{b-1} + Q_b +
     Q_{b+1}`` and ``Q_b = sum_{c in b} A_c e_c`` (module docstring), plus the steady
-    drift outside the band ``tail`` (grid rows, zero when off: adding it is exact).
+    correction ``tail`` of the mean drift (grid rows, zero when off: adding it is exact).
     """
     n = eps.shape[0]
     e = np.empty(n, dtype=np.complex128)

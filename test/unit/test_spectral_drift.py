@@ -1,5 +1,5 @@
-"""Mean drift of the spectrum outside the realised band (dp_core.environment.drift_tail,
-``mean_drift: full_spectrum``): analytic integrals, the realised sum plus the tail, the choice."""
+"""Mean drift as the spectral integral (dp_core.environment.spectral_drift, ``mean_drift:
+full_spectrum``): analytic integrals, the realisation's mean replaced, the choice."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from scipy.integrate import quad
 
 from dp_core.config import ConfigError, Section
 from dp_core.environment import mean_drift_choice, validate_wave_load_choice
-from dp_core.environment.drift_tail import OMEGA_FLOOR, OMEGA_TOP, mean_drift_outside_band
 from dp_core.environment.spectra import jonswap
+from dp_core.environment.spectral_drift import OMEGA_FLOOR, OMEGA_TOP, spectral_mean_drift
 from dp_core.environment.waves import WaveParams, Waves
 from dp_core.simulate import Scenario, build
 from dp_core.vessel import load_vessel
@@ -39,45 +39,65 @@ class _CosDrift:
         return self.C[col] * np.cos(beta[None] - self.PHASE[col])
 
 
-def _outside(hs: float, tp: float, gamma: float, lo: float, hi: float) -> float:
-    """``2 int S d omega`` outside ``[lo, hi]`` within the integration limits (quad)."""
-    s = lambda w: float(jonswap(w, hs, tp, gamma))  # noqa: E731
-    below = quad(s, OMEGA_FLOOR, lo, limit=200)[0] if lo > OMEGA_FLOOR else 0.0
-    return 2.0 * (below + quad(s, hi, max(OMEGA_TOP, 2.0 * hi), limit=200)[0])
+def _two_m0(hs: float, tp: float, gamma: float) -> float:
+    """``2 int S d omega`` over the integration limits (scipy quad): about Hs^2 / 8."""
+    return 2.0 * quad(lambda w: float(jonswap(w, hs, tp, gamma)), OMEGA_FLOOR, OMEGA_TOP, limit=400)[0]
 
 
 @pytest.mark.parametrize("psi", [0.0, 0.7, -2.0])
-def test_long_crested_tail_is_the_spectral_integral_outside_the_band(psi):
+def test_long_crested_integral(psi):
     p = WaveParams(hs=4.0, tp=10.0, gamma=3.3, direction_from=math.radians(30.0))
-    tail = mean_drift_outside_band(p, _CosDrift(), np.array([psi]))[0]
+    got = spectral_mean_drift(p, _CosDrift(), psi)[0]
     beta = (p.direction_from + math.pi - psi) % (2 * math.pi)
-    expected = _outside(4.0, 10.0, 3.3, *p.band) * _CosDrift.C * np.cos(beta - _CosDrift.PHASE)
-    np.testing.assert_allclose(tail, expected, rtol=2e-4, atol=1e-6 * np.abs(_CosDrift.C).max())
+    expected = _two_m0(4.0, 10.0, 3.3) * _CosDrift.C * np.cos(beta - _CosDrift.PHASE)
+    np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6 * np.abs(_CosDrift.C).max())
+    assert _two_m0(4.0, 10.0, 3.3) == pytest.approx(4.0**2 / 8.0, rel=1e-3)  # nearly all of m0
 
 
-def test_short_crested_tail_averages_over_the_spreading():
+def test_short_crested_integral_averages_over_the_spreading():
     """cos^2 spreading (s = 1): the mean of cos(theta) is (4/3) / (pi/2) = 8 / (3 pi)."""
     p = WaveParams(hs=3.0, tp=8.0, direction_from=0.0, spreading=1.0)
-    psi = math.pi  # heading south: waves from north come from astern, beta = 0
-    tail = mean_drift_outside_band(p, _CosDrift(), np.array([psi]))[0]
-    mean_cos = 8.0 / (3.0 * math.pi)
-    # beta = theta: sum over the spreading of c cos(theta - phase) = c cos(phase) E[cos theta]
-    expected = _outside(3.0, 8.0, 3.3, *p.band) * _CosDrift.C * np.cos(_CosDrift.PHASE) * mean_cos
-    np.testing.assert_allclose(tail, expected, rtol=2e-3, atol=1e-6 * np.abs(_CosDrift.C).max())
+    got = spectral_mean_drift(p, _CosDrift(), np.array([math.pi]))[0]  # heading south: beta = theta
+    expected = _two_m0(3.0, 8.0, 3.3) * _CosDrift.C * np.cos(_CosDrift.PHASE) * 8.0 / (3.0 * math.pi)
+    np.testing.assert_allclose(got, expected, rtol=1e-3, atol=1e-6 * np.abs(_CosDrift.C).max())
 
 
-def test_realised_plus_tail_is_the_whole_spectrum():
-    """A frequency-independent drift: the realised sum plus the tail equals 2 c m0 (m0 = Hs^2/16)."""
-    p = WaveParams(hs=4.0, tp=10.0, direction_from=0.0)
+def test_shipx_table_integral_against_an_independent_quadrature():
+    """ShipX drift, head and beam seas: against scipy quad of the table interpolated here."""
+    from dp_core.environment.shipx import load_shipx, shipx_wave_loads
+
+    wave, _ = load_shipx(NPZ)
+    model = shipx_wave_loads(NPZ)
+    for d_from in (0.0, 90.0):
+        p = WaveParams(hs=4.0, tp=10.0, direction_from=math.radians(d_from))
+        beta = (math.radians(d_from) + math.pi) % (2 * math.pi)
+        col = int(np.argmin(np.abs(np.asarray(wave.headings) - beta)))
+        assert abs(wave.headings[col] - beta) < 1e-6  # a tabulated heading: no heading interpolation
+        f = np.concatenate([[0.0], wave.freqs])
+        got = spectral_mean_drift(p, model, 0.0)[0]
+        for k in range(3):
+            table = np.concatenate([[0.0], wave.drift[k, :, col]])
+            dens = lambda w, f=f, table=table: float(np.interp(w, f, table) * jonswap(w, 4.0, 10.0))  # noqa: E731
+            ref = 2.0 * quad(dens, OMEGA_FLOOR, OMEGA_TOP, points=list(f[1:]), limit=400)[0]
+            assert got[k] == pytest.approx(ref, rel=1e-3, abs=1e-3 * np.abs(got).max())
+
+
+def test_the_mean_is_the_integral_whatever_the_seed_and_the_bins():
+    """Short-crested, 5 direction bins: the realised mean drift moves with the seed and the
+    bins; with full_spectrum_drift it is the integral at the grid headings."""
+    p = WaveParams(hs=4.0, tp=10.0, direction_from=math.radians(60.0), spreading=2.0)
     model = _CosDrift()
-    psi = math.pi  # beta = 0
-    full = Waves(p, model, seed=3, full_spectrum_drift=True).mean_drift(psi)
-    total = 2.0 * quad(lambda w: float(jonswap(w, 4.0, 10.0)), OMEGA_FLOOR, OMEGA_TOP, limit=200)[0]
-    np.testing.assert_allclose(full, total * model.C * np.cos(model.PHASE), rtol=2e-3, atol=1.0)
-    assert total == pytest.approx(4.0**2 / 8.0, rel=0.02)  # the limits hold nearly all of m0
+    grid = 2 * math.pi / 72  # the default 5 deg heading grid
+    for psi in (0.0, 7 * grid):
+        want = spectral_mean_drift(p, model, psi)[0]
+        means = [Waves(p, model, seed=s, full_spectrum_drift=True).mean_drift(psi) for s in (1, 2, 3)]
+        for m in means:
+            np.testing.assert_allclose(m, want, rtol=1e-9, atol=1e-6)
+    plain = [Waves(p, model, seed=s).mean_drift(0.0) for s in (1, 2)]
+    assert not np.allclose(plain[0], plain[1], rtol=1e-6)  # the realised mean is the seed's
 
 
-def test_the_tail_is_a_steady_shift_of_the_second_order_load_and_off_by_default():
+def test_the_correction_is_a_steady_shift_of_the_second_order_load_and_off_by_default():
     p = WaveParams(hs=4.0, tp=10.0, direction_from=math.radians(45.0))
     model = _CosDrift()
     plain, full = Waves(p, model, seed=5), Waves(p, model, seed=5, full_spectrum_drift=True)
@@ -87,15 +107,19 @@ def test_the_tail_is_a_steady_shift_of_the_second_order_load_and_off_by_default(
         np.testing.assert_array_equal(f1, g1)  # the first order is untouched
         shift = full.mean_drift(psi) - plain.mean_drift(psi)
         np.testing.assert_allclose(d2 - d1, shift, rtol=1e-9, atol=1e-6)
-        np.testing.assert_allclose(shift, mean_drift_outside_band(p, model, np.array([psi]))[0], rtol=2e-3)
     assert np.all(plain._tail == 0.0)
 
 
-def test_first_order_only_sea_has_no_tail():
+def test_first_order_only_sea_has_no_correction():
     p = WaveParams(hs=4.0, tp=10.0, include_second_order=False)
     w = Waves(p, _CosDrift(), seed=1, full_spectrum_drift=True)
     assert not w.full_spectrum_drift
     np.testing.assert_array_equal(w.force(3.0, np.zeros(3))[1], np.zeros(3))
+
+
+def test_bad_heading_shape():
+    with pytest.raises(ValueError, match="scalar or 1-D"):
+        spectral_mean_drift(WaveParams(hs=1.0, tp=8.0), _CosDrift(), np.zeros((2, 2)))
 
 
 def _waves_sec(tmp_path: Path, **keys) -> Section:
@@ -120,7 +144,7 @@ def test_choice_from_the_vessel_file_and_the_scenario(tmp_path):
 @pytest.mark.parametrize(
     "name, full",
     [
-        ("exp6_full_environment_noise.yaml", False),  # the thesis's loads: realised band only
+        ("exp6_full_environment_noise.yaml", False),  # the thesis's loads: the realised mean
         ("exp6_full_environment_noise_shipx.yaml", True),
     ],
 )
@@ -129,7 +153,7 @@ def test_scenarios_build_the_sea_they_name(name, full):
     assert parts["environment"].waves.full_spectrum_drift is full
 
 
-def test_bad_choice_in_a_scenario_is_one_line(tmp_path):
+def test_bad_choice_in_a_scenario_is_one_line():
     src = REPO / "config" / "scenarios" / "exp6_full_environment_noise_shipx.yaml"
     data = yaml.safe_load(src.read_text())
     data["scenario"]["environment"]["waves"]["mean_drift"] = "everything"
