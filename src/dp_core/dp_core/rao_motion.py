@@ -25,7 +25,6 @@ Selected with ``first_order_motion: rao`` next to ``model: shipx`` in a scenario
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from types import SimpleNamespace
 from typing import Any
@@ -33,11 +32,9 @@ from typing import Any
 import numpy as np
 
 from dp_core._jit import jit
-from dp_core.environment.waves import MssWaveLoads, Waves
+from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, phasors
 
 __all__ = ["RaoWaveMotion"]
-
-_TWO_PI = 2.0 * math.pi
 
 
 class _RateRao:
@@ -150,15 +147,8 @@ def _first_order_pair(
     kernel's first-order part (``dp_core.environment.waves``), so each half equals
     ``Waves.force(t, eta)[0]`` of that table to the bit."""
     n = eps.shape[0]
-    er = np.empty(n)
-    ei = np.empty(n)
-    for c in range(n):
-        theta = kmat[c, 0] * t + kmat[c, 1] * north + kmat[c, 2] * east + eps[c]
-        er[c] = math.cos(theta)
-        ei[c] = math.sin(theta)
-    p = (psi % _TWO_PI) * inv_step
-    g0 = min(int(p), n_grid - 1)
-    w = p - g0
+    er, ei = phasors(t, north, east, kmat, eps)
+    g0, w = grid_weight(psi, inv_step, n_grid)
     out = np.empty(6)
     for i in range(3):
         a0 = 0.0

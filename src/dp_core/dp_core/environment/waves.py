@@ -876,6 +876,30 @@ class Waves:
 
 
 @jit
+def phasors(
+    t: float, north: float, east: float, kmat: np.ndarray, eps: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``cos theta_c``, ``sin theta_c`` of every component, ``theta_c = omega_c t - k_c . x +
+    eps_c`` (``kmat`` rows ``[omega, -k_north, -k_east]``): the phases every wave sum uses."""
+    n = eps.shape[0]
+    er = np.empty(n)
+    ei = np.empty(n)
+    for c in range(n):
+        theta = kmat[c, 0] * t + kmat[c, 1] * north + kmat[c, 2] * east + eps[c]
+        er[c] = math.cos(theta)
+        ei[c] = math.sin(theta)
+    return er, ei
+
+
+@jit
+def grid_weight(psi: float, inv_step: float, n_grid: int) -> tuple[int, float]:
+    """Lower heading-grid row of ``psi`` (rad) and the linear weight of the row above."""
+    p = (psi % _TWO_PI) * inv_step
+    g0 = min(int(p), n_grid - 1)
+    return g0, p - g0
+
+
+@jit
 def _wave_loads(
     t: float,
     north: float,
@@ -901,19 +925,17 @@ def _wave_loads(
     correction ``tail`` of the mean drift (grid rows, zero when off: adding it is exact).
     """
     n = eps.shape[0]
+    er, ei = phasors(t, north, east, kmat, eps)
     e = np.empty(n, dtype=np.complex128)
     q = np.zeros(n_bands + 2, dtype=np.complex128)  # Q_b at b + 1 (zero pads at both ends)
     for c in range(n):
-        theta = kmat[c, 0] * t + kmat[c, 1] * north + kmat[c, 2] * east + eps[c]
-        e[c] = complex(math.cos(theta), math.sin(theta))
+        e[c] = complex(er[c], ei[c])
         q[band[c] + 1] += amp[c] * e[c]
     d = np.empty(n, dtype=np.complex128)
     for c in range(n):
         b = band[c] + 1
         d[c] = e[c] * (q[b - 1] + q[b] + q[b + 1]).conjugate()
-    p = (psi % _TWO_PI) * inv_step
-    g0 = min(int(p), n_grid - 1)
-    w = p - g0
+    g0, w = grid_weight(psi, inv_step, n_grid)
     tau1 = np.zeros(3)
     tau2 = np.zeros(3)
     # only the real parts are needed: Re(sum r e) = sum (Re r Re e - Im r Im e), the same
