@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from dp_core._jit import jit
-from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, phasors
+from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, interpolated_sum, phasors
 
 __all__ = ["RaoWaveMotion"]
 
@@ -146,24 +146,10 @@ def _first_order_pair(
     the phasors once, then for each table the products and sums of the wave-load
     kernel's first-order part (``dp_core.environment.waves``), so each half equals
     ``Waves.force(t, eta)[0]`` of that table to the bit."""
-    n = eps.shape[0]
     er, ei = phasors(t, north, east, kmat, eps)
     g0, w = grid_weight(psi, inv_step, n_grid)
     out = np.empty(6)
     for i in range(3):
-        a0 = 0.0
-        a1 = 0.0
-        b0 = 0.0
-        b1 = 0.0
-        for c in range(n):
-            r = rows_a[g0, i, c]
-            a0 += r.real * er[c] - r.imag * ei[c]
-            r = rows_a[g0 + 1, i, c]
-            a1 += r.real * er[c] - r.imag * ei[c]
-            r = rows_b[g0, i, c]
-            b0 += r.real * er[c] - r.imag * ei[c]
-            r = rows_b[g0 + 1, i, c]
-            b1 += r.real * er[c] - r.imag * ei[c]
-        out[i] = a0 + w * (a1 - a0)
-        out[3 + i] = b0 + w * (b1 - b0)
+        out[i] = interpolated_sum(rows_a, g0, w, i, er, ei)
+        out[3 + i] = interpolated_sum(rows_b, g0, w, i, er, ei)
     return out

@@ -900,6 +900,21 @@ def grid_weight(psi: float, inv_step: float, n_grid: int) -> tuple[int, float]:
 
 
 @jit
+def interpolated_sum(rows: np.ndarray, g0: int, w: float, i: int, xr: np.ndarray, xi: np.ndarray) -> float:
+    """``Re sum_c rows[g, i, c] (xr_c + j xi_c)`` at the grid rows ``g0`` and ``g0 + 1``,
+    linear in between with weight ``w``; only the real parts: ``Re(r x) = Re r Re x -
+    Im r Im x``, the same products and sums as the complex accumulation's real part."""
+    a0 = 0.0
+    a1 = 0.0
+    for c in range(xr.shape[0]):
+        r = rows[g0, i, c]
+        a0 += r.real * xr[c] - r.imag * xi[c]
+        r = rows[g0 + 1, i, c]
+        a1 += r.real * xr[c] - r.imag * xi[c]
+    return a0 + w * (a1 - a0)
+
+
+@jit
 def _wave_loads(
     t: float,
     north: float,
@@ -931,31 +946,19 @@ def _wave_loads(
     for c in range(n):
         e[c] = complex(er[c], ei[c])
         q[band[c] + 1] += amp[c] * e[c]
-    d = np.empty(n, dtype=np.complex128)
+    dr = np.empty(n)
+    di = np.empty(n)
     for c in range(n):
         b = band[c] + 1
-        d[c] = e[c] * (q[b - 1] + q[b] + q[b + 1]).conjugate()
+        d = e[c] * (q[b - 1] + q[b] + q[b + 1]).conjugate()
+        dr[c] = d.real
+        di[c] = d.imag
     g0, w = grid_weight(psi, inv_step, n_grid)
     tau1 = np.zeros(3)
     tau2 = np.zeros(3)
-    # only the real parts are needed: Re(sum r e) = sum (Re r Re e - Im r Im e), the same
-    # products and sums as the complex accumulation's real part
     for i in range(3):
-        a1 = 0.0
-        b1 = 0.0
-        a2 = 0.0
-        b2 = 0.0
-        for c in range(n):
-            er, ei = e[c].real, e[c].imag
-            dr, di = d[c].real, d[c].imag
-            r = rows1[g0, i, c]
-            a1 += r.real * er - r.imag * ei
-            r = rows1[g0 + 1, i, c]
-            b1 += r.real * er - r.imag * ei
-            r = rows2[g0, i, c]
-            a2 += r.real * dr - r.imag * di
-            r = rows2[g0 + 1, i, c]
-            b2 += r.real * dr - r.imag * di
-        tau1[i] = a1 + w * (b1 - a1)
-        tau2[i] = a2 + w * (b2 - a2) + (tail[g0, i] + w * (tail[g0 + 1, i] - tail[g0, i]))
+        tau1[i] = interpolated_sum(rows1, g0, w, i, er, ei)
+        tau2[i] = interpolated_sum(rows2, g0, w, i, dr, di) + (
+            tail[g0, i] + w * (tail[g0 + 1, i] - tail[g0, i])
+        )
     return tau1, tau2
