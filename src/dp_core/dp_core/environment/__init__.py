@@ -169,6 +169,16 @@ FIRST_ORDER_MOTIONS = ("force", "rao")
 MEAN_DRIFTS = ("realised", "full_spectrum")
 
 
+def _motion_kind(sec: Section) -> str:
+    """``first_order_motion`` of a load-model mapping (:data:`FIRST_ORDER_MOTIONS`)."""
+    return sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
+
+
+def _mean_drift_kind(sec: Section) -> str:
+    """``mean_drift`` of a load-model mapping (:data:`MEAN_DRIFTS`)."""
+    return sec.string("mean_drift", "realised", choices=list(MEAN_DRIFTS))
+
+
 def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str, Path | None]:
     """The wave-load model a mapping names and its file: ``(model, path or None)``.
 
@@ -182,8 +192,8 @@ def validate_wave_load_choice(sec: Section, required: bool = False) -> tuple[str
     from dp_core.environment.shipx import WAVE_LOAD_MODELS
 
     model = sec.string("model", ... if required else "parametric", choices=list(WAVE_LOAD_MODELS))
-    motion = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
-    sec.string("mean_drift", "realised", choices=list(MEAN_DRIFTS))
+    motion = _motion_kind(sec)
+    _mean_drift_kind(sec)
     if motion == "rao" and model != "shipx":
         raise sec.error(
             "first_order_motion", f"rao needs model: shipx (its file's motion RAOs), got model: {model}"
@@ -238,15 +248,14 @@ def first_order_motion_choice(waves_sec: Section, vessel_params: Any) -> tuple[s
     """``("force", None)`` or ``("rao", shipx_file)``: how the first-order motion is made,
     from the mapping that chooses the wave loads (:func:`wave_load_choice`)."""
     sec, _, path = wave_load_choice(waves_sec, vessel_params)
-    kind = sec.string("first_order_motion", "force", choices=list(FIRST_ORDER_MOTIONS))
+    kind = _motion_kind(sec)
     return kind, (path if kind == "rao" else None)
 
 
 def mean_drift_choice(waves_sec: Section, vessel_params: Any) -> str:
     """``realised`` or ``full_spectrum`` (:data:`MEAN_DRIFTS`), from the mapping that
     chooses the wave loads (:func:`wave_load_choice`)."""
-    sec = wave_load_choice(waves_sec, vessel_params)[0]
-    return sec.string("mean_drift", "realised", choices=list(MEAN_DRIFTS))
+    return _mean_drift_kind(wave_load_choice(waves_sec, vessel_params)[0])
 
 
 def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> WaveLoadModel:
@@ -255,7 +264,13 @@ def wave_load_model_from_section(waves_sec: Section, vessel_params: Any) -> Wave
     ``shipx_file`` / ``hull_file`` are relative to the file of the mapping that names
     them; see :mod:`dp_core.environment.shipx`.
     """
-    sec, model, path = wave_load_choice(waves_sec, vessel_params)
+    return _model_of_choice(wave_load_choice(waves_sec, vessel_params), vessel_params)
+
+
+def _model_of_choice(choice: tuple[Section, str, Path | None], vessel_params: Any) -> WaveLoadModel:
+    """The load model of a :func:`wave_load_choice` result (a bad ShipX file is reported
+    against the mapping's ``shipx_file``)."""
+    sec, model, path = choice
     try:
         return wave_load_model(model, path, vessel_params)
     except ConfigError as exc:
@@ -449,23 +464,22 @@ class Environment:
             if "wind" in parts:
                 wind = Wind(wp, vessel_params, sub_seed(seed, "wind"))
         params = cls.wave_params(sec)
-        # the load-model choice is checked whichever parts are built (a scenario's load)
-        full = (
-            params is not None
-            and mean_drift_choice(_enabled_part(sec, "waves"), vessel_params) == "full_spectrum"
-        )
-        if params is not None and "waves" in parts:
-            model = (
-                wave_load_model
-                if wave_load_model is not None
-                else wave_load_model_from_section(_enabled_part(sec, "waves"), vessel_params)
-            )
-            waves = Waves(params, model, sub_seed(seed, "waves"), full_spectrum_drift=full)
         motion_rao = None
-        if waves is not None:
-            kind, path = first_order_motion_choice(_enabled_part(sec, "waves"), vessel_params)
-            if kind == "rao":
-                from dp_core.environment.shipx import load_shipx
+        if params is not None:
+            # the load-model choice is made (and checked) once, whichever parts are built
+            choice = wave_load_choice(_enabled_part(sec, "waves"), vessel_params)
+            choice_sec, _, path = choice
+            full = _mean_drift_kind(choice_sec) == "full_spectrum"
+            rao = _motion_kind(choice_sec) == "rao"
+            if "waves" in parts:
+                model = (
+                    wave_load_model
+                    if wave_load_model is not None
+                    else _model_of_choice(choice, vessel_params)
+                )
+                waves = Waves(params, model, sub_seed(seed, "waves"), full_spectrum_drift=full)
+                if rao:
+                    from dp_core.environment.shipx import load_shipx
 
-                motion_rao = load_shipx(path)[1]
+                    motion_rao = load_shipx(path)[1]
         return cls(current, wind, waves, ramp_time, motion_rao)
