@@ -97,6 +97,29 @@ def _judge(rows: list[dict[str, Any]], quantity: str, ref: float, proj: float, b
     )
 
 
+def _reference_drift(wave: Any, omega: np.ndarray, spec: np.ndarray, d: float, th: float = 0.0) -> np.ndarray:
+    """``2 int S D d omega`` (3,) of the ShipX table for waves from ``d + th`` deg/rad off the bow."""
+    beta = math.radians(d) + th + math.pi  # MSS heading: direction of travel relative to the bow
+    return 2.0 * np.trapezoid(
+        spec * _interp_table(wave.freqs, wave.headings, wave.drift, omega, beta), omega, axis=-1
+    )
+
+
+def _realised_drift(model: Any, p: WaveParams, full: bool) -> np.ndarray:
+    """The simulator's mean drift at heading 0, averaged over ``DRIFT_SEEDS``."""
+    return np.mean(
+        [Waves(p, model, seed=k, full_spectrum_drift=full).mean_drift(0.0) for k in DRIFT_SEEDS], axis=0
+    )
+
+
+def _judge_drift(rows: list, ref: dict, proj: dict, label: str, band: float) -> None:
+    """One row per DOF and direction; the floor is a tenth of the DOF's largest reference."""
+    for k, dof in enumerate(("X", "Y", "N")):
+        floor = 0.1 * max(abs(ref[d][k]) for d in DIRECTIONS)
+        for d in DIRECTIONS:
+            _judge(rows, f"mean drift {dof}, waves from {d} deg, {label}", ref[d][k], proj[d][k], band, floor)
+
+
 def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[dict[str, Any]]:
     wave, _ = load_shipx(NPZ)
     p0 = WaveParams(hs=SEA["hs"], tp=tp, gamma=SEA["gamma"])
@@ -105,9 +128,7 @@ def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[
     for key, omega in grids.items():
         s = jonswap(omega, SEA["hs"], tp, SEA["gamma"])
         for d in DIRECTIONS:
-            beta = math.radians(d) + math.pi  # MSS heading: direction of travel relative to the bow
-            dens = _interp_table(wave.freqs, wave.headings, wave.drift, omega, beta)
-            ref[key][d] = 2.0 * np.trapezoid(s * dens, omega, axis=-1)
+            ref[key][d] = _reference_drift(wave, omega, s, d)
     shipx = shipx_wave_loads(NPZ)
     models = {"shipx": shipx, "shipx_full": shipx, "parametric": ParametricWaveLoads.from_vessel(vp),
               "parametric_hull": ParametricWaveLoads.from_vessel(vp, hull=load_hull_shape(HULL))}  # fmt: skip
@@ -122,21 +143,11 @@ def drift_rows(vp: Any, tp: float = SEA["tp"], hull_only: bool = False) -> list[
         proj[name] = {}
         for d in DIRECTIONS:
             p = WaveParams(hs=SEA["hs"], tp=tp, gamma=SEA["gamma"], direction_from=math.radians(d))
-            full = name.endswith("_full")  # mean_drift: full_spectrum
-            drifts = [Waves(p, model, seed=k, full_spectrum_drift=full).mean_drift(0.0) for k in DRIFT_SEEDS]
-            proj[name][d] = np.mean(drifts, axis=0)
+            proj[name][d] = _realised_drift(
+                model, p, full=name.endswith("_full")
+            )  # mean_drift: full_spectrum
     for name, key, label in runs:
-        for k, dof in enumerate(("X", "Y", "N")):
-            floor = 0.1 * max(abs(ref[key][d][k]) for d in DIRECTIONS)
-            for d in DIRECTIONS:
-                _judge(
-                    rows,
-                    f"mean drift {dof}, waves from {d} deg, {label}",
-                    ref[key][d][k],
-                    proj[name][d][k],
-                    BANDS[name.removesuffix("_full")],
-                    floor,
-                )
+        _judge_drift(rows, ref[key], proj[name], label, BANDS[name.removesuffix("_full")])
     return rows
 
 
@@ -171,21 +182,14 @@ def shipx_sea_state_rows() -> list[dict[str, Any]]:
         dirs, w = (np.zeros(1), np.ones(1)) if s == 0.0 else (theta, cos2s_spreading(theta, s))
         ref, proj = {}, {}
         for d in DIRECTIONS:
-            per = [2.0 * np.trapezoid(spec * _interp_table(wave.freqs, wave.headings, wave.drift, omega,
-                                                           math.radians(d) + th + math.pi), omega, axis=-1)
-                   for th in dirs]  # fmt: skip
+            per = [_reference_drift(wave, omega, spec, d, th) for th in dirs]
             ref[d] = np.asarray(per[0]) if s == 0.0 else np.trapezoid(np.array(per).T * w, dirs, axis=-1)
             p = WaveParams(
                 hs=SEA["hs"], tp=tp, gamma=SEA["gamma"], direction_from=math.radians(d), spreading=s
             )
-            drifts = [Waves(p, model, seed=k, full_spectrum_drift=True).mean_drift(0.0) for k in DRIFT_SEEDS]
-            proj[d] = np.mean(drifts, axis=0)
+            proj[d] = _realised_drift(model, p, full=True)
         label = f"shipx, Tp {tp:g} s" + ("" if s == 0.0 else f", spreading {s:g}")
-        for k, dof in enumerate(("X", "Y", "N")):
-            floor = 0.1 * max(abs(ref[d][k]) for d in DIRECTIONS)
-            for d in DIRECTIONS:
-                _judge(rows, f"mean drift {dof}, waves from {d} deg, {label}", ref[d][k], proj[d][k],
-                       BANDS["shipx"], floor)  # fmt: skip
+        _judge_drift(rows, ref, proj, label, BANDS["shipx"])
     return rows
 
 
