@@ -4,7 +4,12 @@ Each measurement runs ``python -m dp_core.campaign`` as a fresh process (start-u
 spec validation, pool start and the report included) into a fresh folder:
 
 * 100 x 600 s of exp6 (seeds 1-100) on the local pool with 2 workers (``wall_s``),
-  and the same through a Dask LocalCluster of 2 workers (``dask_wall_s``);
+  and the same through a Dask LocalCluster of 2 workers (``dask_wall_s``), in
+  ``--rounds`` rounds of alternating order (pool then Dask, Dask then pool, ...: a
+  machine whose speed drifts between runs favours neither backend); ``wall_s`` and
+  ``dask_wall_s`` are the medians over the rounds, ``dask_over_local`` the median of the
+  rounds' ratios, and ``*_tree_cpu_s`` the CPU seconds of each campaign's whole process
+  tree (``RUSAGE_CHILDREN``), which the machine's drift moves much less than wall time;
 * peak resident memory of each worker (from the journal, ``ru_maxrss``);
 * scaling: 10 and 100 cases of 600 s, and 10, 100, 1000 cases of a shorter run
   (``--scaling-duration``, default 60 s) with wall time and per-case cost;
@@ -23,7 +28,9 @@ import argparse
 import json
 import os
 import platform
+import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -62,9 +69,12 @@ def run(
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src" / "dp_core"), env.get("PYTHONPATH", "")])
     env["MPLBACKEND"] = "Agg"
     cmd = [sys.executable, "-m", "dp_core.campaign", str(spec), "--out", str(out), "--workers", str(workers)]
+    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run([*cmd, *extra], env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    tree_cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
     if proc.returncode != 0:
         raise SystemExit(f"campaign failed ({proc.returncode}): {proc.stderr[-2000:]}")
     recs = [json.loads(line) for line in (out / "journal.jsonl").read_text().splitlines() if line.strip()]
@@ -80,6 +90,7 @@ def run(
         "backend": "dask LocalCluster" if extra else "local pool",
         "wall_s": round(wall, 2),
         "wall_per_case_s": round(wall / n, 4),
+        "tree_cpu_s": round(tree_cpu, 2),
         "worker_seconds_per_case": round(sum(case_wall) / n, 4),
         "cpu_seconds_per_case": round(sum(case_cpu) / n, 4),
         "sim_realtime_factor_per_worker": round(duration / (sum(case_wall) / n), 1),
@@ -92,6 +103,22 @@ def run(
     return res
 
 
+def _median(rounds: list[dict], backend: str) -> float:
+    return statistics.median(r[backend]["wall_s"] for r in rounds)
+
+
+def _round_summary(r: dict) -> dict:
+    loc, dsk = r["local"], r["dask"]
+    return {
+        "order": r["order"],
+        "wall_s": loc["wall_s"],
+        "dask_wall_s": dsk["wall_s"],
+        "tree_cpu_s": loc["tree_cpu_s"],
+        "dask_tree_cpu_s": dsk["tree_cpu_s"],
+        "loadavg_1min_after": [loc["loadavg_1min_after"], dsk["loadavg_1min_after"]],
+    }
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2)
@@ -99,24 +126,37 @@ def main() -> int:
     p.add_argument("--duration", type=float, default=600.0)
     p.add_argument("--scaling-duration", type=float, default=60.0)
     p.add_argument("--no-1000", action="store_true", help="skip the 1000-case scaling point")
+    p.add_argument("--rounds", type=int, default=2, help="pool/Dask rounds, alternating order (default 2)")
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "campaign_speed.json")
     a = p.parse_args()
     with tempfile.TemporaryDirectory(prefix="dp-campaign-bench-") as d:
         tmp = Path(d)
-        local = run(tmp, a.cases, a.duration, a.workers, [])
-        dask = run(tmp, a.cases, a.duration, a.workers, ["--cluster", "local"])
+        if a.rounds < 1:
+            raise SystemExit("--rounds must be >= 1")
+        rounds = []
+        for k in range(a.rounds):
+            order = ("local", "dask") if k % 2 == 0 else ("dask", "local")
+            extra = {"local": [], "dask": ["--cluster", "local"]}
+            r = {b: run(tmp, a.cases, a.duration, a.workers, extra[b]) for b in order}
+            rounds.append({"order": list(order), "local": r["local"], "dask": r["dask"]})
+        local = min((r["local"] for r in rounds), key=lambda x: abs(x["wall_s"] - _median(rounds, "local")))
+        dask = min((r["dask"] for r in rounds), key=lambda x: abs(x["wall_s"] - _median(rounds, "dask")))
         scaling = [run(tmp, 10, a.duration, a.workers, []), local]
         short = [10, 100] + ([] if a.no_1000 else [1000])
         for n in short:
             scaling.append(run(tmp, n, a.scaling_duration, a.workers, [], warmup=10.0))
+    summary = [_round_summary(r) for r in rounds]
     out = {
         "scenario": SCENARIO.stem,
         "cases": a.cases,
         "duration_s": a.duration,
         "workers": a.workers,
-        "wall_s": local["wall_s"],
-        "dask_wall_s": dask["wall_s"],
-        "dask_over_local": round(dask["wall_s"] / local["wall_s"], 3),
+        "wall_s": round(_median(rounds, "local"), 2),
+        "dask_wall_s": round(_median(rounds, "dask"), 2),
+        "dask_over_local": round(statistics.median(x["dask_wall_s"] / x["wall_s"] for x in summary), 3),
+        "tree_cpu_s": round(statistics.median(r["local"]["tree_cpu_s"] for r in rounds), 2),
+        "dask_tree_cpu_s": round(statistics.median(r["dask"]["tree_cpu_s"] for r in rounds), 2),
+        "rounds": summary,
         "target_wall_s": 45.0,
         "peak_rss_mb_per_worker": local["peak_rss_mb_per_worker"],
         "dask_peak_rss_mb_per_worker": dask["peak_rss_mb_per_worker"],
