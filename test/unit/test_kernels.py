@@ -29,14 +29,14 @@ def test_wave_loads_kernel() -> None:
     rows2 = rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n))
     band = np.sort(rng.integers(0, 5, n)).astype(np.int64)
     tail = rng.normal(size=(n_grid + 1, 3))
+    er, ei = waves.phasors(12.5, 3.0, -2.0, kmat, eps)
+    np.testing.assert_allclose(er, np.cos(kmat @ [12.5, 3.0, -2.0] + eps), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(ei, np.sin(kmat @ [12.5, 3.0, -2.0] + eps), rtol=1e-12, atol=1e-15)
     for psi in (-3.0, 0.0, 1.3, 6.2):
         args = (
-            12.5,
-            3.0,
-            -2.0,
+            er,
+            ei,
             psi,
-            kmat,
-            eps,
             amp,
             rows1,
             rows2,
@@ -56,8 +56,9 @@ def test_first_order_pair_kernel() -> None:
     n, n_grid = 40, 12
     kmat, eps = rng.normal(size=(n, 3)), rng.uniform(0, 2 * math.pi, n)
     rows = [rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n)) for _ in range(2)]
+    er, ei = waves.phasors(12.5, 3.0, -2.0, kmat, eps)
     for psi in (-3.0, 0.0, 1.3, 6.2):
-        args = (12.5, 3.0, -2.0, psi, kmat, eps, *rows, n_grid / (2 * math.pi), n_grid)
+        args = (er, ei, psi, *rows, n_grid / (2 * math.pi), n_grid)
         got = rao_motion._first_order_pair(*args)
         np.testing.assert_allclose(got, rao_motion._first_order_pair.py_func(*args), rtol=1e-12, atol=1e-12)
 

@@ -135,3 +135,26 @@ def test_bad_motion_choice_is_one_line(tmp_path, waves, match):
     with pytest.raises(ConfigError, match=match) as info:
         Environment.from_section(sec, load_vessel(REPO / "config" / "vessel" / "supply.yaml"), seed=1)
     assert "\n" not in str(info.value)
+
+
+def test_the_motion_shares_the_loads_phasors(tmp_path):
+    """The RAO motion reads the phasors of its sea's cache: what the loads computed at an
+    instant and pose is what the motion uses there, equal to the bit to a fresh evaluation."""
+    from dp_core.environment.waves import phasors
+
+    env = _env(tmp_path, spreading=4)
+    wm = _motion(env)
+    cache = env.waves.phasor_cache
+    assert wm._phasors is cache
+    eta = np.array([4.0, -1.5, 0.2])
+    env.waves.force(37.25, eta)
+    er, ei = cache.at(37.25, 4.0, -1.5)
+    assert cache.at(37.25, 4.0, -1.5)[0] is er  # a hit: the same arrays, not a new evaluation
+    fresh = phasors(37.25, 4.0, -1.5, cache.kmat, cache.eps)
+    np.testing.assert_array_equal(er, fresh[0])
+    np.testing.assert_array_equal(ei, fresh[1])
+    shared = wm.at(37.25, eta)
+    other = RaoWaveMotion(_env(tmp_path, spreading=4).waves, env.motion_rao)  # its own cache, cold
+    np.testing.assert_array_equal(shared, other.at(37.25, eta))
+    moved = cache.at(37.25, 4.0, -1.25)[0]  # another pose: evaluated again
+    assert moved is not er and not np.array_equal(moved, er)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from dp_core._jit import jit
-from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, interpolated_sum, phasors
+from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, interpolated_sum
 
 __all__ = ["RaoWaveMotion"]
 
@@ -98,8 +98,15 @@ class RaoWaveMotion:
         rao = motion_rao_model(motion)
         self._disp = Waves(params, rao, waves.seed, heading_step=waves.heading_step)
         self._rate = Waves(params, _RateRao(rao), waves.seed, heading_step=waves.heading_step)
-        if not np.array_equal(self._disp.components.phase, waves.components.phase):
+        same = all(
+            np.array_equal(a.phasor_cache.kmat, waves.phasor_cache.kmat)
+            and np.array_equal(a.phasor_cache.eps, waves.phasor_cache.eps)
+            for a in (self._disp, self._rate)
+        )
+        if not same:
             raise ValueError("the motion's sea differs from the loads' (same parameters and seed expected)")
+        # the loads' phasors: the plant asks at the instant and pose the loads are evaluated at
+        self._phasors = waves.phasor_cache
         self._ramp, self._ramp_rate = ramp, ramp_rate
 
     def at(self, t: float, eta_lf: np.ndarray) -> np.ndarray:
@@ -108,15 +115,13 @@ class RaoWaveMotion:
         if len(eta_lf) != 3:
             raise ValueError(f"eta_lf must have 3 elements, got {len(eta_lf)}")
         psi = float(eta_lf[2])
-        kmat, eps, rows_disp, inv_step, n_grid = self._disp.first_order_tables(psi)
-        rows_rate = self._rate.first_order_tables(psi)[2]
+        rows_disp, inv_step, n_grid = self._disp.first_order_tables(psi)
+        rows_rate = self._rate.first_order_tables(psi)[0]
+        er, ei = self._phasors.at(float(t), float(eta_lf[0]), float(eta_lf[1]))
         x = _first_order_pair(
-            float(t),
-            float(eta_lf[0]),
-            float(eta_lf[1]),
+            er,
+            ei,
             psi,
-            kmat,
-            eps,
             rows_disp,
             rows_rate,
             inv_step,
@@ -131,22 +136,18 @@ class RaoWaveMotion:
 
 @jit
 def _first_order_pair(
-    t: float,
-    north: float,
-    east: float,
+    er: np.ndarray,
+    ei: np.ndarray,
     psi: float,
-    kmat: np.ndarray,
-    eps: np.ndarray,
     rows_a: np.ndarray,
     rows_b: np.ndarray,
     inv_step: float,
     n_grid: int,
 ) -> np.ndarray:
-    """The first-order sums of two row tables of the same components, ``[a (3), b (3)]``:
-    the phasors once, then for each table the products and sums of the wave-load
-    kernel's first-order part (``dp_core.environment.waves``), so each half equals
-    ``Waves.force(t, eta)[0]`` of that table to the bit."""
-    er, ei = phasors(t, north, east, kmat, eps)
+    """The first-order sums of two row tables of the same components, ``[a (3), b (3)]``,
+    against their phasors ``er + j ei`` (:func:`dp_core.environment.waves.phasors`): for
+    each table the products and sums of the wave-load kernel's first-order part, so each
+    half equals ``Waves.force(t, eta)[0]`` of that table to the bit."""
     g0, w = grid_weight(psi, inv_step, n_grid)
     out = np.empty(6)
     for i in range(3):

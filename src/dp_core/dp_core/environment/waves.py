@@ -764,6 +764,7 @@ class Waves:
         self._amp = comp.amplitude
         # phase of every component = _kmat @ [t, north, east] + eps
         self._kmat = np.ascontiguousarray(np.column_stack([comp.omega, -self._kn, -self._ke]))
+        self.phasor_cache = PhasorCache(self._kmat, self._eps)
 
         n_grid = max(1, round(_TWO_PI / heading_step))
         self._n_grid = n_grid
@@ -839,13 +840,11 @@ class Waves:
             raise ValueError(f"eta must have 3 elements, got {len(eta)}")
         psi = float(eta[2])
         self._grid_index(psi)
+        er, ei = self.phasor_cache.at(float(t), float(eta[0]), float(eta[1]))
         return _wave_loads(
-            float(t),
-            float(eta[0]),
-            float(eta[1]),
+            er,
+            ei,
             psi,
-            self._kmat,
-            self._eps,
             self._amp,
             self._rows1,
             self._rows2,
@@ -856,12 +855,13 @@ class Waves:
             self._tail,
         )
 
-    def first_order_tables(self, psi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, int]:
-        """``(kmat, eps, rows1, inv_step, n_grid)`` of the first-order sum, with the grid rows
-        around the heading ``psi`` (rad) filled: for kernels that sum another quantity of
-        the same components (``dp_core.rao_motion``) exactly as :meth:`force` does."""
+    def first_order_tables(self, psi: float) -> tuple[np.ndarray, float, int]:
+        """``(rows1, inv_step, n_grid)`` of the first-order sum, with the grid rows around
+        the heading ``psi`` (rad) filled: for kernels that sum another quantity of the same
+        components against :attr:`phasor_cache` (``dp_core.rao_motion``) exactly as
+        :meth:`force` does."""
         self._grid_index(psi)
-        return self._kmat, self._eps, self._rows1, self._inv_step, self._n_grid
+        return self._rows1, self._inv_step, self._n_grid
 
     def mean_drift(self, psi: float) -> np.ndarray:
         """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad);
@@ -873,6 +873,30 @@ class Waves:
         m = self._rows2[g0 : g0 + 2].real @ self._amp
         tail = self._tail[g0 : g0 + 2]
         return m[0] + w * (m[1] - m[0]) + (tail[0] + w * (tail[1] - tail[0]))
+
+
+class PhasorCache:
+    """:func:`phasors` of one set of components at the last ``(t, north, east)`` asked.
+
+    The wave loads and the RAO motion of a run evaluate the same components at the same
+    instant and low-frequency pose once each per step (:class:`dp_core.rao_motion.RaoWaveMotion`
+    shares its sea's cache): the second asks for what the first computed. A pure
+    function of its arguments, so a hit returns what a new evaluation would, to the bit.
+    The arrays returned are the cache's own: callers read them only.
+    """
+
+    def __init__(self, kmat: np.ndarray, eps: np.ndarray) -> None:
+        self.kmat, self.eps = kmat, eps
+        self._key: tuple[float, float, float] | None = None
+        self._value: tuple[np.ndarray, np.ndarray] = (np.empty(0), np.empty(0))
+
+    def at(self, t: float, north: float, east: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(cos theta_c, sin theta_c)`` at time ``t`` (s) and the point ``(north, east)`` (m)."""
+        key = (t, north, east)
+        if key != self._key:  # a NaN never matches: evaluated, and the kernel's answer kept
+            self._value = phasors(t, north, east, self.kmat, self.eps)
+            self._key = key
+        return self._value
 
 
 @jit
@@ -916,12 +940,9 @@ def interpolated_sum(rows: np.ndarray, g0: int, w: float, i: int, xr: np.ndarray
 
 @jit
 def _wave_loads(
-    t: float,
-    north: float,
-    east: float,
+    er: np.ndarray,
+    ei: np.ndarray,
     psi: float,
-    kmat: np.ndarray,
-    eps: np.ndarray,
     amp: np.ndarray,
     rows1: np.ndarray,
     rows2: np.ndarray,
@@ -933,14 +954,14 @@ def _wave_loads(
 ) -> tuple[np.ndarray, np.ndarray]:
     """First- and second-order loads of :meth:`Waves.force` (the summation kernel).
 
-    Phasors ``e_c = exp(j theta_c)``, ``theta_c = omega_c t - k_c . x + eps_c``; the
+    Phasors ``e_c = exp(j theta_c) = er_c + j ei_c``, ``theta_c = omega_c t - k_c . x +
+    eps_c`` (:func:`phasors`, at the instant and pose of the loads); the
     heading-grid rows ``g0`` and ``g0 + 1`` against them, interpolated linearly in psi;
     the banded drift ``Re[sum_c A_c D_c e_c conj(S_b(c))]`` with ``S_b = Q_{b-1} + Q_b +
     Q_{b+1}`` and ``Q_b = sum_{c in b} A_c e_c`` (module docstring), plus the steady
     correction ``tail`` of the mean drift (grid rows, zero when off: adding it is exact).
     """
-    n = eps.shape[0]
-    er, ei = phasors(t, north, east, kmat, eps)
+    n = er.shape[0]
     e = np.empty(n, dtype=np.complex128)
     q = np.zeros(n_bands + 2, dtype=np.complex128)  # Q_b at b + 1 (zero pads at both ends)
     for c in range(n):
