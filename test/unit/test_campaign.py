@@ -146,7 +146,7 @@ BAD = {
     ),
     "wrong_unit": (
         "  grid:\n    environment.wind.direction_from: {values: [0, 90], unit: m}\n",
-        "campaign.grid.environment.wind.direction_from: unit 'm' is not a angle unit; "
+        "campaign.grid.environment.wind.direction_from: unit 'm' is not an angle unit; "
         "allowed units: rad, deg",
     ),
     "missing_unit": (

@@ -106,6 +106,13 @@ def _allowed_units(dim: str) -> str:
     return ", ".join(u for u, (d, _) in UNITS.items() if d == dim)
 
 
+def wrong_unit_message(unit: Any, dim: str) -> str:
+    """``unit 'm' is not an angle unit; allowed units: rad, deg``: the one wording of a
+    unit of the wrong dimension (scenario files and campaign grids)."""
+    kind = f"{'an' if dim[0] in 'aeiou' else 'a'} {dim}"
+    return f"unit {unit!r} is not {kind} unit; allowed units: {_allowed_units(dim)}"
+
+
 def to_si(value: float, unit: str) -> float:
     """Convert ``value`` given in ``unit`` (a key of :data:`UNITS`) to SI."""
     if unit not in UNITS:
@@ -296,7 +303,7 @@ class Section:
             unit = "1"
         unit = str(unit)
         if unit not in UNITS or UNITS[unit][0] != dim:
-            raise self.error(key, f"unit {unit!r} is not a {dim} unit; allowed units: {_allowed_units(dim)}")
+            raise self.error(key, wrong_unit_message(unit, dim))
         factor = UNITS[unit][1]
         try:
             arr = np.asarray(value, dtype=float)

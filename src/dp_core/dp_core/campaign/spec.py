@@ -41,7 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dp_core.config import UNITS, ConfigError, Section, load_yaml
+from dp_core.config import UNITS, ConfigError, Section, load_yaml, wrong_unit_message
 
 __all__ = ["CampaignSpec", "Case", "GridAxis", "apply_overrides", "load_spec", "value_label"]
 
@@ -310,7 +310,7 @@ def _axis(
         if unit is None:
             raise grid.error(key, f"needs a unit (the scenario's is {base_unit!r}); allowed units: {allowed}")
         if str(unit) not in UNITS or UNITS[str(unit)][0] != dim:
-            raise grid.error(key, f"unit {unit!r} is not a {dim} unit; allowed units: {allowed}")
+            raise grid.error(key, wrong_unit_message(unit, dim))
     elif unit is not None and str(unit) not in UNITS:
         raise grid.error(key, f"unknown unit {unit!r}; allowed units: {', '.join(UNITS)}")
     for v in values:
