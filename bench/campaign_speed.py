@@ -133,14 +133,15 @@ def main() -> int:
         tmp = Path(d)
         if a.rounds < 1:
             raise SystemExit("--rounds must be >= 1")
+        extra = {"local": [], "dask": ["--cluster", "local"]}
         rounds = []
         for k in range(a.rounds):
             order = ("local", "dask") if k % 2 == 0 else ("dask", "local")
-            extra = {"local": [], "dask": ["--cluster", "local"]}
             r = {b: run(tmp, a.cases, a.duration, a.workers, extra[b]) for b in order}
             rounds.append({"order": list(order), "local": r["local"], "dask": r["dask"]})
-        local = min((r["local"] for r in rounds), key=lambda x: abs(x["wall_s"] - _median(rounds, "local")))
-        dask = min((r["dask"] for r in rounds), key=lambda x: abs(x["wall_s"] - _median(rounds, "dask")))
+        med = {b: _median(rounds, b) for b in extra}
+        # the run nearest each median stands for its backend (memory, the scaling series)
+        local, dask = (min((r[b] for r in rounds), key=lambda x: abs(x["wall_s"] - med[b])) for b in extra)
         scaling = [run(tmp, 10, a.duration, a.workers, []), local]
         short = [10, 100] + ([] if a.no_1000 else [1000])
         for n in short:
@@ -151,8 +152,8 @@ def main() -> int:
         "cases": a.cases,
         "duration_s": a.duration,
         "workers": a.workers,
-        "wall_s": round(_median(rounds, "local"), 2),
-        "dask_wall_s": round(_median(rounds, "dask"), 2),
+        "wall_s": round(med["local"], 2),
+        "dask_wall_s": round(med["dask"], 2),
         "dask_over_local": round(statistics.median(x["dask_wall_s"] / x["wall_s"] for x in summary), 3),
         "tree_cpu_s": round(statistics.median(r["local"]["tree_cpu_s"] for r in rounds), 2),
         "dask_tree_cpu_s": round(statistics.median(r["dask"]["tree_cpu_s"] for r in rounds), 2),
