@@ -45,10 +45,11 @@ EXECUTABLES = [
     ("dp_controller", "pid_controller"),
 ]
 START_TIMEOUT_S = 30.0  # 8 Python processes importing rclpy/numpy/scipy on a 2-core machine
-# A clean exit announces the participant's end, but that announcement is best effort;
-# if it is lost, the others drop the participant when its lease expires (Fast DDS
-# default lease duration: 20 s), checked on their own schedule: allow two leases.
-GONE_TIMEOUT_S = 45.0
+# A node that has left is looked for by an observer created after its process ended: a
+# long-lived observer can keep a stopped node for good (rmw_fastrtps applies a graph
+# update taken after the participant's removal, re-adding the node; see docs/ros-tooling.md).
+# A fresh observer learns only of live participants; it waits to see the graph's live
+# nodes first, so an empty answer is not just discovery not having run yet.
 
 
 def _cases() -> list:
@@ -88,7 +89,7 @@ def started(child_env: dict[str, str], install_base: Path, tmp_path_factory) -> 
 
 @pytest.mark.parametrize(("pkg", "exe"), _cases())
 def test_executable_starts_node_and_stops(
-    pkg: str, exe: str, started: dict, harness, child_env: dict[str, str], install_base: Path
+    pkg: str, exe: str, started: dict, harness, make_harness, child_env: dict[str, str], install_base: Path
 ) -> None:
     # where ros2 run looks: <prefix from the ament index>/lib/<pkg>/<exe>
     path = executable_path(pkg, exe, child_env["AMENT_PREFIX_PATH"])
@@ -110,7 +111,19 @@ def test_executable_starts_node_and_stops(
     assert proc.stop(timeout=5.0) == 0, proc.log_text()[-2000:]
     assert not proc.alive
     assert group_members(proc.pid) == []
-    harness.wait_for(lambda: node_name not in harness.node_names(), GONE_TIMEOUT_S, f"{node_name} to leave")
+    live = {harness.node.get_fully_qualified_name()}
+    live |= {f"/{e}" for (_, e), p in started.items() if isinstance(p, NodeProcess) and p.alive}
+    observer = make_harness(f"test_ros2_run_after_{exe}_{os.getpid()}")
+    try:
+        observer.wait_for(
+            lambda: live <= observer.node_names(), START_TIMEOUT_S, f"the live nodes {sorted(live)}"
+        )
+        observer.spin_for(1.0)
+        assert node_name not in observer.node_names(), (
+            f"{node_name} is still in the graph after its process ended"
+        )
+    finally:
+        observer.close()
     assert "Traceback" not in proc.log_text()
 
 
