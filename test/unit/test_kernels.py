@@ -55,10 +55,11 @@ def test_first_order_pair_kernel() -> None:
 
     n, n_grid = 40, 12
     kmat, eps = rng.normal(size=(n, 3)), rng.uniform(0, 2 * math.pi, n)
-    rows = [rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n)) for _ in range(2)]
+    rows = rng.normal(size=(n_grid + 1, 3, n)) + 1j * rng.normal(size=(n_grid + 1, 3, n))
     er, ei = waves.phasors(12.5, 3.0, -2.0, kmat, eps)
+    omega = np.ascontiguousarray(kmat[:, 0])
     for psi in (-3.0, 0.0, 1.3, 6.2):
-        args = (er, ei, psi, *rows, n_grid / (2 * math.pi), n_grid)
+        args = (er, ei, omega, psi, rows, n_grid / (2 * math.pi), n_grid)
         got = rao_motion._first_order_pair(*args)
         np.testing.assert_allclose(got, rao_motion._first_order_pair.py_func(*args), rtol=1e-12, atol=1e-12)
 

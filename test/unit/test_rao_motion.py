@@ -61,9 +61,10 @@ def test_displacement_is_the_superposition_of_the_tabulated_raos(tmp_path):
         H[k] = np.interp(comp.omega, freqs, table.real) + 1j * np.interp(comp.omega, freqs, table.imag)
     wm = _motion(env)
     for t in (0.0, 13.7, 250.0, 1234.5):
-        want = (H * comp.amplitude * np.exp(1j * (comp.omega * t + comp.phase))).real.sum(axis=1)
+        e = comp.amplitude * np.exp(1j * (comp.omega * t + comp.phase))
         got = wm.at(t, np.zeros(3))
-        np.testing.assert_allclose(got[:3], want, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got[:3], (H * e).real.sum(axis=1), rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got[3:], (H * 1j * comp.omega * e).real.sum(axis=1), rtol=1e-9, atol=1e-12)
 
 
 def test_rate_is_the_time_derivative_with_the_ramp(tmp_path):
@@ -79,17 +80,49 @@ def test_rate_is_the_time_derivative_with_the_ramp(tmp_path):
     np.testing.assert_allclose(wm.at(50.0, eta)[:3], 0.5 * full.at(50.0, eta)[:3], rtol=1e-12)
 
 
-def test_one_kernel_equals_the_two_wave_sums_to_the_bit(tmp_path):
-    """The fused displacement/rate kernel against each table's own wave-load sum
-    (``Waves.force``), over headings across the grid (rows filled on the way)."""
-    wm = _motion(_env(tmp_path, spreading=4))
+class _RateRao:
+    """The velocity RAO ``j omega H`` as a load model: the rate as its own wave sum."""
+
+    def __init__(self, rao) -> None:
+        self._rao = rao
+
+    def force_complex(self, omega, beta_rel):
+        return 1j * np.asarray(omega) * self._rao.force_complex(omega, beta_rel)
+
+    def force_rao(self, omega, beta_rel):
+        f = self.force_complex(omega, beta_rel)
+        return np.abs(f), np.angle(f)
+
+    def drift(self, omega, beta_rel):
+        return np.zeros((3, *np.broadcast(np.asarray(omega), np.asarray(beta_rel)).shape))
+
+
+def test_one_kernel_equals_the_wave_sums(tmp_path):
+    """The displacement against its table's own wave-load sum (``Waves.force``) to the bit,
+    the rate against the wave sum of a ``j omega H`` table to round-off, over headings
+    across the grid (rows filled on the way)."""
+    import dataclasses
+
+    from dp_core.environment.waves import Waves
+    from dp_core.rao_motion import motion_rao_model
+
+    env = _env(tmp_path, spreading=4)
+    wm = _motion(env)
+    params = dataclasses.replace(env.waves.params, include_first_order=True, include_second_order=False)
+    rate = Waves(
+        params,
+        _RateRao(motion_rao_model(env.motion_rao)),
+        env.waves.seed,
+        heading_step=env.waves.heading_step,
+    )
     rng = np.random.default_rng(11)
     for _ in range(50):
         t = float(rng.uniform(0.0, 3000.0))
         eta = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-7.0, 7.0)])
         x = wm.at(t, eta)
         np.testing.assert_array_equal(x[:3], wm._disp.force(t, eta)[0])
-        np.testing.assert_array_equal(x[3:], wm._rate.force(t, eta)[0])
+        want = rate.force(t, eta)[0]
+        np.testing.assert_allclose(x[3:], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
     with pytest.raises(ValueError, match="3 elements"):
         wm.at(0.0, np.zeros(2))
 

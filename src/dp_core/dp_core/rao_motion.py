@@ -15,8 +15,8 @@ low-frequency position, ``r(t)`` the environment's start-up ramp, and ``xi_dot``
 time derivative (the ``j omega_c`` RAO plus the ramp's rate).  The components, the
 heading grid and the summation are those of the wave loads
 (:class:`dp_core.environment.waves.Waves` with the same sea state and seed), so the
-motion and the loads of a run come from the same sea; one kernel evaluates each
-component's phasor once for the displacement and the rate.
+motion and the loads of a run come from the same sea; one kernel sums the one row table
+against each component's phasor and against its rate for the displacement and its rate.
 
 Selected with ``first_order_motion: rao`` next to ``model: shipx`` in a scenario's
 ``waves:`` (or a vessel file's ``wave_loads:``).
@@ -35,23 +35,6 @@ from dp_core._jit import jit
 from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, interpolated_sum
 
 __all__ = ["RaoWaveMotion"]
-
-
-class _RateRao:
-    """The RAO of the velocity: ``j omega H`` (a load model with no drift)."""
-
-    def __init__(self, rao: MssWaveLoads) -> None:
-        self._rao = rao
-
-    def force_complex(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
-        return 1j * np.asarray(omega) * self._rao.force_complex(omega, beta_rel)
-
-    def force_rao(self, omega: np.ndarray, beta_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        f = self.force_complex(omega, beta_rel)
-        return np.abs(f), np.angle(f)
-
-    def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
-        return np.zeros((3, *np.broadcast(np.asarray(omega), np.asarray(beta_rel)).shape))
 
 
 def motion_rao_model(motion: Any) -> MssWaveLoads:
@@ -97,14 +80,10 @@ class RaoWaveMotion:
         params = dataclasses.replace(waves.params, include_first_order=True, include_second_order=False)
         rao = motion_rao_model(motion)
         self._disp = Waves(params, rao, waves.seed, heading_step=waves.heading_step)
-        self._rate = Waves(params, _RateRao(rao), waves.seed, heading_step=waves.heading_step)
-        same = all(
-            np.array_equal(a.phasor_cache.kmat, waves.phasor_cache.kmat)
-            and np.array_equal(a.phasor_cache.eps, waves.phasor_cache.eps)
-            for a in (self._disp, self._rate)
-        )
-        if not same:
+        mine, theirs = self._disp.phasor_cache, waves.phasor_cache
+        if not (np.array_equal(mine.kmat, theirs.kmat) and np.array_equal(mine.eps, theirs.eps)):
             raise ValueError("the motion's sea differs from the loads' (same parameters and seed expected)")
+        self._omega = np.ascontiguousarray(self._disp.components.omega, dtype=float)
         # the loads' phasors: the plant asks at the instant and pose the loads are evaluated at
         self._phasors = waves.phasor_cache
         self._ramp, self._ramp_rate = ramp, ramp_rate
@@ -115,18 +94,9 @@ class RaoWaveMotion:
         if len(eta_lf) != 3:
             raise ValueError(f"eta_lf must have 3 elements, got {len(eta_lf)}")
         psi = float(eta_lf[2])
-        rows_disp, inv_step, n_grid = self._disp.first_order_tables(psi)
-        rows_rate = self._rate.first_order_tables(psi)[0]
+        rows, inv_step, n_grid = self._disp.first_order_tables(psi)
         er, ei = self._phasors.at(float(t), float(eta_lf[0]), float(eta_lf[1]))
-        x = _first_order_pair(
-            er,
-            ei,
-            psi,
-            rows_disp,
-            rows_rate,
-            inv_step,
-            n_grid,
-        )
+        x = _first_order_pair(er, ei, self._omega, psi, rows, inv_step, n_grid)
         if self._ramp is not None:
             r = self._ramp(t)
             x[3:] = r * x[3:] + self._ramp_rate(t) * x[:3]
@@ -138,19 +108,25 @@ class RaoWaveMotion:
 def _first_order_pair(
     er: np.ndarray,
     ei: np.ndarray,
+    omega: np.ndarray,
     psi: float,
-    rows_a: np.ndarray,
-    rows_b: np.ndarray,
+    rows: np.ndarray,
     inv_step: float,
     n_grid: int,
 ) -> np.ndarray:
-    """The first-order sums of two row tables of the same components, ``[a (3), b (3)]``,
-    against their phasors ``er + j ei`` (:func:`dp_core.environment.waves.phasors`): for
-    each table the products and sums of the wave-load kernel's first-order part, so each
-    half equals ``Waves.force(t, eta)[0]`` of that table to the bit."""
+    """The displacement and its rate from one row table, ``[xi (3), xi_dot (3)]``: the
+    wave-load kernel's first-order sum of ``rows`` against the phasors ``e_c = er_c + j
+    ei_c`` (:func:`dp_core.environment.waves.phasors`), and against their time derivative
+    ``j omega_c e_c`` (the position a constant: the low-frequency pose moves slowly)."""
     g0, w = grid_weight(psi, inv_step, n_grid)
+    n = er.shape[0]
+    dr = np.empty(n)
+    di = np.empty(n)
+    for c in range(n):
+        dr[c] = -omega[c] * ei[c]
+        di[c] = omega[c] * er[c]
     out = np.empty(6)
     for i in range(3):
-        out[i] = interpolated_sum(rows_a, g0, w, i, er, ei)
-        out[3 + i] = interpolated_sum(rows_b, g0, w, i, er, ei)
+        out[i] = interpolated_sum(rows, g0, w, i, er, ei)
+        out[3 + i] = interpolated_sum(rows, g0, w, i, dr, di)
     return out
