@@ -297,6 +297,30 @@ def test_local_cluster_workers_forked_without_profiler(tmp_path: Path) -> None:
     assert dask.config.get("distributed.worker.profile.enabled") == before
 
 
+_BLAS_THREADS = (
+    "import numpy, threadpoolctl\n"
+    "from dp_core.campaign.worker import _one_blas_thread\n"
+    "_one_blas_thread()\n"
+    "print(max(p['num_threads'] for p in threadpoolctl.threadpool_info()))\n"
+)
+
+
+@pytest.mark.parametrize(("user_value", "expected"), [(None, "1"), ("2", "2")])
+def test_pool_worker_one_blas_thread_unless_user_chose(user_value: str | None, expected: str) -> None:
+    """A pool worker runs one BLAS thread (as Dask's nanny sets); a count in the environment is kept."""
+    env = {
+        k: v
+        for k, v in env_for_children().items()
+        if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+    }
+    if user_value is not None:
+        env["OPENBLAS_NUM_THREADS"] = user_value
+    out = subprocess.run(
+        [sys.executable, "-c", _BLAS_THREADS], env=env, capture_output=True, text=True, timeout=60, check=True
+    )
+    assert out.stdout.split()[-1] == expected
+
+
 def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_path: Path) -> None:
     """``dask scheduler`` + two ``dask worker`` processes on loopback, as docs/campaigns.md says."""
     spec, rows = reference

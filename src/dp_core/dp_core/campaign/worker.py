@@ -9,6 +9,11 @@ only re-seeds and builds its run.
 Determinism: a case's result depends on the scenario, the grid values and its seed
 only (every random stream of a run derives from the scenario seed), never on the
 worker, the backend or the order of completion.
+
+One BLAS thread per worker: a case is single-threaded and the pool runs one worker per
+core, so a BLAS library's own threads only spin against the other workers (Dask's
+nanny sets the same through ``OPENBLAS_NUM_THREADS`` and friends); a thread count the
+user set in the environment is kept.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ __all__ = ["init_worker", "run_case", "run_case_in_pool"]
 _CACHE_SIZE = 16
 _SCENARIOS: OrderedDict[tuple, Any] = OrderedDict()
 _SPEC: CampaignSpec | None = None
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def _scenario(spec: CampaignSpec, values: tuple[Any, ...]) -> Any:
@@ -116,6 +122,16 @@ def init_worker(spec: CampaignSpec) -> None:
     _SPEC = spec
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     _die_with_parent()
+    _one_blas_thread()
+
+
+def _one_blas_thread() -> None:
+    """Limit this process's BLAS/OpenMP pools to one thread, unless the user chose a count."""
+    if any(v in os.environ for v in _THREAD_VARS):
+        return
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
 
 
 def run_case_in_pool(case: Case) -> dict[str, Any]:
