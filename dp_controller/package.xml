@@ -18,13 +18,10 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>dp_core</exec_depend>
   <exec_depend>dp_interfaces</exec_depend>
   <exec_depend>dp_runtime</exec_depend>
   <exec_depend>dp_config</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-control-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -18,6 +18,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <!-- pure frame maths (dp_core.frames) -->
   <exec_depend>dp_core</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -17,7 +17,6 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>dp_core</exec_depend>
   <exec_depend>dp_interfaces</exec_depend>
 

@@ -18,7 +18,6 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>dp_core</exec_depend>
   <exec_depend>dp_interfaces</exec_depend>
   <exec_depend>dp_runtime</exec_depend>

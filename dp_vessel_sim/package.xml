@@ -24,6 +24,7 @@
   <exec_depend>dp_runtime</exec_depend>
   <exec_depend>dp_config</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>dp_analysis</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

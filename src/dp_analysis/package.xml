@@ -8,8 +8,6 @@
   <license>MIT</license>
 
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 
   <exec_depend>python3-rosbags-pip</exec_depend>
