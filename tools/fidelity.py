@@ -53,7 +53,8 @@ import numpy as np  # noqa: E402
 from dp_core.environment import load_hull_shape  # noqa: E402
 from dp_core.environment.shipx import load_shipx, shipx_wave_loads  # noqa: E402
 from dp_core.environment.spectra import cos2s_spreading, jonswap  # noqa: E402
-from dp_core.environment.waves import ParametricWaveLoads, WaveParams, Waves  # noqa: E402
+from dp_core.environment.wave_loads import ParametricWaveLoads  # noqa: E402
+from dp_core.environment.waves import WaveParams, Waves  # noqa: E402
 from dp_core.environment.wind import BLENDERMANN, Wind, WindParams  # noqa: E402
 from dp_core.rao_motion import RaoWaveMotion  # noqa: E402
 from dp_core.vessel import Vessel, load_vessel  # noqa: E402

@@ -1,5 +1,5 @@
 # Waterline shape and stern reflection of the parametric wave-drift model
-# (dp_core.environment.waves.HullShape), selected by `waves: {model: parametric_hull,
+# (dp_core.environment.wave_loads.HullShape), selected by `waves: {model: parametric_hull,
 # hull_file: ../vessel/supply_wave_hull.yaml}`.  Main dimensions, C_B come from the vessel file.
 #
 # How the numbers were set: a grid search (5 x 3 x 4 x 3 x 3 x 6 values of the six

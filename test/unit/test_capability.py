@@ -143,7 +143,7 @@ def test_level3_scenario_is_the_spec_environment(tmp_path):
     import yaml
 
     from dp_core.capability.dynamic import scenario_dict
-    from dp_core.environment.waves import MssWaveLoads
+    from dp_core.environment.wave_loads import MssWaveLoads
     from dp_core.simulate import Scenario, build
 
     spec = load_spec(RATED)

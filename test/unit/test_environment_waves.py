@@ -1,4 +1,4 @@
-"""Irregular waves and wave loads, thesis eq. 22 (dp_core.environment.waves)."""
+"""Irregular waves and wave loads, thesis eq. 22 (dp_core.environment.waves, .wave_loads)."""
 
 import math
 import types
@@ -9,13 +9,8 @@ import pytest
 from mss_data import SUPPLY_MAT
 
 from dp_core.config import ConfigError, Section
-from dp_core.environment.waves import (
-    MssWaveLoads,
-    ParametricWaveLoads,
-    WaveParams,
-    Waves,
-    relative_wave_heading,
-)
+from dp_core.environment.wave_loads import MssWaveLoads, ParametricWaveLoads
+from dp_core.environment.waves import WaveParams, Waves, relative_wave_heading
 
 MSS_FILE = SUPPLY_MAT
 RHO, G = 1025.0, 9.81
@@ -386,7 +381,7 @@ def test_from_section_units_and_errors():
 def test_hull_shape_transom_reflects_its_breadth_times_stern_reflection():
     """Short-wave following-sea surge drift of a wedge-bow, transom-stern hull: the transom
     (half-breadth t B/2, reflection factor r) is the only lit surface normal to the waves."""
-    from dp_core.environment.waves import HullShape
+    from dp_core.environment.wave_loads import HullShape
 
     L, B, T = 80.0, 20.0, 6.0
     t, r = 0.8, 0.5

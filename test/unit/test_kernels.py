@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from dp_core import _jit, vessel, wave_motion
-from dp_core.environment import waves, wind
+from dp_core.environment import wave_loads, waves, wind
 
 pytestmark = pytest.mark.skipif(not _jit.HAVE_NUMBA, reason="numba not installed (nothing compiled)")
 
@@ -71,7 +71,9 @@ def test_waterplane_kernel() -> None:
     k = np.array([0.0, 1e-4, 0.05, 0.3])
     beta = np.array([0.0, 1.0, 2.5, 4.0])
     args = (k, beta, x, b, w, 1.1, 7.0, 6.0, 1025.0 * 9.81)
-    np.testing.assert_allclose(waves._waterplane_rao(*args), waves._waterplane_rao.py_func(*args), rtol=1e-12)
+    np.testing.assert_allclose(
+        wave_loads._waterplane_rao(*args), wave_loads._waterplane_rao.py_func(*args), rtol=1e-12
+    )
 
 
 def test_harmonic_sum_kernel() -> None:

@@ -13,7 +13,7 @@ from mss_data import SUPPLY_MAT, needs_mat
 from dp_core.config import ConfigError, Section
 from dp_core.environment import Environment
 from dp_core.environment.shipx import load_shipx
-from dp_core.environment.waves import MssWaveLoads, ParametricWaveLoads
+from dp_core.environment.wave_loads import MssWaveLoads, ParametricWaveLoads
 from dp_core.mss import load_mss_motion_data, load_mss_wave_data
 from dp_core.simulate import Scenario, build
 from dp_core.vessel import load_vessel

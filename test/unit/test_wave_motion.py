@@ -11,7 +11,7 @@ import pytest
 from mss_data import SUPPLY_MAT, needs_mat
 
 from dp_core.config import ConfigError, Section
-from dp_core.environment.waves import MssWaveLoads, ParametricWaveLoads
+from dp_core.environment.wave_loads import MssWaveLoads, ParametricWaveLoads
 from dp_core.simulate import Scenario, simulate
 from dp_core.vessel import load_vessel
 from dp_core.wave_motion import WaveFrequencyMotion, WaveFrequencyParams

@@ -32,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from dp_core._jit import jit
-from dp_core.environment.waves import MssWaveLoads, Waves, grid_weight, interpolated_sum
+from dp_core.environment.wave_loads import MssWaveLoads
+from dp_core.environment.waves import Waves, grid_weight, interpolated_sum
 
 __all__ = ["RaoWaveMotion"]
 

@@ -69,15 +69,8 @@ import numpy as np
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.environment.current import Current, CurrentParams
 from dp_core.environment.spectra import GUST_SPECTRA, cos2s_spreading, jonswap, spectral_moment
-from dp_core.environment.waves import (
-    HullShape,
-    MssWaveLoads,
-    ParametricWaveLoads,
-    WaveLoadModel,
-    WaveParams,
-    Waves,
-    relative_wave_heading,
-)
+from dp_core.environment.wave_loads import HullShape, MssWaveLoads, ParametricWaveLoads, WaveLoadModel
+from dp_core.environment.waves import WaveParams, Waves, relative_wave_heading
 from dp_core.environment.wind import BLENDERMANN, Wind, WindParams
 
 __all__ = [

@@ -1,8 +1,8 @@
 """ShipX (Veres) hydrodynamic data in the loop: the compact copy or a user's MSS .mat.
 
 The wave loads of a scenario come either from the parametric hull
-(:class:`dp_core.environment.waves.ParametricWaveLoads`) or from a vessel's ShipX
-tables through :class:`dp_core.environment.waves.MssWaveLoads` (first-order force
+(:class:`dp_core.environment.wave_loads.ParametricWaveLoads`) or from a vessel's ShipX
+tables through :class:`dp_core.environment.wave_loads.MssWaveLoads` (first-order force
 RAOs, mean drift and, via Newman's approximation in
 :class:`dp_core.environment.waves.Waves`, the slowly varying drift).  Scenario YAML::
 
@@ -137,7 +137,7 @@ def load_shipx(path: str | Path) -> tuple[MssWaveData, MssMotionData]:
 
 
 def shipx_wave_loads(path: str | Path):
-    """:class:`dp_core.environment.waves.MssWaveLoads` on the tables of ``path``."""
+    """:class:`dp_core.environment.wave_loads.MssWaveLoads` on the tables of ``path``."""
 
     wave, _ = load_shipx(path)
     return _wave_loads(wave)
@@ -145,6 +145,6 @@ def shipx_wave_loads(path: str | Path):
 
 @functools.lru_cache(maxsize=8)
 def _wave_loads(wave: MssWaveData):
-    from dp_core.environment.waves import MssWaveLoads
+    from dp_core.environment.wave_loads import MssWaveLoads
 
     return MssWaveLoads(wave)
