@@ -57,7 +57,8 @@ from dp_core.environment.wave_loads import ParametricWaveLoads  # noqa: E402
 from dp_core.environment.waves import WaveParams, Waves  # noqa: E402
 from dp_core.environment.wind import BLENDERMANN, Wind, WindParams  # noqa: E402
 from dp_core.rao_motion import RaoWaveMotion  # noqa: E402
-from dp_core.vessel import Vessel, load_vessel  # noqa: E402
+from dp_core.vessel import Vessel  # noqa: E402
+from dp_core.vessel_params import load_vessel  # noqa: E402
 from dp_core.wave_motion import WaveFrequencyMotion  # noqa: E402
 
 NPZ = ROOT / "config" / "vessel" / "supply_shipx.npz"

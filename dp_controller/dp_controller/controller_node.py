@@ -74,7 +74,8 @@ from dp_core.feedforward import WindFeedForwardParams
 from dp_core.gating import FREEZE_SAMPLES_NOISY, GateParams, ReferenceGate
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
-from dp_core.vessel import Vessel, load_vessel
+from dp_core.vessel import Vessel
+from dp_core.vessel_params import load_vessel
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_GPS, FRAME_IMU, THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS

@@ -32,7 +32,7 @@ environment:
 
 @pytest.fixture(scope="module")
 def vessel():
-    """Stand-in for dp_core.vessel.VesselParams (supply-vessel-like numbers)."""
+    """Stand-in for dp_core.vessel_params.VesselParams (supply-vessel-like numbers)."""
     return types.SimpleNamespace(
         lpp=82.8,
         loa=88.0,

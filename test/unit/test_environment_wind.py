@@ -18,7 +18,7 @@ A_F, A_L, LOA = 300.0, 850.0, 88.0
 
 @pytest.fixture
 def vessel():
-    """Stand-in for dp_core.vessel.VesselParams with the fields the wind model reads."""
+    """Stand-in for dp_core.vessel_params.VesselParams with the fields the wind model reads."""
     return types.SimpleNamespace(area_frontal_wind=A_F, area_lateral_wind=A_L, loa=LOA)
 
 

@@ -20,7 +20,8 @@ from dp_core.lqg import LQGController, load_lqg
 from dp_core.metrics import evaluate
 from dp_core.sensors import Anemometer, AnemometerParams, WindReading, load_sensors
 from dp_core.simulate import Scenario, simulate
-from dp_core.vessel import Vessel, load_vessel
+from dp_core.vessel import Vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 VP = load_vessel(REPO / "config" / "vessel" / "supply.yaml")

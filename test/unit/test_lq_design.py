@@ -15,7 +15,7 @@ from scipy.signal import cont2discrete
 
 from dp_core.estimator import linear_model
 from dp_core.lq_design import dlqe, dlqr, lqe, lqr, zoh
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 

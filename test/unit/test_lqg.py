@@ -17,7 +17,8 @@ from dp_core.config import ConfigError
 from dp_core.estimator import EstimatorParams, KalmanEstimator, linear_model
 from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg, table1_eigenvalues
 from dp_core.observer import conditional_integration
-from dp_core.vessel import Vessel, load_vessel
+from dp_core.vessel import Vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 LQG_YAML = REPO / "config" / "controller" / "lqg.yaml"

@@ -37,7 +37,8 @@ def test_designs_follow_their_parameters():
     """A memoized controller design is that of the parameters given, not of an earlier call."""
     from dp_core.lqg import design_gains, load_lqg
     from dp_core.paths import config_path
-    from dp_core.vessel import Vessel, load_vessel
+    from dp_core.vessel import Vessel
+    from dp_core.vessel_params import load_vessel
 
     v = Vessel(load_vessel())
     p = load_lqg(config_path("controller/lqg.yaml"))

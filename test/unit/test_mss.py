@@ -10,7 +10,8 @@ from mss_data import SUPPLY_MAT, needs_mat
 
 from dp_core.config import ConfigError
 from dp_core.mss import MSS_DEFAULTS, MssWaveData, load_mss_vessel, load_mss_wave_data
-from dp_core.vessel import Vessel, load_vessel
+from dp_core.vessel import Vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 SUPPLY_YAML = REPO / "config" / "vessel" / "supply.yaml"

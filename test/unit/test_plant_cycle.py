@@ -18,7 +18,8 @@ from dp_core.plant import PlantLoads, make_plant
 from dp_core.sensors import sensor_seed
 from dp_core.simulate import Scenario, build
 from dp_core.thrusters import load_thrusters
-from dp_core.vessel import Vessel, load_vessel
+from dp_core.vessel import Vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG = REPO / "config"

@@ -14,7 +14,7 @@ from dp_core.environment import Environment
 from dp_core.plant import make_wave_motion
 from dp_core.rao_motion import RaoWaveMotion
 from dp_core.simulate import Scenario, build, simulate
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 NPZ = REPO / "config" / "vessel" / "supply_shipx.npz"

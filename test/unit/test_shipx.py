@@ -16,7 +16,7 @@ from dp_core.environment.shipx import load_shipx
 from dp_core.environment.wave_loads import MssWaveLoads, ParametricWaveLoads
 from dp_core.mss import load_mss_motion_data, load_mss_wave_data
 from dp_core.simulate import Scenario, build
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 NPZ = REPO / "config" / "vessel" / "supply_shipx.npz"

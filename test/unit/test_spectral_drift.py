@@ -17,7 +17,7 @@ from dp_core.environment.spectra import jonswap
 from dp_core.environment.spectral_drift import OMEGA_FLOOR, OMEGA_TOP, spectral_mean_drift
 from dp_core.environment.waves import WaveParams, Waves
 from dp_core.simulate import Scenario, build
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 NPZ = REPO / "config" / "vessel" / "supply_shipx.npz"

@@ -1,4 +1,4 @@
-"""Tests of dp_core.vessel: parameters, equations of motion, integrators."""
+"""Tests of dp_core.vessel and dp_core.vessel_params: parameters, equations of motion, integrators."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from scipy.linalg import expm
 
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
-from dp_core.vessel import LinearVessel, Vessel, VesselParams, load_vessel, rotation
+from dp_core.vessel import LinearVessel, Vessel, rotation
+from dp_core.vessel_params import VesselParams, load_vessel
 
 REPO = Path(__file__).resolve().parents[2]
 SUPPLY = REPO / "config" / "vessel" / "supply.yaml"

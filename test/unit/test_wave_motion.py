@@ -13,7 +13,7 @@ from mss_data import SUPPLY_MAT, needs_mat
 from dp_core.config import ConfigError, Section
 from dp_core.environment.wave_loads import MssWaveLoads, ParametricWaveLoads
 from dp_core.simulate import Scenario, simulate
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 from dp_core.wave_motion import WaveFrequencyMotion, WaveFrequencyParams
 
 REPO = Path(__file__).resolve().parents[2]

@@ -47,8 +47,8 @@ from pathlib import Path
 from typing import Any
 
 from dp_core.config import ConfigError, Section, load_yaml
+from dp_core.frames import wrap_angle
 from dp_core.thrusters import THRUSTER_NAMES
-from dp_core.vessel import wrap_angle
 
 __all__ = [
     "FAULT_KINDS",

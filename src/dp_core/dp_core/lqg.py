@@ -330,7 +330,7 @@ class LQGController(ObserverController):
         Weights and settings.
     windage : object, optional
         The vessel's ``area_frontal_wind``, ``area_lateral_wind`` (m^2) and ``loa`` (m)
-        (e.g. :class:`dp_core.vessel.VesselParams`); required when
+        (e.g. :class:`dp_core.vessel_params.VesselParams`); required when
         ``params.wind_feedforward`` is set.
     """
 

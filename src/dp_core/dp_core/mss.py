@@ -4,7 +4,7 @@ MSS (T. I. Fossen and T. Perez, github.com/cybergalactic/MSS) stores a
 vessel computed by ShipX/Veres or WAMIT as a MATLAB struct ``vessel``.  This
 module turns one into the project's 3-DOF objects:
 
-* :func:`load_mss_vessel` -> :class:`dp_core.vessel.VesselParams` (M_RB, M_A,
+* :func:`load_mss_vessel` -> :class:`dp_core.vessel_params.VesselParams` (M_RB, M_A,
   D and main dimensions from the file; windage and drag from a companion).
 * :func:`load_mss_wave_data` -> :class:`MssWaveData` (first-order force RAOs
   and mean wave-drift coefficients on the file's frequency/heading grid).
@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import ConfigError
-from dp_core.vessel import VesselParams, _validated_damping, _validated_inertia
+from dp_core.vessel_params import VesselParams, _validated_damping, _validated_inertia
 from dp_core.wave_motion import WaveFrequencyParams
 
 __all__ = [

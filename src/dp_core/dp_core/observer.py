@@ -218,7 +218,7 @@ class ObserverController:
         ``command_filter_time``.
     windage : object, optional
         The vessel's windage (``area_frontal_wind``, ``area_lateral_wind``, ``loa``),
-        e.g. :class:`dp_core.vessel.VesselParams`; required with a wind feed-forward.
+        e.g. :class:`dp_core.vessel_params.VesselParams`; required with a wind feed-forward.
     """
 
     #: The parameter class of the subclass.

@@ -32,7 +32,8 @@ from dp_core.frames import wrap_angle, wrap_scalar
 from dp_core.rao_motion import RaoWaveMotion
 from dp_core.thrusters import AzimuthThrusters, ThrusterParams, _pair
 from dp_core.thrusters import _step as _thruster_step
-from dp_core.vessel import LinearVessel, Vessel, VesselParams, _rk4_step, _vec
+from dp_core.vessel import LinearVessel, Vessel, _rk4_step, _vec
+from dp_core.vessel_params import VesselParams
 from dp_core.wave_motion import WaveFrequencyMotion, _superpose, _zoh_step
 
 __all__ = ["PLANTS", "Plant", "PlantLoads", "make_plant", "make_wave_motion"]

@@ -55,7 +55,7 @@ from dp_core.gating import GateParams, ReferenceGate, freeze_samples_for
 from dp_core.plant import PLANTS, PlantLoads, make_plant, make_wave_motion
 from dp_core.sensors import Anemometer, Gps, Gyro, WindReading, load_sensors, sensor_seed
 from dp_core.thrusters import load_thrusters
-from dp_core.vessel import load_vessel
+from dp_core.vessel_params import load_vessel
 
 __all__ = [
     "PLANTS",

@@ -17,7 +17,7 @@ import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.thrusters import THRUSTER_NAMES, ThrusterParams, load_thrusters
-from dp_core.vessel import VesselParams, load_vessel
+from dp_core.vessel_params import VesselParams, load_vessel
 
 __all__ = ["CASES", "BeaufortTable", "CapabilitySpec", "Level3Spec", "load_spec"]
 

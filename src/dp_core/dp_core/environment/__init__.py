@@ -431,7 +431,7 @@ class Environment:
             The ``environment`` mapping (may be empty: everything off).
         vessel_params : object
             Vessel parameters (windage areas, ``loa``; main dimensions and mass for the
-            parametric wave loads), e.g. :class:`dp_core.vessel.VesselParams`.
+            parametric wave loads), e.g. :class:`dp_core.vessel_params.VesselParams`.
         seed : int
             Scenario seed, split into one sub-seed per part (:func:`sub_seed`).
         wave_load_model : WaveLoadModel, optional

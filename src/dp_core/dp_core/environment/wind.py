@@ -275,7 +275,7 @@ class Wind:
         Wind field and coefficient choice.
     vessel_params : object
         Anything with ``area_frontal_wind``, ``area_lateral_wind`` (m^2) and
-        ``loa`` (m), e.g. :class:`dp_core.vessel.VesselParams`.
+        ``loa`` (m), e.g. :class:`dp_core.vessel_params.VesselParams`.
     seed : int
         Seed of the gust and slow-variation realisations.
     """
