@@ -1,4 +1,4 @@
-# Kalman estimator shared by the DP controllers (dp_core.estimator.EstimatorParams), named
+# Kalman estimator shared by the DP controllers (dp_core.estimator_params.EstimatorParams), named
 # by `estimator_file:` in config/controller/lqg.yaml and pid.yaml: the LQG and the PID run
 # the same estimator, so that a comparison of the two is one of their control laws.
 estimator:
@@ -74,7 +74,7 @@ estimator:
           tuned: the measured > 0.05 Hz yaw motion is 0.94 deg RMS, but 1 deg here lets
           the filter explain low-frequency yaw as wave motion (exp5/exp6 max heading
           error +0.4/+1.0 deg); 0.3 deg keeps the heading loop as without WF states
-  # Dead reckoning (dp_core.estimator.DeadReckoningParams): when no fix of a reference has
+  # Dead reckoning (dp_core.estimator_params.DeadReckoningParams): when no fix of a reference has
   # been fused for outage_after, the bias components it observes (GPS: surge, sway;
   # heading: yaw) are set to the force balance (low-passed -tau) of the last balance_time.
   dead_reckoning:

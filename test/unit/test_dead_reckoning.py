@@ -1,4 +1,4 @@
-"""Dead reckoning through a reference outage (dp_core.estimator.DeadReckoningParams).
+"""Dead reckoning through a reference outage (dp_core.estimator_params.DeadReckoningParams).
 
 The pieces: the bias re-anchored to the force balance, heading fixes that leave the
 surge/sway states alone while the GPS is out (consider update), the integral held on the
@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from dp_core.estimator import DeadReckoningParams, KalmanEstimator
+from dp_core.estimator import KalmanEstimator
+from dp_core.estimator_params import DeadReckoningParams
 from dp_core.gating import ReferenceGate
 from dp_core.kalman_update import fuse, fuse_consider, gain1
 from dp_core.lqg import LQGController, load_lqg

@@ -64,7 +64,7 @@ def _run(limit: float | None, dead_reckoning: bool = True) -> tuple[float, float
 @pytest.mark.parametrize("limit,dead_reckoning", [(5.0, True), (5.0, False), (None, True)])
 def test_gyro_outage_regression_seed_6(limit, dead_reckoning):
     """The regression case is held with the shipped limit, with the estimator's dead
-    reckoning (dp_core.estimator.DeadReckoningParams: the yaw bias set to the moment
+    reckoning (dp_core.estimator_params.DeadReckoningParams: the yaw bias set to the moment
     balance, the yaw integral held) and with both; with neither it is lost.
 
     The heading goal (< 10 deg) is not asserted: the dead-reckoned heading drifts past it

@@ -14,7 +14,8 @@ from controller_files import controller_text
 from scipy.linalg import expm
 
 from dp_core.config import ConfigError
-from dp_core.estimator import EstimatorParams, KalmanEstimator, linear_model
+from dp_core.estimator import KalmanEstimator, linear_model
+from dp_core.estimator_params import EstimatorParams
 from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg, table1_eigenvalues
 from dp_core.observer import conditional_integration
 from dp_core.vessel import Vessel

@@ -1,4 +1,4 @@
-"""Wave-frequency (WF) states of the Kalman estimator (dp_core.estimator.WaveModelParams)."""
+"""Wave-frequency (WF) states of the Kalman estimator (dp_core.estimator_params.WaveModelParams)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from scipy.integrate import quad
 from scipy.linalg import solve_continuous_lyapunov
 
 from dp_core.config import ConfigError
-from dp_core.estimator import EstimatorParams, KalmanEstimator, WaveModelParams
+from dp_core.estimator import KalmanEstimator
+from dp_core.estimator_params import EstimatorParams, WaveModelParams
 from dp_core.lqg import load_lqg
 
 REPO = Path(__file__).resolve().parents[2]

@@ -7,7 +7,7 @@ The pieces, in the order the thesis introduces them:
   (``dp_core.lq_design.lqr`` / ``dp_core.lq_design.lqe`` with Q = R = Qn = Rn = I).
 * :class:`LQGParams` -- LQR weights (eq. 31, written by Bryson's rule in
   ``config/controller/lqg.yaml``), integral weight (eq. 36), LQE noise (eq. 32,
-  :class:`dp_core.estimator.EstimatorParams`), control period and anti-windup switch.
+  :class:`dp_core.estimator_params.EstimatorParams`), control period and anti-windup switch.
 * :class:`LQGController` -- observer-based regulator with integral action
   (eq. 33-38), discretised with a zero-order hold and designed with
   ``dp_core.lq_design.dlqr``; the loop around it (estimator, reference filter, command
@@ -39,7 +39,8 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.estimator import EstimatorParams, _dof_quantities, _positive, estimator_section, linear_model
+from dp_core.estimator import linear_model
+from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive, estimator_section
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.lq_design import dlqr, lqe, lqr, zoh
 from dp_core.memo import memoize

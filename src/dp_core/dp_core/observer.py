@@ -27,15 +27,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from dp_core.config import Section
-from dp_core.estimator import (
-    DOF,
-    EstimatorParams,
-    KalmanEstimator,
-    _check_plant,
-    _dof_quantities,
-    _finite,
-    _vector3,
-)
+from dp_core.estimator import KalmanEstimator, _check_plant, _finite, _vector3
+from dp_core.estimator_params import DOF, EstimatorParams, _dof_quantities
 from dp_core.feedforward import WindFeedForward, WindFeedForwardParams, make_wind_feedforward
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.reference import ReferenceFilter

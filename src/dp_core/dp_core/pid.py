@@ -43,7 +43,8 @@ from typing import Any
 import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
-from dp_core.estimator import EstimatorParams, _check_plant, _dof_quantities, _positive, estimator_section
+from dp_core.estimator import _check_plant
+from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive, estimator_section
 from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
 from dp_core.observer import (
     ObserverController,
