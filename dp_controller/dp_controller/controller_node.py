@@ -79,20 +79,22 @@ from dp_core.vessel_params import load_vessel
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_GPS, FRAME_IMU, THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS
+from dp_runtime.diagnostics import Diagnostics
 from dp_runtime.node import (
-    Diagnostics,
-    ParamSpec,
     StampCheck,
+    node_time_or_none,
+    prefer_sim_time,
+    sim_now,
+    stamp_specs,
+    validated_subscription,
+)
+from dp_runtime.params import (
+    ParamSpec,
     StartupError,
     check_file,
     declare_parameters,
     installed_config,
-    node_time_or_none,
-    prefer_sim_time,
     register_update_checks,
-    sim_now,
-    stamp_specs,
-    validated_subscription,
 )
 
 __all__ = ["PACKAGE", "ControllerNode"]

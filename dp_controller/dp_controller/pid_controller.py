@@ -20,7 +20,8 @@ import numpy as np
 
 from dp_controller.controller_node import ControllerNode, wind_feedforward_from_values, wind_feedforward_specs
 from dp_core.pid import PIDController, PIDParams, load_pid
-from dp_runtime.node import ParamSpec, run_node
+from dp_runtime.node import run_node
+from dp_runtime.params import ParamSpec
 
 __all__ = ["PidControllerNode", "main"]
 

@@ -2,7 +2,7 @@
 
 A node runs the matching validator on every message before converting it;
 a message with a reason is dropped, counted under that reason and reported
-(:class:`dp_runtime.node.Diagnostics`).  Validators never raise: a
+(:class:`dp_runtime.diagnostics.Diagnostics`).  Validators never raise: a
 message of the wrong shape or type yields ``"malformed: ..."``.  They are
 duck-typed (attribute access only, no rclpy import), so they also check
 messages read from bags with ``rosbags``.

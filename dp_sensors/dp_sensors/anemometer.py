@@ -36,7 +36,8 @@ from dp_core.sensors import Anemometer, SensorParams, sensor_seed
 from dp_interfaces import convert, frames, validate
 from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_MAP
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import ParamSpec, run_node, validated_subscription
+from dp_runtime.node import run_node, validated_subscription
+from dp_runtime.params import ParamSpec
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["AnemometerNode", "main"]

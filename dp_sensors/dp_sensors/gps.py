@@ -29,7 +29,8 @@ from dp_core.sensors import Gps, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_GPS
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import ParamSpec, run_node
+from dp_runtime.node import run_node
+from dp_runtime.params import ParamSpec
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["GpsNode", "main"]

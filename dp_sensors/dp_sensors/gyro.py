@@ -33,7 +33,8 @@ from dp_core.sensors import Gyro, SensorParams, sensor_seed
 from dp_interfaces import convert
 from dp_interfaces.frames import FRAME_IMU
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import ParamSpec, run_node
+from dp_runtime.node import run_node
+from dp_runtime.params import ParamSpec
 from dp_sensors.sensor_node import SensorNode
 
 __all__ = ["GyroNode", "main"]

@@ -37,18 +37,15 @@ from dp_core.faults import WRONG_FRAME_ID, SensorFaults, load_faults
 from dp_core.sensors import SensorParams, load_sensors
 from dp_interfaces import convert, frames, validate
 from dp_interfaces.topics import TOPICS, Topic
-from dp_runtime.node import (
-    Diagnostics,
+from dp_runtime.diagnostics import Diagnostics
+from dp_runtime.node import next_grid_instant, prefer_sim_time, sim_now, validated_subscription
+from dp_runtime.params import (
     ParamSpec,
     StartupError,
     check_file,
     declare_parameters,
     installed_config,
-    next_grid_instant,
-    prefer_sim_time,
     register_update_checks,
-    sim_now,
-    validated_subscription,
 )
 
 __all__ = ["PACKAGE", "SensorNode"]

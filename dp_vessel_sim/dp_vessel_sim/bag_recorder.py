@@ -72,14 +72,9 @@ from rosbags.typesys import Stores, get_typestore
 from dp_interfaces.bagfile import BagFileError, BagWriter
 from dp_interfaces.tf import TF_TYPE, TfBuilder
 from dp_interfaces.topics import QOS_LATCHED, QOS_STATE, TF, TF_STATIC, TOPICS, Topic
-from dp_runtime.node import (
-    Diagnostics,
-    ParamSpec,
-    StartupError,
-    declare_parameters,
-    prefer_sim_time,
-    run_node,
-)
+from dp_runtime.diagnostics import Diagnostics
+from dp_runtime.node import prefer_sim_time, run_node
+from dp_runtime.params import ParamSpec, StartupError, declare_parameters
 
 __all__ = ["PARAMS", "BagRecorder", "RecorderError", "default_output", "main", "to_rosbags_qos"]
 
@@ -188,7 +183,7 @@ class BagRecorder(Node):
 
     Raises
     ------
-    dp_runtime.node.ParameterError
+    dp_runtime.params.ParameterError
         If ``topics`` is empty, repeats or names a topic not in ``TOPICS``.
     RecorderError
         If ``output`` exists already or cannot be created.

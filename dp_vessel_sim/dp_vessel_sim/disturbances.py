@@ -63,19 +63,15 @@ from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import stamp_to_sec
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import (
-    Diagnostics,
+from dp_runtime.diagnostics import Diagnostics
+from dp_runtime.node import next_grid_instant, prefer_sim_time, run_node, sim_now, validated_subscription
+from dp_runtime.params import (
     ParamSpec,
     StartupError,
     check_file,
     declare_parameters,
     installed_config,
-    next_grid_instant,
-    prefer_sim_time,
     register_update_checks,
-    run_node,
-    sim_now,
-    validated_subscription,
 )
 
 __all__ = ["DisturbanceNode", "main"]

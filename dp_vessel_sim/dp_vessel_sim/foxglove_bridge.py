@@ -34,15 +34,9 @@ from rosbags.typesys import Stores, get_typestore
 import foxglove
 from dp_interfaces.tf import TF_TYPE, TfBuilder
 from dp_interfaces.topics import TF, TF_STATIC, TOPICS, Topic
-from dp_runtime.node import (
-    Diagnostics,
-    ParamSpec,
-    StartupError,
-    declare_parameters,
-    prefer_sim_time,
-    quiet_after_shutdown,
-    run_node,
-)
+from dp_runtime.diagnostics import Diagnostics
+from dp_runtime.node import prefer_sim_time, quiet_after_shutdown, run_node
+from dp_runtime.params import ParamSpec, StartupError, declare_parameters
 
 __all__ = ["PARAMS", "FoxgloveBridge", "main"]
 

@@ -82,19 +82,15 @@ from dp_core.simulate import Scenario
 from dp_interfaces import convert, validate
 from dp_interfaces.frames import THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import (
-    Diagnostics,
+from dp_runtime.diagnostics import Diagnostics
+from dp_runtime.node import StampCheck, quiet_after_shutdown, run_node, stamp_specs, validated_subscription
+from dp_runtime.params import (
     ParamSpec,
-    StampCheck,
     StartupError,
     check_file,
     declare_parameters,
     installed_config,
-    quiet_after_shutdown,
     register_update_checks,
-    run_node,
-    stamp_specs,
-    validated_subscription,
 )
 
 __all__ = ["VesselPlant", "main"]

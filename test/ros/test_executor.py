@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 
-from dp_runtime.node import StartupError, make_executor
+from dp_runtime.node import make_executor
+from dp_runtime.params import StartupError
 
 
 def test_default_is_the_events_executor(ros, monkeypatch) -> None:

@@ -22,7 +22,7 @@ from rclpy.qos import QoSCompatibility, qos_check_compatible
 from dp_controller.lqg_controller import LqgControllerNode
 from dp_controller.pid_controller import PidControllerNode
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import StartupError
+from dp_runtime.params import StartupError
 from dp_runtime.process import ExecutableNotFound, ros_env, start_node
 from dp_sensors.anemometer import AnemometerNode
 from dp_vessel_sim.disturbances import DisturbanceNode

@@ -33,7 +33,7 @@ from dp_core import frames as core_frames
 from dp_core.sensors import load_sensors
 from dp_interfaces import convert, frames
 from dp_interfaces.topics import TOPICS
-from dp_runtime.node import ParamSpec, check_value
+from dp_runtime.params import ParamSpec, check_value
 from dp_runtime.process import group_members
 
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
@@ -360,7 +360,7 @@ def test_update_checks_reject_with_reason_and_apply(ros) -> None:
     """Rules rclpy's descriptor cannot express (a ``check``) are enforced by our callback."""
     from rclpy.node import Node
 
-    from dp_runtime.node import declare_parameters, register_update_checks
+    from dp_runtime.params import declare_parameters, register_update_checks
 
     node = Node("update_checks", context=ros.context)
     try:
@@ -380,7 +380,8 @@ def test_update_checks_reject_with_reason_and_apply(ros) -> None:
 
 
 def test_run_node_turns_startup_error_into_status_2(capsys, ros_domain: int) -> None:
-    from dp_runtime.node import StartupError, run_node
+    from dp_runtime.node import run_node
+    from dp_runtime.params import StartupError
 
     def factory():
         raise StartupError("demo: parameter 'x': must be a float in [0.0, 1.0], got 2.0")
@@ -394,7 +395,7 @@ def test_list_parameters_round_trip(ros) -> None:
     """rclpy returns numeric arrays as array.array; list specs accept them."""
     from rclpy.node import Node
 
-    from dp_runtime.node import declare_parameters
+    from dp_runtime.params import declare_parameters
 
     node = Node("list_params", context=ros.context)
     try:
