@@ -44,7 +44,10 @@ __all__ = [
 
 
 class StartupError(Exception):
-    """A node cannot start; the message is one line for the user. :func:`run_node` exits with 2."""
+    """A node cannot start; the message is one line for the user.
+
+    :func:`dp_runtime.node.run_node` prints it and exits with 2.
+    """
 
 
 class ParameterError(StartupError):
