@@ -77,11 +77,16 @@ def started(child_env: dict[str, str], install_base: Path, tmp_path_factory) -> 
     # in the ament index, not from DP_CONFIG_DIR.
     env = {k: v for k, v in child_env.items() if k != "DP_CONFIG_DIR"}
     group = NodeGroup(env=env, log_dir=tmp_path_factory.mktemp("ros2_run_logs"))
+    # the recorder's default output is runs/<UTC>/bag under the working directory
+    bag = tmp_path_factory.mktemp("ros2_run_bag") / "bag"
+    extra = {"bag_recorder": ["-p", f"output:={bag}"]}
     procs: dict[tuple[str, str], NodeProcess | Exception] = {}
     with group:
         for pkg, exe in EXECUTABLES:
             try:
-                procs[pkg, exe] = group.start(pkg, exe, params_file=_params_file(install_base, pkg, exe))
+                procs[pkg, exe] = group.start(
+                    pkg, exe, params_file=_params_file(install_base, pkg, exe), ros_args=extra.get(exe, [])
+                )
             except (ExecutableNotFound, FileNotFoundError) as exc:
                 procs[pkg, exe] = exc
         yield procs
