@@ -1,7 +1,7 @@
 """Parameters of the Kalman estimator (:mod:`dp_core.estimator`) and their YAML reading.
 
-The wave model and the parameters exist for the filter (:class:`dp_core.estimator.KalmanEstimator`)
-and are read only by it.
+What :class:`dp_core.estimator.KalmanEstimator` is built from, read from the controller
+files (the LQG controller node also builds a :class:`WaveModelParams` from its parameters).
 
 * :class:`WaveModelParams` -- Fossen's linear wave-frequency motion model (wave filtering).
 * :class:`DeadReckoningParams` -- bias re-anchoring when a position or heading reference
