@@ -184,6 +184,18 @@ def test_bad_spec_one_line_exit_2_nothing_started(
     assert not out.exists()
 
 
+@pytest.mark.parametrize("value", ["two", "0", ""])
+def test_bad_thread_count_in_environment_exit_2(
+    value: str, tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", value)
+    out = tmp_path / "out"
+    assert main([str(write_spec(tmp_path)), "--out", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "OPENBLAS_NUM_THREADS" in err[0] and "integer >= 1" in err[0], err
+    assert not out.exists()
+
+
 def test_bad_seeds_and_missing_scenario(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     spec = write_spec(tmp_path, seeds="{from: 5, to: 3}")
     assert main([str(spec), "--out", str(tmp_path / "o")]) == 2
@@ -266,15 +278,18 @@ def test_same_metrics_on_dask_local_cluster(reference: tuple[Path, dict], tmp_pa
     assert metrics_by_case(out) == rows
 
 
-def _worker_state() -> tuple[bool, bool, bool]:
-    """In a Dask worker: simulator imported before any case, profiler on, fast event-loop ticks."""
+def _worker_state() -> tuple[bool, bool, bool, int]:
+    """In a Dask worker: simulator imported before any case, profiler on, fast event-loop
+    ticks, BLAS threads."""
     import dask
+    import threadpoolctl
 
     tick = dask.config.get("distributed.admin.tick.interval")
     return (
         "dp_core.simulate" in sys.modules,
         bool(dask.config.get("distributed.worker.profile.enabled")),
         tick in ("20ms", 0.02),
+        max(p["num_threads"] for p in threadpoolctl.threadpool_info()),
     )
 
 
@@ -293,21 +308,25 @@ def test_local_cluster_workers_forked_without_profiler(tmp_path: Path) -> None:
         states = list(backend.client.run(_worker_state).values())
     finally:
         backend.close()
-    assert states == [(True, False, False)]
+    assert states == [(True, False, False, 1)]  # one BLAS thread, though forked from this process
     assert dask.config.get("distributed.worker.profile.enabled") == before
 
 
 _BLAS_THREADS = (
     "import numpy, threadpoolctl\n"
-    "from dp_core.campaign.worker import _one_blas_thread\n"
-    "_one_blas_thread()\n"
+    "from dp_core.campaign.worker import init_worker\n"
+    "from dp_core.campaign.spec import load_spec\n"
+    "import sys\n"
+    "init_worker(load_spec(sys.argv[1]))\n"
     "print(max(p['num_threads'] for p in threadpoolctl.threadpool_info()))\n"
 )
 
 
 @pytest.mark.parametrize(("user_value", "expected"), [(None, "1"), ("2", "2")])
-def test_pool_worker_one_blas_thread_unless_user_chose(user_value: str | None, expected: str) -> None:
-    """A pool worker runs one BLAS thread (as Dask's nanny sets); a count in the environment is kept."""
+def test_pool_worker_one_blas_thread_unless_user_chose(
+    user_value: str | None, expected: str, tmp_path: Path
+) -> None:
+    """A pool worker runs one BLAS thread (as Dask's nanny asks); a count in the environment is kept."""
     env = {
         k: v
         for k, v in env_for_children().items()
@@ -316,7 +335,12 @@ def test_pool_worker_one_blas_thread_unless_user_chose(user_value: str | None, e
     if user_value is not None:
         env["OPENBLAS_NUM_THREADS"] = user_value
     out = subprocess.run(
-        [sys.executable, "-c", _BLAS_THREADS], env=env, capture_output=True, text=True, timeout=60, check=True
+        [sys.executable, "-c", _BLAS_THREADS, str(write_spec(tmp_path))],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
     )
     assert out.stdout.split()[-1] == expected
 

@@ -190,6 +190,9 @@ class DaskBackend(Backend):
                 f"the Dask scheduler at {self.address} has no workers after {self.worker_timeout:g} s"
             ) from None
         self.workers = len(self.client.nthreads())
+        from dp_core.campaign.dask_plugin import BlasThreads
+
+        self.client.register_plugin(BlasThreads())
 
     def run(self, spec: CampaignSpec, cases: Sequence[Case], on_result: OnResult) -> None:
         from distributed import as_completed

@@ -53,7 +53,13 @@ def main(argv: list[str] | None = None) -> int:
     from dp_core.campaign.backends import BackendError, DaskBackend, LocalPool
     from dp_core.campaign.runner import CampaignError, check_out_dir, run_campaign
     from dp_core.campaign.spec import load_spec
+    from dp_core.campaign.worker import blas_thread_count
 
+    try:
+        blas_thread_count(os.environ)  # the workers' BLAS threads (dp_core.campaign.worker)
+    except ValueError as exc:
+        print(f"error: environment: {exc}", file=sys.stderr)
+        return 2
     try:
         spec = load_spec(a.spec)
         check_out_dir(spec, a.out)

@@ -10,10 +10,11 @@ Determinism: a case's result depends on the scenario, the grid values and its se
 only (every random stream of a run derives from the scenario seed), never on the
 worker, the backend or the order of completion.
 
-One BLAS thread per worker: a case is single-threaded and the pool runs one worker per
-core, so a BLAS library's own threads only spin against the other workers (Dask's
-nanny sets the same through ``OPENBLAS_NUM_THREADS`` and friends); a thread count the
-user set in the environment is kept.
+One BLAS thread per worker: a case is single-threaded and a campaign runs one worker per
+core, so a BLAS library's own threads only spin against the other workers. Dask's nanny
+asks for the same through ``OPENBLAS_NUM_THREADS`` and friends, which a worker forked
+from a process that has loaded numpy never reads; :func:`limit_blas_threads` applies the
+count those variables give (1 when none is set) on either backend.
 """
 
 from __future__ import annotations
@@ -27,16 +28,17 @@ import sys
 import time
 import traceback
 from collections import OrderedDict
+from collections.abc import Mapping
 from typing import Any
 
 from dp_core.campaign.spec import TIMING_KEYS, CampaignSpec, Case
 
-__all__ = ["init_worker", "run_case", "run_case_in_pool"]
+__all__ = ["blas_thread_count", "init_worker", "limit_blas_threads", "run_case", "run_case_in_pool"]
 
 _CACHE_SIZE = 16
 _SCENARIOS: OrderedDict[tuple, Any] = OrderedDict()
 _SPEC: CampaignSpec | None = None
-_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def _scenario(spec: CampaignSpec, values: tuple[Any, ...]) -> Any:
@@ -122,16 +124,36 @@ def init_worker(spec: CampaignSpec) -> None:
     _SPEC = spec
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     _die_with_parent()
-    _one_blas_thread()
+    limit_blas_threads()
 
 
-def _one_blas_thread() -> None:
-    """Limit this process's BLAS/OpenMP pools to one thread, unless the user chose a count."""
-    if any(v in os.environ for v in _THREAD_VARS):
-        return
+def blas_thread_count(environ: Mapping[str, str]) -> int:
+    """BLAS/OpenMP threads per worker: the first of ``OPENBLAS_NUM_THREADS``,
+    ``OMP_NUM_THREADS``, ``MKL_NUM_THREADS`` set in ``environ`` (the user's choice, or a
+    Dask nanny's 1), else 1.
+
+    Raises
+    ------
+    ValueError
+        A set variable that is not an integer >= 1.
+    """
+    for var in _THREAD_VARS:
+        if var in environ:
+            raw = environ[var].strip()
+            if not raw.isdigit() or int(raw) < 1:
+                raise ValueError(f"{var}={environ[var]!r}: a thread count must be an integer >= 1")
+            return int(raw)
+    return 1
+
+
+def limit_blas_threads() -> int:
+    """Set this process's BLAS/OpenMP pools to :func:`blas_thread_count` of its
+    environment; returns the count."""
     from threadpoolctl import threadpool_limits
 
-    threadpool_limits(limits=1)
+    n = blas_thread_count(os.environ)
+    threadpool_limits(limits=n)
+    return n
 
 
 def run_case_in_pool(case: Case) -> dict[str, Any]:
