@@ -192,7 +192,12 @@ class DaskBackend(Backend):
         self.workers = len(self.client.nthreads())
         from dp_core.campaign.dask_plugin import BlasThreads
 
-        self.client.register_plugin(BlasThreads())
+        try:
+            self.client.register_plugin(BlasThreads())
+        except Exception as exc:  # e.g. a worker whose environment names a bad thread count
+            self.close()
+            msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise BackendError(f"cannot set up the Dask workers: {msg}") from None
 
     def run(self, spec: CampaignSpec, cases: Sequence[Case], on_result: OnResult) -> None:
         from distributed import as_completed
