@@ -52,7 +52,6 @@ states stamped more than ``max_stamp_lead_s`` ahead of the node's sim time or
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 import time
@@ -67,17 +66,17 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState, NavSatFix
 
+from dp_controller.node_params import common_specs, file_specs
 from dp_core.allocation import Allocator
 from dp_core.config import ConfigError
 from dp_core.control_cycle import ControlCycle
-from dp_core.feedforward import WindFeedForwardParams
-from dp_core.gating import FREEZE_SAMPLES_NOISY, GateParams, ReferenceGate
+from dp_core.gating import GateParams, ReferenceGate
 from dp_core.sensors import WindReading, load_sensors
 from dp_core.thrusters import load_thrusters
 from dp_core.vessel import Vessel
 from dp_core.vessel_params import load_vessel
 from dp_interfaces import convert, validate
-from dp_interfaces.frames import FRAME_ANEMOMETER, FRAME_GPS, FRAME_IMU, THRUSTER_NAMES, stamp_to_sec
+from dp_interfaces.frames import FRAME_GPS, FRAME_IMU, THRUSTER_NAMES, stamp_to_sec
 from dp_interfaces.topics import TOPICS
 from dp_runtime.diagnostics import Diagnostics
 from dp_runtime.node import (
@@ -85,15 +84,12 @@ from dp_runtime.node import (
     node_time_or_none,
     prefer_sim_time,
     sim_now,
-    stamp_specs,
     validated_subscription,
 )
 from dp_runtime.params import (
     ParamSpec,
     StartupError,
-    check_file,
     declare_parameters,
-    installed_config,
     register_update_checks,
 )
 
@@ -127,37 +123,6 @@ class _Gyro(NamedTuple):
     rate: float | None = None  # rate of turn (rad/s, NED), None when the Imu has none
 
 
-def wind_feedforward_specs(ff: WindFeedForwardParams | None) -> list[ParamSpec]:
-    """Run-time parameters of the wind feed-forward, defaults from the controller file."""
-    default = WindFeedForwardParams()
-    return [
-        ParamSpec(
-            "wind_feedforward_gain",
-            float(ff.gain) if ff is not None else 0.0,
-            "fraction of the wind load estimated from the apparent wind that the thrusters oppose "
-            "(0 = no wind feed-forward)",
-            range=(0.0, 1.0),
-        ),
-        ParamSpec(
-            "wind_feedforward_filter_s",
-            float(ff.filter_time if ff is not None else default.filter_time),
-            "time constant of the low-pass on the estimated wind load (s)",
-            range=(0.0, 60.0),
-        ),
-    ]
-
-
-def wind_feedforward_from_values(
-    file_ff: WindFeedForwardParams | None, values: dict[str, Any]
-) -> WindFeedForwardParams | None:
-    """The feed-forward for the parameter values (None when the gain is 0); model from the file."""
-    gain = values["wind_feedforward_gain"]
-    if gain <= 0.0:
-        return None
-    model = file_ff if file_ff is not None else WindFeedForwardParams()
-    return dataclasses.replace(model, gain=gain, filter_time=values["wind_feedforward_filter_s"])
-
-
 class ControllerNode(Node, ABC):
     """Base class of the controller nodes; see the module docstring.
 
@@ -172,37 +137,8 @@ class ControllerNode(Node, ABC):
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__(self.NODE_NAME, **node_kwargs)
         prefer_sim_time(self)
-        file_specs = [
-            ParamSpec(
-                "vessel_file",
-                installed_config("vessel/supply.yaml"),
-                "vessel YAML (M, D for the controller model)",
-                read_only=True,
-                check=check_file,
-            ),
-            ParamSpec(
-                "thrusters_file",
-                installed_config("thrusters/azimuths.yaml"),
-                "thruster YAML (allocation: positions, max thrust)",
-                read_only=True,
-                check=check_file,
-            ),
-            ParamSpec(
-                "sensors_file",
-                installed_config("sensors/pb200.yaml"),
-                "sensors YAML (GPS datum of the local NED frame)",
-                read_only=True,
-                check=check_file,
-            ),
-            ParamSpec(
-                "controller_file",
-                installed_config(self.CONTROLLER_FILE),
-                "controller YAML: defaults of the weights/gains below",
-                read_only=True,
-                check=check_file,
-            ),
-        ]
-        files = declare_parameters(self, file_specs)
+        specs = file_specs(self.CONTROLLER_FILE)
+        files = declare_parameters(self, specs)
         try:
             vp = load_vessel(files["vessel_file"])
             tp = load_thrusters(files["thrusters_file"])
@@ -218,64 +154,7 @@ class ControllerNode(Node, ABC):
         self.allocator = Allocator(tp)
         self.max_thrust = np.asarray(tp.max_thrust, dtype=float)
 
-        common = [
-            ParamSpec(
-                "control_period_s",
-                float(self.file_params.dt),
-                "control period (sim s); default from controller_file",
-                range=(0.01, 10.0),
-                read_only=True,
-            ),
-            # Off by default: a fix that loses the race to the gyro sample of its instant is
-            # then fused a cycle later (0.1 s of GPS latency, harmless to a DP loop); on, the
-            # fix is fused at its own instant as in the batch simulator, but a fix later than
-            # the next gyro sample delays that instant's command by a period (once in 1200
-            # cycles at rtf 20 in bench/graph_rtf.py).
-            ParamSpec(
-                "wait_for_gps_fix",
-                False,
-                "at an instant of the GPS grid (sensors_file rate), compute the cycle when the fix "
-                "of that instant has arrived too, not only the gyro sample (at most until the next "
-                "gyro sample), so the fix is fused at its own instant as in the batch simulator",
-            ),
-            ParamSpec(
-                "sensor_timeout_s",
-                2.0,
-                "WARN on /diagnostics when the newest GPS or gyro reading is older than this (sim s)",
-                range=(0.01, 3600.0),
-            ),
-            ParamSpec(
-                "sensor_error_s",
-                30.0,
-                "ERROR on /diagnostics when the newest GPS or gyro reading is older than this (sim s): "
-                "dead reckoning for that long no longer holds the position",
-                range=(0.01, 3600.0),
-            ),
-            ParamSpec(
-                "takeover",
-                True,
-                "started while the thrusters push (a restart on station): start from their actual "
-                "state (/dp/thrusters/state), bumplessly, instead of from zero thrust",
-                read_only=True,
-            ),
-            ParamSpec(
-                "freeze_samples",
-                FREEZE_SAMPLES_NOISY,
-                "identical consecutive GPS fixes (or headings) taken as a frozen sensor output and "
-                "rejected until the reading changes (0 = off, for noise-free sensors that repeat "
-                "readings legitimately; else >= 2); dp_core.gating",
-                range=(0, 1000),
-                read_only=True,
-            ),
-            *stamp_specs("sensor reading or thruster state"),
-            ParamSpec(
-                "anemometer_frame_id",
-                FRAME_ANEMOMETER,
-                "frame of the apparent wind (axes aligned with base_link, FLU); wind in another "
-                "frame is dropped, since it cannot be rotated into the body frame without tf",
-                read_only=True,
-            ),
-        ]
+        common = common_specs(self.file_params.dt)
         try:
             self._weight_specs = self.weight_specs(self.file_params)
         except ValueError as exc:
@@ -366,7 +245,7 @@ class ControllerNode(Node, ABC):
         self._timer = self.create_timer(
             WATCH_PERIOD_S, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
-        register_update_checks(self, [*file_specs, *common, *self._weight_specs], self._on_update)
+        register_update_checks(self, [*specs, *common, *self._weight_specs], self._on_update)
         self.add_on_set_parameters_callback(self._check_design)
         self.sensor_timeout = self.values["sensor_timeout_s"]
         self.sensor_error = self.values["sensor_error_s"]

@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from dp_controller.controller_node import ControllerNode, wind_feedforward_from_values, wind_feedforward_specs
+from dp_controller.controller_node import ControllerNode
+from dp_controller.node_params import wind_feedforward_from_values, wind_feedforward_specs
 from dp_core.estimator_params import WaveModelParams
 from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg
 from dp_runtime.node import run_node

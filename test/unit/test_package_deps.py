@@ -11,6 +11,8 @@ line.
 from __future__ import annotations
 
 import ast
+import functools
+import os
 import re
 import sys
 import xml.etree.ElementTree as ET
@@ -58,10 +60,14 @@ ROS_PACKAGES = {
 
 
 def _packages() -> list[Path]:
-    skip = {".venv", "build", "install", "log", ".git"}
-    return sorted(
-        p.parent for p in REPO.rglob("package.xml") if not skip.intersection(p.relative_to(REPO).parts)
-    )
+    """Folders holding a package.xml, not descending into venvs, colcon output or runs."""
+    skip = {".venv", "build", "install", "log", ".git", "runs", "__pycache__", "node_modules"}
+    found = []
+    for dirpath, dirnames, filenames in os.walk(REPO):
+        dirnames[:] = [d for d in dirnames if d not in skip]
+        if "package.xml" in filenames:
+            found.append(Path(dirpath))
+    return sorted(found)
 
 
 def _exec_depends(pkg_dir: Path) -> tuple[str, set[str]]:
@@ -70,7 +76,8 @@ def _exec_depends(pkg_dir: Path) -> tuple[str, set[str]]:
     return root.findtext("name").strip(), deps
 
 
-def _imports(pkg_dir: Path, name: str) -> set[str]:
+@functools.cache
+def _imports(pkg_dir: Path, name: str) -> frozenset[str]:
     """Top-level modules imported anywhere in the package's Python module (not its tests)."""
     found: set[str] = set()
     src = pkg_dir / name
@@ -80,7 +87,7 @@ def _imports(pkg_dir: Path, name: str) -> set[str]:
                 found.update(a.name.split(".")[0] for a in node.names)
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 found.add(node.module.split(".")[0])
-    return found - set(sys.stdlib_module_names) - {name, "__future__"}
+    return frozenset(found - set(sys.stdlib_module_names) - {name, "__future__"})
 
 
 PACKAGES = _packages()
