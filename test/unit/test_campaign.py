@@ -166,6 +166,34 @@ BAD = {
         "  metrics: [horizontal_max_mm]\n",
         "campaign.metrics: unknown metric 'horizontal_max_mm'",
     ),
+    "controller_type_without_its_file": (
+        "  grid:\n    controller_type: {values: [lqg, pid]}\n",
+        "scenario.files.controller: lqg.yaml is a controller file of type 'lqg', but controller_type "
+        "is 'pid'; give one of type 'pid' (in a campaign grid, pair files.controller with "
+        "controller_type: `with: controller_type`)",
+    ),
+    "with_unknown_key": (
+        "  grid:\n    environment.waves.hs: {values: [2, 4], unit: m}\n"
+        "    environment.waves.tp: {values: [8, 10], unit: s, with: environment.waves.h}\n",
+        "campaign.grid.environment.waves.tp.with: 'environment.waves.h' is not a grid key; "
+        "grid keys: environment.waves.hs, environment.waves.tp",
+    ),
+    "with_itself": (
+        "  grid:\n    environment.waves.tp: {values: [8, 10], unit: s, with: environment.waves.tp}\n",
+        "campaign.grid.environment.waves.tp.with: names the key itself",
+    ),
+    "with_a_paired_key": (
+        "  grid:\n    environment.waves.hs: {values: [2, 4], unit: m}\n"
+        "    environment.waves.tp: {values: [8, 10], unit: s, with: environment.waves.hs}\n"
+        "    environment.wind.mean_speed: {values: [20, 40], unit: kn, with: environment.waves.tp}\n",
+        "campaign.grid.environment.wind.mean_speed.with: 'environment.waves.tp' is itself paired with "
+        "'environment.waves.hs'; pair with 'environment.waves.hs'",
+    ),
+    "with_other_length": (
+        "  grid:\n    environment.waves.hs: {values: [2, 4], unit: m}\n"
+        "    environment.waves.tp: {values: [8, 10, 12], unit: s, with: environment.waves.hs}\n",
+        "campaign.grid.environment.waves.tp.with: 3 values, but 'environment.waves.hs' has 2",
+    ),
 }
 
 
@@ -514,6 +542,53 @@ def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> 
     with pytest.raises(SystemExit) as exc:
         batch_main([str(base), "--seed", "-1", "--out", str(tmp_path / "e")])
     assert exc.value.code == 2
+
+
+SEA_STATES = (
+    "  grid:\n"
+    "    environment.wind.direction_from: {values: [0, 90], unit: deg}\n"
+    "    environment.waves.hs: {values: [2, 3, 4], unit: m}\n"
+    "    environment.waves.tp: {values: [8, 10, 10], unit: s, with: environment.waves.hs}\n"
+)
+
+
+def test_paired_axes_go_one_to_one(tmp_path: Path) -> None:
+    spec = load_spec(write_spec(tmp_path, SEA_STATES, seeds="[1]"), validate=False)
+    assert [a.linked for a in spec.grid] == [None, None, "environment.waves.hs"]
+    assert spec.combinations() == [
+        (0, 2, 8),
+        (0, 3, 10),
+        (0, 4, 10),
+        (90, 2, 8),
+        (90, 3, 10),
+        (90, 4, 10),
+    ]
+    data = spec.scenario_mapping(spec.overrides((90, 4, 10)))["scenario"]["environment"]["waves"]
+    assert (data["hs"]["value"], data["tp"]["value"]) == (4, 10)
+    # without pairing the same values are crossed, and a repeated value is an error there
+    crossed = load_spec(write_spec(tmp_path, SEA_STATES.replace(", with: environment.waves.hs", "").replace(
+        "[8, 10, 10]", "[8, 10]"), seeds="[1]"), validate=False)  # fmt: skip
+    assert len(crossed.combinations()) == 12
+
+
+def test_lqg_and_pid_paired_with_their_files(tmp_path: Path) -> None:
+    body = (
+        "  grid:\n    controller_type: {values: [lqg, pid]}\n"
+        f"    files.controller: {{values: [{ROOT}/config/controller/lqg.yaml, "
+        f"{ROOT}/config/controller/pid.yaml], with: controller_type}}\n"
+        "  metrics: [horizontal_max_m]\n"
+    )
+    out = tmp_path / "out"
+    assert main([str(write_spec(tmp_path, body, seeds="[1]")), "--out", str(out), "--workers", "2"]) == 0
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    assert [(r["controller_type"], Path(r["files.controller"]).name) for r in rows] == [
+        ("lqg", "lqg.yaml"),
+        ("pid", "pid.yaml"),
+    ]
+    assert all(r["status"] == "ok" for r in rows)
+    assert rows[0]["horizontal_max_m"] != rows[1]["horizontal_max_m"]
+    meta = json.loads((out / "campaign.json").read_text())
+    assert meta["grid"]["files.controller"]["with"] == "controller_type"
 
 
 def test_shipped_example_spec_is_valid() -> None:

@@ -263,8 +263,26 @@ class SimResult:
 
 
 def _load_params(scenario: Scenario) -> dict[str, Any]:
-    load_ctrl, _ = controller_table()[scenario.controller_type]
-    cp = load_ctrl(scenario.files["controller"])
+    table = controller_table()
+    path = scenario.files["controller"]
+    try:
+        cp = table[scenario.controller_type][0](path)
+    except ConfigError:
+        # a file of the other controller type: say so instead of its first unknown key
+        for kind, (load_other, _) in table.items():
+            if kind == scenario.controller_type:
+                continue
+            try:
+                load_other(path)
+            except ConfigError:
+                continue
+            raise ConfigError(
+                f"{scenario.path}: scenario.files.controller: {path.name} is a controller file of "
+                f"type {kind!r}, but controller_type is {scenario.controller_type!r}; give one of type "
+                f"{scenario.controller_type!r} (in a campaign grid, pair files.controller with "
+                "controller_type: `with: controller_type`)"
+            ) from None
+        raise
     if scenario.integral is not None and hasattr(cp, "integral"):
         cp = dataclasses.replace(cp, integral=scenario.integral)
     return {

@@ -156,7 +156,8 @@ def write_report(
     ]
     for a in spec.grid:
         unit = f" {a.unit}" if a.unit else ""
-        lines.append(f"- grid `{a.key}`: {', '.join(str(value_label(v)) for v in a.values)}{unit}")
+        paired = f" (paired with `{a.linked}`)" if a.linked else ""
+        lines.append(f"- grid `{a.key}`: {', '.join(str(value_label(v)) for v in a.values)}{unit}{paired}")
     lines += [
         f"- cases: {n}, ok {n_ok}, failed {n - n_ok}",
         f"- backend: {info.get('backend', '?')}, {info.get('workers', '?')} workers, "
@@ -186,7 +187,7 @@ def write_report(
         present = [m for m in spec.metrics if m in cols]
         lines.append(f"| {a.key} | " + " | ".join(present) + " |")
         lines.append("|---" * (len(present) + 1) + "|")
-        for v in map(value_label, a.values):
+        for v in dict.fromkeys(map(value_label, a.values)):  # a paired axis may repeat one
             sel = ok & np.array([c == v for c in cols[a.key]], dtype=bool)
             cells = []
             for m in present:

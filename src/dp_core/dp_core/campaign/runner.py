@@ -123,7 +123,9 @@ def run_campaign(
                     "fingerprint": spec.fingerprint,
                     "spec": str(spec.path),
                     "scenario": str(spec.scenario_path),
-                    "grid": {a.key: {"values": list(a.values), "unit": a.unit} for a in spec.grid},
+                    "grid": {
+                        a.key: {"values": list(a.values), "unit": a.unit, "with": a.linked} for a in spec.grid
+                    },
                     "seeds": list(spec.seeds),
                 },
                 indent=2,

@@ -9,15 +9,21 @@ A spec file (YAML, the project's unit conventions of :mod:`dp_core.config`)::
       seeds: {from: 1, to: 100}           # or {values: [1, 5, 9]}
       grid:                               # optional: dotted scenario key -> values
         environment.wind.direction_from: {values: [0, 45, 90], unit: deg}
-        controller_type: {values: [lqg, pid]}
         faults:                           # a whole YAML value per case (no unit)
           values: [[], [{kind: gyro_dropout, start: {value: 300, unit: s}, duration: {value: 60, unit: s}}]]
+        controller_type: {values: [lqg, pid]}
+        files.controller:                 # paired with controller_type, not crossed with it
+          values: [../config/controller/lqg.yaml, ../config/controller/pid.yaml]
+          with: controller_type
       set:                                # optional: dotted scenario key -> one value, every case
         evaluation.warmup: {value: 120, unit: s}
       metrics: [horizontal_max_m, heading_max_deg]   # optional: report/figure metrics
 
 Every grid (and ``set``) key is a dotted path below the scenario file's ``scenario:`` mapping; the
-cases are the cross product of the grid values and the seeds.  A value with a
+cases are the cross product of the grid values and the seeds, except that an axis with
+``with: KEY`` goes one to one with the grid key ``KEY`` (as many values, the i-th with
+the i-th; e.g. a controller type and its file, or the Hs, Tp and wind speed of a sea
+state) instead of being crossed with it.  A value with a
 ``unit`` replaces the scenario's quantity (``{value: v, unit: u}``, its unit must be
 of the same dimension as the scenario's own); one without replaces a plain value
 (string, number, boolean, or a whole list or mapping such as a ``faults:`` list, which
@@ -70,11 +76,15 @@ class GridAxis:
         The values as written in the spec (in ``unit`` when it has one).
     unit : str or None
         Unit of ``values`` (a :data:`dp_core.config.UNITS` key), None for plain values.
+    linked : str or None
+        The grid key whose values this axis pairs with one to one (``with:``), or None
+        for an axis crossed with the others.
     """
 
     key: str
     values: tuple[Any, ...]
     unit: str | None
+    linked: str | None = None
 
     def override(self, value: Any) -> Any:
         """The raw YAML value written into the scenario for ``value``."""
@@ -151,8 +161,21 @@ class CampaignSpec:
         return tuple(a.key for a in self.grid)
 
     def combinations(self) -> list[tuple[Any, ...]]:
-        """Every combination of grid values (one empty tuple without a grid)."""
-        return list(itertools.product(*(a.values for a in self.grid)))
+        """Every combination of grid values, one value per axis (one empty tuple without a
+        grid): the cross product of the axes without ``with:``, the last fastest; a linked
+        axis takes the value at its partner's position."""
+        primary = [i for i, a in enumerate(self.grid) if a.linked is None]
+        where = {a.key: i for i, a in enumerate(self.grid)}
+        out = []
+        for idx in itertools.product(*(range(len(self.grid[i].values)) for i in primary)):
+            pos = dict(zip(primary, idx))
+            out.append(
+                tuple(
+                    a.values[pos[i] if a.linked is None else pos[where[a.linked]]]
+                    for i, a in enumerate(self.grid)
+                )
+            )
+        return out
 
     def overrides(self, values: tuple[Any, ...]) -> tuple[tuple[str, Any], ...]:
         """``(dotted key, raw YAML value)`` pairs of one grid combination (hashable order)."""
@@ -293,7 +316,8 @@ def _axis(
         sec = Section(raw, grid.file, grid.path(key))
     else:
         sec = grid.section(key)
-        sec.reject_unknown({"values", "unit", "source", "note"})
+        sec.reject_unknown({"values", "unit", "with", "source", "note"})
+    linked = None if single or "with" not in sec else sec.string("with")
     values = sec.raw("values")
     if not isinstance(values, list) or not values:
         raise sec.error("values", "must be a non-empty list")
@@ -320,12 +344,37 @@ def _axis(
             isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
         ):
             raise grid.error(key, f"values with a unit must be finite numbers, got {v!r}")
-    if len({json.dumps(v, sort_keys=True) for v in values}) != len(values):
+    # a linked axis may repeat a value (e.g. one Tp for two wind speeds): its partner's do not
+    if linked is None and len({json.dumps(v, sort_keys=True) for v in values}) != len(values):
         raise grid.error(key, "repeated value")
     if key.startswith("files.") and unit is None:
         # file names in a spec are relative to the spec; the scenario needs absolute ones
         values = [str((spec_file.parent / str(v)).resolve()) for v in values]
-    return GridAxis(key, tuple(values), None if unit is None else str(unit))
+    return GridAxis(key, tuple(values), None if unit is None else str(unit), linked)
+
+
+def _check_links(grid: Section, axes: list[GridAxis]) -> None:
+    """Each ``with:`` names another grid key, itself crossed (no chains), of as many values."""
+    by_key = {a.key: a for a in axes}
+    for a in axes:
+        if a.linked is None:
+            continue
+        where = f"{a.key}.with"
+        partner = by_key.get(a.linked)
+        if a.linked == a.key:
+            raise grid.error(where, "names the key itself; give another grid key")
+        if partner is None:
+            raise grid.error(where, f"{a.linked!r} is not a grid key; grid keys: {', '.join(by_key)}")
+        if partner.linked is not None:
+            raise grid.error(
+                where, f"{a.linked!r} is itself paired with {partner.linked!r}; pair with {partner.linked!r}"
+            )
+        if len(a.values) != len(partner.values):
+            raise grid.error(
+                where,
+                f"{len(a.values)} values, but {a.linked!r} has {len(partner.values)}; "
+                "a paired axis needs one value per value of its partner",
+            )
 
 
 def _fingerprint(spec_text: str, scenario: Path, data: Mapping) -> str:
@@ -379,6 +428,7 @@ def load_spec(path: str | Path, validate: bool = True) -> CampaignSpec:
                 "grid", "empty; give at least one dotted scenario key with values, or leave grid out"
             )
         axes = [_axis(grid, key, path, scenario, data) for key in grid.keys()]
+        _check_links(grid, axes)
     fixed: list[GridAxis] = []
     if "set" in sec:
         fixed_sec = sec.section("set")
