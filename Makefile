@@ -81,6 +81,7 @@ capability: setup
 
 bench: setup
 	$(WS) python bench/batch_speed.py
+	$(WS) python bench/batch_profile.py
 	$(WS) python bench/graph_rtf.py
 	$(WS) python bench/campaign_speed.py
 	$(WS) python bench/recorder_crash.py
