@@ -102,6 +102,8 @@ DISTURBANCES = ("wind", "wave_drift")
 #: Wrench driving the wave-frequency motion.
 WAVES = "waves"
 DEFAULT_CLOCK_RATE_HZ = 5.0
+#: Allowed real-time factors (sim seconds per wall second).
+RTF_RANGE = (0.01, 1000.0)
 # Steps run in one wall tick at most when the plant falls behind its rtf; beyond that
 # the plant re-anchors (the achieved rtf drops).
 MAX_CATCH_UP_STEPS = 50
@@ -126,7 +128,7 @@ def _specs() -> list[ParamSpec]:
             range=(-1, 2**31 - 1),
             read_only=True,
         ),
-        ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=(0.01, 1000.0)),
+        ParamSpec("rtf", 1.0, "real-time factor: sim seconds per wall second", range=RTF_RANGE),
         ParamSpec(
             "clock_rate_hz",
             DEFAULT_CLOCK_RATE_HZ,

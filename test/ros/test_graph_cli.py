@@ -1,4 +1,5 @@
-"""The graph runner's command line: bad scenario files are one line and exit 2; the user's ROS_DOMAIN_ID."""
+"""The graph runner's command line: bad scenario files, durations and rtf are one line and exit 2
+(nothing started); the user's ROS_DOMAIN_ID."""
 
 from __future__ import annotations
 
@@ -27,6 +28,24 @@ def test_bad_scenario_file_one_line_exit_2(tmp_path, capsys, content, reason):
     assert graph.main([str(path), "--duration", "1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and reason in err[0] and "Traceback" not in err[0], err
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--duration", "-5"], "--duration: duration must be finite and at least 10 time steps"),
+        (["--duration", "inf"], "--duration: duration must be finite"),
+        (["--rtf", "0"], "--rtf: must be in [0.01, 1000], got 0"),
+        (["--rtf", "nan"], "--rtf: must be in [0.01, 1000], got nan"),
+    ],
+)
+def test_bad_duration_or_rtf_one_line_exit_2(tmp_path, capsys, args, expected):
+    scenario = REPO / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+    out = tmp_path / "run"
+    assert graph.main([str(scenario), "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0], err
+    assert not out.exists()
 
 
 def test_users_ros_domain_id_is_honoured(monkeypatch, capsys):

@@ -544,6 +544,27 @@ def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> 
     assert exc.value.code == 2
 
 
+@pytest.mark.parametrize(
+    ("duration", "expected"),
+    [
+        ("-5", "--duration: duration must be finite and at least 10 time steps (0.5 s), got -5 s"),
+        ("0", "at least 10 time steps"),
+        ("nan", "got nan s"),
+        ("5", "--duration: 5 s leaves nothing after the scenario's 10 s warm-up"),
+        ("1e12", "the recorded series would take"),
+    ],
+)
+def test_dp_batch_bad_duration_one_line_exit_2(
+    duration: str, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    base = scenario_copy(tmp_path, "exp6_seed6.yaml", 6)
+    out = tmp_path / "b"
+    assert batch_main([str(base), "--duration", duration, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0], err
+    assert not out.exists()
+
+
 SEA_STATES = (
     "  grid:\n"
     "    environment.wind.direction_from: {values: [0, 90], unit: deg}\n"

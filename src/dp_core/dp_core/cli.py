@@ -16,7 +16,7 @@ from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
 from dp_core.metrics import evaluate
 from dp_core.paths import config_path
-from dp_core.simulate import Scenario, SimResult, simulate
+from dp_core.simulate import Scenario, SimResult, run_length, simulate
 
 #: Default scenario, relative to the configuration folder (dp_core.paths).
 DEFAULT_SCENARIO = "scenarios/exp5_full_environment.yaml"
@@ -79,6 +79,15 @@ def run_batch(
     sc = Scenario.load(scenario_path)
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
+    try:
+        T = run_length(sc, duration)
+    except ValueError as exc:
+        raise ConfigError(f"--duration: {exc}") from None
+    if T <= sc.warmup:
+        raise ConfigError(
+            f"--duration: {T:g} s leaves nothing after the scenario's {sc.warmup:g} s warm-up "
+            "(the metrics are taken after it)"
+        )
     res = simulate(sc, duration=duration)
     metrics = evaluate(res)
     out_dir.mkdir(parents=True, exist_ok=True)

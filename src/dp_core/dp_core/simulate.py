@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -344,6 +345,70 @@ def build(scenario: Scenario, controller_params: Any = None) -> dict[str, Any]:
     }
 
 
+#: The series :func:`simulate` records at every control period, and their widths.
+RECORDED = {
+    "t": 1,
+    "eta": 3,
+    "nu": 3,
+    "eta_hat": 3,
+    "gps": 2,
+    "gyro": 1,
+    "tau_demand": 3,
+    "tau_thrusters": 3,
+    "cmd_fraction": 2,
+    "cmd_angle": 2,
+    "fraction": 2,
+    "angle": 2,
+    "tau_wind": 3,
+    "tau_waves": 3,
+    "tau_wave_drift": 3,
+    "eta_wave": 3,
+    "tau_current": 3,
+}
+# float64 series plus the result's set point (3) and saturation flag (1 byte), per period
+_RECORD_BYTES = 8 * (sum(RECORDED.values()) + 3) + 1
+
+
+def _physical_memory() -> int | None:
+    """Bytes of physical memory, None where the OS does not say."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def run_length(scenario: Scenario, duration: float | None = None) -> float:
+    """The length (s) of ``simulate(scenario, duration)``: ``duration``, else the scenario's.
+
+    Raises
+    ------
+    ValueError
+        ``duration`` not a finite number of at least 10 time steps, or a run whose recorded
+        series (:data:`RECORDED`, every control period) would not fit in this machine's
+        memory.
+    """
+    if duration is None:
+        T = scenario.duration
+    else:
+        if isinstance(duration, bool) or not isinstance(duration, int | float | np.floating | np.integer):
+            raise ValueError(f"duration must be a number of seconds, got {duration!r}")
+        T = float(duration)
+        if not math.isfinite(T) or T < 10 * scenario.dt:
+            raise ValueError(
+                f"duration must be finite and at least 10 time steps ({10 * scenario.dt:g} s), got {T:g} s"
+            )
+    ctrl = scenario.params.get("controller")
+    every = max(1, round(ctrl.dt / scenario.dt)) if ctrl is not None else 1
+    need = (round(T / scenario.dt) // every + 1) * _RECORD_BYTES
+    have = _physical_memory()
+    if have is not None and need > have:
+        raise ValueError(
+            f"duration {T:g} s: the recorded series would take {need / 2**30:.1f} GiB, more than "
+            f"this machine's {have / 2**30:.1f} GiB"
+        )
+    return T
+
+
 def simulate(
     scenario: Scenario,
     duration: float | None = None,
@@ -375,13 +440,13 @@ def simulate(
     """
     import time as _time
 
+    T = run_length(scenario, duration)
     # Fresh objects for every run (controller, thruster and sensor state).
     parts = build(scenario, controller_params)
     plant, cycle, ctrl = parts["plant"], parts["cycle"], parts["controller"]
     env, gps, gyro = parts["environment"], parts["gps"], parts["gyro"]
     thr = plant.thrusters
     dt = scenario.dt
-    T = scenario.duration if duration is None else float(duration)
     n_steps = round(T / dt)
     ctrl_dt = parts["controller_params"].dt
     every = max(1, round(ctrl_dt / dt))
@@ -397,28 +462,7 @@ def simulate(
     wind_every = max(1, round(anemometer.period / dt))
     n_rec = n_steps // every + 1
 
-    rec = {
-        k: np.full(shape, np.nan)
-        for k, shape in {
-            "t": (n_rec,),
-            "eta": (n_rec, 3),
-            "nu": (n_rec, 3),
-            "eta_hat": (n_rec, 3),
-            "gps": (n_rec, 2),
-            "gyro": (n_rec,),
-            "tau_demand": (n_rec, 3),
-            "tau_thrusters": (n_rec, 3),
-            "cmd_fraction": (n_rec, 2),
-            "cmd_angle": (n_rec, 2),
-            "fraction": (n_rec, 2),
-            "angle": (n_rec, 2),
-            "tau_wind": (n_rec, 3),
-            "tau_waves": (n_rec, 3),
-            "tau_wave_drift": (n_rec, 3),
-            "eta_wave": (n_rec, 3),
-            "tau_current": (n_rec, 3),
-        }.items()
-    }
+    rec = {k: np.full((n_rec, width) if width > 1 else (n_rec,), np.nan) for k, width in RECORDED.items()}
     saturated = np.zeros(n_rec, dtype=bool)
 
     setpoint = scenario.setpoint.astype(float).copy()
