@@ -42,7 +42,7 @@ from dp_core.frames import wrap_angle
 from dp_core.gating import freeze_samples_for
 from dp_core.paths import config_path
 from dp_core.sensors import sensor_seed
-from dp_core.simulate import Scenario, run_length
+from dp_core.simulate import Scenario, faults_after, run_length
 from dp_runtime.process import NodeGroup, ros_env
 
 __all__ = ["GraphRun", "run_graph"]
@@ -583,9 +583,11 @@ def main(argv: list[str] | None = None) -> int:
         sc = Scenario.load(a.scenario)
         domain = _domain_from_env()
         try:
-            run_length(sc, a.duration)
+            late = faults_after(sc, run_length(sc, a.duration))
         except ValueError as exc:
             raise ConfigError(f"--duration: {exc}") from None
+        if late is not None:
+            raise ConfigError(f"--duration: {late}")
         from dp_vessel_sim.vessel_plant import RTF_RANGE  # the plant's parameter range (rclpy)
 
         if not (math.isfinite(a.rtf) and RTF_RANGE[0] <= a.rtf <= RTF_RANGE[1]):

@@ -172,6 +172,12 @@ BAD = {
         "is 'pid'; give one of type 'pid' (in a campaign grid, pair files.controller with "
         "controller_type: `with: controller_type`)",
     ),
+    "fault_after_the_end": (
+        "  grid:\n    faults:\n      values:\n        - []\n"
+        "        - [{kind: gyro_dropout, start: {value: 40, unit: s}, duration: {value: 5, unit: s}}]\n",
+        "campaign.duration: faults[0] (gyro_dropout) starts at 40 s, at or after the end of the run "
+        "(30 s): it would never act (with faults=",
+    ),
     "with_unknown_key": (
         "  grid:\n    environment.waves.hs: {values: [2, 4], unit: m}\n"
         "    environment.waves.tp: {values: [8, 10], unit: s, with: environment.waves.h}\n",
@@ -552,14 +558,21 @@ def test_dp_batch_seed_writes_metrics_like_the_scenario_seed(tmp_path: Path) -> 
         ("nan", "got nan s"),
         ("5", "--duration: 5 s leaves nothing after the scenario's 10 s warm-up"),
         ("1e12", "the recorded series would take"),
+        ("20", "--duration: faults[0] (gyro_dropout) starts at 25 s, at or after the end of the run (20 s)"),
     ],
 )
 def test_dp_batch_bad_duration_one_line_exit_2(
     duration: str, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     base = scenario_copy(tmp_path, "exp6_seed6.yaml", 6)
+    faulty = tmp_path / "faulty.yaml"  # derived: the copy plus a fault at 25 s
+    faulty.write_text(
+        f"scenario:\n  base: {base}\n  faults:\n"
+        "    - {kind: gyro_dropout, start: {value: 25, unit: s}, duration: {value: 5, unit: s}}\n"
+    )
     out = tmp_path / "b"
-    assert batch_main([str(base), "--duration", duration, "--out", str(out)]) == 2
+    scenario = faulty if "faults[0]" in expected else base
+    assert batch_main([str(scenario), "--duration", duration, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expected in err[0], err
     assert not out.exists()

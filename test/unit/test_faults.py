@@ -48,6 +48,8 @@ def _write(tmp_path: Path, entry: str) -> Path:
         ("{kind: gps_jump, start: {value: 1, unit: s}, duration: {value: 1, unit: s}}",
          "scenario.faults[0].north", "non-zero"),
         ("{kind: heading_spike, start: {value: 1, unit: s}}", "scenario.faults[0].value", "missing"),
+        ("{kind: gyro_dropout, start: {value: 2100, unit: s}, duration: {value: 1, unit: s}}",
+         "scenario.faults[0] (gyro_dropout)", "starts at 2100 s, at or after the end of the run (2100 s)"),
     ],
 )  # fmt: skip
 def test_bad_fault_entry_fails_at_load_with_one_line(tmp_path, entry, key, allowed):

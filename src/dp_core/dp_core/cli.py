@@ -16,7 +16,7 @@ from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
 from dp_core.metrics import evaluate
 from dp_core.paths import config_path
-from dp_core.simulate import Scenario, SimResult, run_length, simulate
+from dp_core.simulate import Scenario, SimResult, faults_after, run_length, simulate
 
 #: Default scenario, relative to the configuration folder (dp_core.paths).
 DEFAULT_SCENARIO = "scenarios/exp5_full_environment.yaml"
@@ -83,6 +83,9 @@ def run_batch(
         T = run_length(sc, duration)
     except ValueError as exc:
         raise ConfigError(f"--duration: {exc}") from None
+    late = faults_after(sc, T)
+    if late is not None:
+        raise ConfigError(f"--duration: {late}")
     if T <= sc.warmup:
         raise ConfigError(
             f"--duration: {T:g} s leaves nothing after the scenario's {sc.warmup:g} s warm-up "

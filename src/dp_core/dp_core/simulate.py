@@ -183,6 +183,9 @@ class Scenario:
             checks=checks,
             faults=parse_faults(sec),
         )
+        late = faults_after(sc, duration)
+        if late is not None:
+            raise ConfigError(f"{path}: scenario.{late}")
         # Fail at load, not minutes into a run: every referenced file and the environment
         # section are parsed and validated now; nothing is designed (a node that needs only
         # the plant or the environment does not pay for a controller design).
@@ -204,7 +207,7 @@ class Scenario:
         duration = sec.quantity("duration", "time", base.duration, gt=0.0)
         if duration <= base.warmup:
             raise sec.error("duration", f"must be longer than the warm-up ({base.warmup:g} s)")
-        return dataclasses.replace(
+        sc = dataclasses.replace(
             base,
             path=path,
             name=sec.string("name", base.name),
@@ -213,6 +216,10 @@ class Scenario:
             seed=sec.integer("seed", base.seed, min=0),
             faults=base.faults + parse_faults(sec),
         )
+        late = faults_after(sc, duration)
+        if late is not None:
+            raise ConfigError(f"{path}: scenario.{late}")
+        return sc
 
 
 def _pose(sec: Section) -> np.ndarray:
@@ -407,6 +414,19 @@ def run_length(scenario: Scenario, duration: float | None = None) -> float:
             f"this machine's {have / 2**30:.1f} GiB"
         )
     return T
+
+
+def faults_after(scenario: Scenario, duration: float) -> str | None:
+    """Why a run of ``duration`` s would miss one of the scenario's faults (it starts at or
+    after the end), or None: a fault that never acts gives a fault-free result under the
+    fault's name."""
+    for i, f in enumerate(scenario.faults):
+        if f.start >= duration:
+            return (
+                f"faults[{i}] ({f.kind}) starts at {f.start:g} s, at or after the end of the run "
+                f"({duration:g} s): it would never act"
+            )
+    return None
 
 
 def simulate(

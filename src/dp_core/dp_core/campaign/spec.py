@@ -467,7 +467,7 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
     ConfigError
         Naming the spec file and the grid key whose value the scenario rejects.
     """
-    from dp_core.simulate import Scenario
+    from dp_core.simulate import Scenario, faults_after
 
     where = Section({}, str(spec.path), "campaign") if sec is None else sec
     grid = Section({}, str(spec.path), "campaign.grid")
@@ -488,6 +488,10 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
             raise grid.error(key, f"scenario {spec.scenario_path.name} rejects {label}: {detail}") from None
         if spec.duration is not None and spec.duration < 10 * sc.dt:
             raise where.error("duration", f"must be at least 10 time steps ({10 * sc.dt:g} s)")
+        late = None if spec.duration is None else faults_after(sc, spec.duration)
+        if late is not None:
+            label = ", ".join(f"{a.key}={v!r}" for a, v in zip(spec.grid, values))
+            raise where.error("duration", f"{late}{f' (with {label})' if label else ''}")
         if spec.duration is not None and sc.warmup >= spec.duration:
             raise where.error(
                 "duration",
