@@ -172,6 +172,11 @@ BAD = {
         "is 'pid'; give one of type 'pid' (in a campaign grid, pair files.controller with "
         "controller_type: `with: controller_type`)",
     ),
+    "dt_not_dividing_the_control_period": (
+        "  grid:\n    dt: {values: [0.05, 0.03], unit: s}\n",
+        "campaign.grid.dt: scenario exp6_full_environment_noise.yaml rejects dt=0.03: scenario.dt: "
+        "controller period 0.1 s must be a multiple of dt 0.03 s",
+    ),
     "fault_after_the_end": (
         "  grid:\n    faults:\n      values:\n        - []\n"
         "        - [{kind: gyro_dropout, start: {value: 40, unit: s}, duration: {value: 5, unit: s}}]\n",
@@ -434,10 +439,10 @@ def test_real_dask_scheduler_and_two_workers(reference: tuple[Path, dict], tmp_p
 
 
 def test_failing_case_recorded_and_counted(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    # dt 0.03 s is not a divisor of the controller's 0.1 s period: those runs raise
+    # a set point 1e308 m away passes every check at load; the control law's force overflows
     spec = write_spec(
         tmp_path,
-        "  grid:\n    dt: {values: [0.05, 0.03], unit: s}\n  metrics: [horizontal_max_m]\n",
+        "  grid:\n    setpoint.north: {values: [0, 1.0e+308], unit: m}\n  metrics: [horizontal_max_m]\n",
         seeds="[1, 2]",
     )
     out = tmp_path / "out"
@@ -445,9 +450,9 @@ def test_failing_case_recorded_and_counted(tmp_path: Path, capsys: pytest.Captur
     assert rc == FAILED_BASE + 2
     rows = pq.read_table(out / "results.parquet").to_pylist()
     failed = [r for r in rows if r["status"] == "failed"]
-    assert [r["dt"] for r in failed] == [0.03, 0.03]
-    assert all("must be a multiple of dt" in r["error"] and "\n" not in r["error"] for r in failed)
-    assert all(r["status"] == "ok" and r["horizontal_max_m"] > 0 for r in rows if r["dt"] == 0.05)
+    assert [r["setpoint.north"] for r in failed] == [1e308, 1e308]
+    assert all("non-finite force" in r["error"] and "\n" not in r["error"] for r in failed)
+    assert all(r["status"] == "ok" and r["horizontal_max_m"] > 0 for r in rows if r["setpoint.north"] == 0)
     assert "## Failed cases" in (out / "report.md").read_text()
     assert "2 failed" in capsys.readouterr().err
 

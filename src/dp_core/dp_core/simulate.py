@@ -190,6 +190,7 @@ class Scenario:
         # section are parsed and validated now; nothing is designed (a node that needs only
         # the plant or the environment does not pay for a controller design).
         sc.params = _load_params(sc)
+        steps_per_period(sc, sc.params["controller"].dt)
         Environment.from_section(sc.environment, sc.params["vessel"], sc.seed, parts=())
         return sc
 
@@ -416,6 +417,23 @@ def run_length(scenario: Scenario, duration: float | None = None) -> float:
     return T
 
 
+def steps_per_period(scenario: Scenario, ctrl_dt: float) -> int:
+    """Plant steps per control period ``ctrl_dt`` (s).
+
+    Raises
+    ------
+    ConfigError
+        The period is not a whole number of the scenario's ``dt``.
+    """
+    every = max(1, round(ctrl_dt / scenario.dt))
+    if abs(every * scenario.dt - ctrl_dt) > 1e-9:
+        raise ConfigError(
+            f"{scenario.path}: scenario.dt: controller period {ctrl_dt:g} s must be a multiple of "
+            f"dt {scenario.dt:g} s"
+        )
+    return every
+
+
 def faults_after(scenario: Scenario, duration: float) -> str | None:
     """Why a run of ``duration`` s would miss one of the scenario's faults (it starts at or
     after the end), or None: a fault that never acts gives a fault-free result under the
@@ -468,12 +486,7 @@ def simulate(
     thr = plant.thrusters
     dt = scenario.dt
     n_steps = round(T / dt)
-    ctrl_dt = parts["controller_params"].dt
-    every = max(1, round(ctrl_dt / dt))
-    if abs(every * dt - ctrl_dt) > 1e-9:
-        raise ConfigError(
-            f"{scenario.path}: scenario.dt: controller period {ctrl_dt:g} s must be a multiple of dt {dt:g} s"
-        )
+    every = steps_per_period(scenario, parts["controller_params"].dt)
     gps_every = max(1, round(gps.period / dt))
     gyro_every = max(1, round(gyro.period / dt))
     anemometer = parts["anemometer"]
