@@ -5,10 +5,9 @@ A thin wrapper of :class:`dp_core.lqg.LQGController` (see
 are exposed as Bryson limits (Q = 1/max^2, R = 1/max_force^2,
 Qi = 1/(max_error * integral_time)^2), defaults from ``controller_file``;
 changing any of them at run time re-designs the controller (an update whose
-design fails is rejected with the reason).  If the controller file has an
-``estimator.wave_model`` (wave filtering), its peak frequency, damping and WF
-motion standard deviations are parameters too (the model itself cannot be
-switched on or off at run time: that changes the estimator's state dimension).
+design fails is rejected with the reason).  If the estimator has a wave model (wave
+filtering), its peak frequency, damping and WF motion standard deviations are
+parameters too, as on the PID node (:func:`dp_controller.node_params.wave_model_specs`).
 With a ``reference_filter`` in the file, its natural frequencies are parameters
 ``ref_omega_{dof}_rad_s`` (as the PID node's); the damping comes from the file.
 The wind feed-forward (:mod:`dp_core.feedforward`) is set by
@@ -29,8 +28,12 @@ from typing import Any
 import numpy as np
 
 from dp_controller.controller_node import ControllerNode
-from dp_controller.node_params import wind_feedforward_from_values, wind_feedforward_specs
-from dp_core.estimator_params import WaveModelParams
+from dp_controller.node_params import (
+    estimator_from_values,
+    wave_model_specs,
+    wind_feedforward_from_values,
+    wind_feedforward_specs,
+)
 from dp_core.lqg import LQGController, LQGParams, bryson, load_lqg
 from dp_runtime.node import run_node
 from dp_runtime.params import ParamSpec
@@ -44,8 +47,6 @@ _LIMITS = (
     ("max_velocity", ("m_s", "m_s", "deg_s"), (1.0, 1.0, 180.0 / math.pi), (1e-4, 1e2)),
     ("max_force", ("n", "n", "nm"), (1.0, 1.0, 1.0), (1.0, 1e10)),
 )
-# wave model of the estimator: WF motion standard deviation per DOF (unit suffix, SI -> unit)
-_WAVE_STD = (("m", 1.0), ("m", 1.0), ("deg", 180.0 / math.pi))
 
 
 def _names(stem: str, units: tuple[str, ...]) -> list[str]:
@@ -99,33 +100,7 @@ class LqgControllerNode(ControllerNode):
                         range=(1e-4, 10.0),
                     )
                 )
-        wm = p.estimator.wave_model
-        if wm is not None:
-            specs.append(
-                ParamSpec(
-                    "wave_peak_frequency_rad_s",
-                    float(wm.peak_frequency),
-                    "peak frequency omega0 of the estimator's linear wave model (wave filtering)",
-                    range=(0.05, 5.0),
-                )
-            )
-            specs.append(
-                ParamSpec(
-                    "wave_damping",
-                    float(wm.damping),
-                    "relative damping of the linear wave model",
-                    range=(0.01, 1.0),
-                )
-            )
-            for dof, (u, f), value in zip(DOF, _WAVE_STD, wm.motion_std):
-                specs.append(
-                    ParamSpec(
-                        f"wave_motion_std_{dof}_{u}",
-                        float(value * f),
-                        "standard deviation of the first-order wave motion in the estimator's wave model",
-                        range=(1e-4, 100.0),
-                    )
-                )
+        specs += wave_model_specs(p.estimator)
         return specs
 
     def params_from_values(self, v: dict[str, Any]) -> LQGParams:
@@ -133,11 +108,7 @@ class LqgControllerNode(ControllerNode):
         for stem, units, factors, _ in _LIMITS:
             lim[stem] = np.array([v[n] / f for n, f in zip(_names(stem, units), factors)])
         t_int = np.array([v[f"integral_time_{dof}_s"] for dof in DOF])
-        estimator = self.file_params.estimator
-        if estimator.wave_model is not None:
-            std = np.array([v[f"wave_motion_std_{dof}_{u}"] / f for dof, (u, f) in zip(DOF, _WAVE_STD)])
-            wm = WaveModelParams(v["wave_peak_frequency_rad_s"], v["wave_damping"], std)
-            estimator = dataclasses.replace(estimator, wave_model=wm)
+        estimator = estimator_from_values(self.file_params.estimator, v)
         ref_omega = self.file_params.reference_omega
         if ref_omega is not None:
             ref_omega = np.array([v[f"ref_omega_{dof}_rad_s"] for dof in DOF])

@@ -1,22 +1,38 @@
 """Run-time parameters of the controller nodes (``lqg_controller``, ``pid_controller``).
 
 The tables the common body (:mod:`dp_controller.controller_node`) declares: the files
-it reads, the timing and status settings every controller has, and the wind
-feed-forward's; the weights and gains of each controller are its own module's.
+it reads, the timing and status settings every controller has, the wind feed-forward's
+and the shared estimator's wave model; the weights and gains of each controller are its
+own module's.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
+import numpy as np
+
+from dp_core.estimator_params import EstimatorParams, WaveModelParams
 from dp_core.feedforward import WindFeedForwardParams
 from dp_core.gating import FREEZE_SAMPLES_NOISY
 from dp_interfaces.frames import FRAME_ANEMOMETER
 from dp_runtime.node import stamp_specs
 from dp_runtime.params import ParamSpec, check_file, installed_config
 
-__all__ = ["common_specs", "file_specs", "wind_feedforward_from_values", "wind_feedforward_specs"]
+__all__ = [
+    "common_specs",
+    "estimator_from_values",
+    "file_specs",
+    "wave_model_specs",
+    "wind_feedforward_from_values",
+    "wind_feedforward_specs",
+]
+
+DOF = ("surge", "sway", "yaw")
+# wave model of the estimator: WF motion standard deviation per DOF (unit suffix, SI -> unit)
+_WAVE_STD = (("m", 1.0), ("m", 1.0), ("deg", 180.0 / math.pi))
 
 
 def file_specs(controller_file: str) -> list[ParamSpec]:
@@ -146,3 +162,45 @@ def wind_feedforward_from_values(
         return None
     model = file_ff if file_ff is not None else WindFeedForwardParams()
     return dataclasses.replace(model, gain=gain, filter_time=values["wind_feedforward_filter_s"])
+
+
+def wave_model_specs(estimator: EstimatorParams) -> list[ParamSpec]:
+    """Parameters of the estimator's linear wave model (wave filtering), defaults from the
+    file; none when the file has no ``wave_model`` (switching it on or off would change the
+    estimator's state dimension)."""
+    wm = estimator.wave_model
+    if wm is None:
+        return []
+    specs = [
+        ParamSpec(
+            "wave_peak_frequency_rad_s",
+            float(wm.peak_frequency),
+            "peak frequency omega0 of the estimator's linear wave model (wave filtering)",
+            range=(0.05, 5.0),
+        ),
+        ParamSpec(
+            "wave_damping",
+            float(wm.damping),
+            "relative damping of the linear wave model",
+            range=(0.01, 1.0),
+        ),
+    ]
+    for dof, (u, f), value in zip(DOF, _WAVE_STD, wm.motion_std):
+        specs.append(
+            ParamSpec(
+                f"wave_motion_std_{dof}_{u}",
+                float(value * f),
+                "standard deviation of the first-order wave motion in the estimator's wave model",
+                range=(1e-4, 100.0),
+            )
+        )
+    return specs
+
+
+def estimator_from_values(estimator: EstimatorParams, values: dict[str, Any]) -> EstimatorParams:
+    """The file's estimator with the wave model of the parameter values (as it is without one)."""
+    if estimator.wave_model is None:
+        return estimator
+    std = np.array([values[f"wave_motion_std_{dof}_{u}"] / f for dof, (u, f) in zip(DOF, _WAVE_STD)])
+    wm = WaveModelParams(values["wave_peak_frequency_rad_s"], values["wave_damping"], std)
+    return dataclasses.replace(estimator, wave_model=wm)

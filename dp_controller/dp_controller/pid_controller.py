@@ -4,7 +4,8 @@ A thin wrapper of :class:`dp_core.pid.PIDController` with the same topics,
 timing and parameter style as the LQG node (:mod:`dp_controller.controller_node`).
 Tunable at run time (the gains are re-derived): closed-loop bandwidth and
 relative damping per DOF, integral time per DOF, reference-filter natural
-frequency; defaults from ``controller_file`` (``config/controller/pid.yaml``).
+frequency, and the shared estimator's wave model as on the LQG node; defaults from
+``controller_file`` (``config/controller/pid.yaml``).
 
 Run::
 
@@ -19,7 +20,12 @@ from typing import Any
 import numpy as np
 
 from dp_controller.controller_node import ControllerNode
-from dp_controller.node_params import wind_feedforward_from_values, wind_feedforward_specs
+from dp_controller.node_params import (
+    estimator_from_values,
+    wave_model_specs,
+    wind_feedforward_from_values,
+    wind_feedforward_specs,
+)
 from dp_core.pid import PIDController, PIDParams, load_pid
 from dp_runtime.node import run_node
 from dp_runtime.params import ParamSpec
@@ -59,6 +65,7 @@ class PidControllerNode(ControllerNode):
         specs.append(ParamSpec("integral", bool(p.integral), "integral action"))
         specs.append(ParamSpec("anti_windup", bool(p.anti_windup), "conditional integration when saturated"))
         specs += wind_feedforward_specs(p.wind_feedforward)
+        specs += wave_model_specs(p.estimator)
         return specs
 
     def params_from_values(self, v: dict[str, Any]) -> PIDParams:
@@ -69,6 +76,7 @@ class PidControllerNode(ControllerNode):
             self.file_params,
             **arrays,
             wind_feedforward=wind_feedforward_from_values(self.file_params.wind_feedforward, v),
+            estimator=estimator_from_values(self.file_params.estimator, v),
             integral=v["integral"],
             anti_windup=v["anti_windup"],
             dt=v["control_period_s"],

@@ -145,6 +145,14 @@ def test_pid_node_is_a_drop_in(context) -> None:
         res = node.set_parameters([Parameter("bandwidth_sway_rad_s", value=0.05)])[0]
         assert res.successful, res.reason
         assert node.redesigns == 1
+        # the shared estimator's wave model, as on the LQG node
+        wm = node.controller.estimator.params.wave_model
+        assert node.get_parameter("wave_peak_frequency_rad_s").value == wm.peak_frequency
+        res = node.set_parameters([Parameter("wave_peak_frequency_rad_s", value=0.8)])[0]
+        assert res.successful, res.reason
+        assert node.controller.estimator.params.wave_model.peak_frequency == 0.8
+        res = node.set_parameters([Parameter("wave_damping", value=0.0)])[0]
+        assert not res.successful and "wave_damping" in res.reason
     finally:
         node.destroy_node()
 
