@@ -26,6 +26,10 @@ SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_
 NEW = np.array([15.0, -10.0, math.radians(20.0)])
 SWITCH_AT = 300.0
 DURATION = 800.0
+# Calm water: nothing here depends on the loop's timing margins (the storm tests run at
+# rtf 5), so the graph runs as fast as the machine lets it; the plant holds sim time for
+# a late command, so the loop stays in step whatever rtf it achieves.
+RTF = 25.0
 
 
 def test_new_setpoint_moves_the_vessel(tmp_path: Path) -> None:
@@ -37,7 +41,7 @@ def test_new_setpoint_moves_the_vessel(tmp_path: Path) -> None:
             pub.publish(convert.pose_msg(NEW, t))
             state["pub"] = pub  # kept alive: transient-local keeps the latest for late joiners
 
-    run = run_graph(SCENARIO, tmp_path, duration=DURATION, rtf=10.0, progress=None, inject=inject)
+    run = run_graph(SCENARIO, tmp_path, duration=DURATION, rtf=RTF, progress=None, inject=inject)
     assert "pub" in state
     samples = np.array(run.errors)  # (t, horizontal error to the scenario's set point, heading error)
     before = samples[(samples[:, 0] > SWITCH_AT - 20.0) & (samples[:, 0] < SWITCH_AT)]
