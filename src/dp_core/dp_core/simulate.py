@@ -406,7 +406,7 @@ def run_length(scenario: Scenario, duration: float | None = None) -> float:
                 f"duration must be finite and at least 10 time steps ({10 * scenario.dt:g} s), got {T:g} s"
             )
     ctrl = scenario.params.get("controller")
-    every = max(1, round(ctrl.dt / scenario.dt)) if ctrl is not None else 1
+    every = steps_per_period(scenario, ctrl.dt) if ctrl is not None else 1
     need = (round(T / scenario.dt) // every + 1) * _RECORD_BYTES
     have = _physical_memory()
     if have is not None and need > have:

@@ -472,6 +472,7 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
     where = Section({}, str(spec.path), "campaign") if sec is None else sec
     grid = Section({}, str(spec.path), "campaign.grid")
     for n, values in enumerate(spec.combinations()):
+        label = ", ".join(f"{a.key}={v!r}" for a, v in zip(spec.grid, values))
         ov = spec.overrides(values)
         try:
             sc = Scenario.load(spec.scenario_path, spec.scenario_mapping(ov))
@@ -479,7 +480,6 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
             msg = str(exc)
             detail = msg.split(": ", 1)[1] if msg.startswith(str(spec.scenario_path)) else msg
             key = next((a.key for a in spec.grid if a.key in detail), None)
-            label = ", ".join(f"{a.key}={v!r}" for a, v in zip(spec.grid, values))
             if key is None:
                 key = spec.grid[0].key if spec.grid else "scenario"
                 raise (grid if spec.grid else where).error(
@@ -490,7 +490,6 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
             raise where.error("duration", f"must be at least 10 time steps ({10 * sc.dt:g} s)")
         late = None if spec.duration is None else faults_after(sc, spec.duration)
         if late is not None:
-            label = ", ".join(f"{a.key}={v!r}" for a, v in zip(spec.grid, values))
             raise where.error("duration", f"{late}{f' (with {label})' if label else ''}")
         if spec.duration is not None and sc.warmup >= spec.duration:
             raise where.error(
