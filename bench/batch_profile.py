@@ -25,9 +25,7 @@ The issue 12 goal is 2000x real time, 25 us per step.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -36,6 +34,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src" / "dp_core"))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from _results import write_result  # noqa: E402
 
 from dp_core import control_cycle, environment, plant  # noqa: E402
 from dp_core.environment import waves, wind  # noqa: E402
@@ -164,12 +165,8 @@ def main() -> int:
         "target_realtime_factor": 2000.0,
         "target_us_per_step": round(sc.dt / 2000.0 * 1e6, 2),
         "loadavg_1min_after": round(os.getloadavg()[0], 2),
-        "python": platform.python_version(),
-        "machine": platform.machine(),
     }
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(out, indent=2) + "\n")
-    print(json.dumps(out, indent=2))
+    write_result(a.out, out)
     return 0
 
 

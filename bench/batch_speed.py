@@ -13,15 +13,16 @@ cache) by a short run before the timed one.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src" / "dp_core"))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from _results import write_result  # noqa: E402
 
 from dp_core.metrics import evaluate  # noqa: E402
 from dp_core.simulate import Scenario, simulate  # noqa: E402
@@ -56,12 +57,8 @@ def main() -> int:
         "loadavg_1min_after": round(os.getloadavg()[0], 2),
         "horizontal_rms_m": m["horizontal_rms_m"],
         "heading_rms_deg": m["heading_rms_deg"],
-        "python": platform.python_version(),
-        "machine": platform.machine(),
     }
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(out, indent=2) + "\n")
-    print(json.dumps(out, indent=2))
+    write_result(a.out, out)
     return 0
 
 

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import resource
 import shutil
 import statistics
@@ -38,6 +37,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+from _results import write_result  # noqa: E402
+
 SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 
 
@@ -169,12 +172,8 @@ def main() -> int:
         ),
         "cpu_count": os.cpu_count(),
         "loadavg_at_end": [round(x, 2) for x in os.getloadavg()],
-        "python": platform.python_version(),
-        "machine": platform.machine(),
     }
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(out, indent=2) + "\n")
-    print(json.dumps(out, indent=2))
+    write_result(a.out, out)
     return 0
 
 
