@@ -592,6 +592,16 @@ def main(argv: list[str] | None = None) -> int:
 
         if not (math.isfinite(a.rtf) and RTF_RANGE[0] <= a.rtf <= RTF_RANGE[1]):
             raise ConfigError(f"--rtf: must be in [{RTF_RANGE[0]:g}, {RTF_RANGE[1]:g}], got {a.rtf:g}")
+        from rclpy.exceptions import InvalidNamespaceException
+        from rclpy.validate_namespace import validate_namespace
+
+        try:
+            validate_namespace(_namespace(a.namespace))
+        except InvalidNamespaceException as exc:
+            reason = str(exc).splitlines()[0].rstrip(":").removeprefix("Invalid namespace: ")
+            raise ConfigError(f"--namespace: {a.namespace!r} is not a ROS namespace: {reason}") from None
+        if a.foxglove is not None and not 0 <= a.foxglove <= 65535:
+            raise ConfigError(f"--foxglove: a port in 0..65535, got {a.foxglove}")
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

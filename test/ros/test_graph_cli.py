@@ -1,5 +1,5 @@
-"""The graph runner's command line: bad scenario files, durations and rtf are one line and exit 2
-(nothing started); the user's ROS_DOMAIN_ID."""
+"""The graph runner's command line: bad scenario files, durations, rtf, namespaces and ports are
+one line and exit 2 (nothing started); the user's ROS_DOMAIN_ID."""
 
 from __future__ import annotations
 
@@ -37,9 +37,15 @@ def test_bad_scenario_file_one_line_exit_2(tmp_path, capsys, content, reason):
         (["--duration", "inf"], "--duration: duration must be finite"),
         (["--rtf", "0"], "--rtf: must be in [0.01, 1000], got 0"),
         (["--rtf", "nan"], "--rtf: must be in [0.01, 1000], got nan"),
+        (
+            ["--namespace", "1bad"],
+            "--namespace: '1bad' is not a ROS namespace: namespace must not have a token",
+        ),
+        (["--namespace", "a-b"], "--namespace: 'a-b' is not a ROS namespace"),
+        (["--foxglove", "70000"], "--foxglove: a port in 0..65535, got 70000"),
     ],
 )
-def test_bad_duration_or_rtf_one_line_exit_2(tmp_path, capsys, args, expected):
+def test_bad_arguments_one_line_exit_2(tmp_path, capsys, args, expected):
     scenario = REPO / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
     out = tmp_path / "run"
     assert graph.main([str(scenario), "--out", str(out), *args]) == 2
