@@ -630,10 +630,13 @@ def test_lqg_and_pid_paired_with_their_files(tmp_path: Path) -> None:
     assert meta["grid"]["files.controller"]["with"] == "controller_type"
 
 
-def test_shipped_example_spec_is_valid() -> None:
+def test_shipped_example_specs_are_valid() -> None:
     spec = load_spec(ROOT / "config" / "campaigns" / "exp6_wind_directions.yaml")
     assert spec.grid_keys == ("environment.wind.direction_from",)
     assert len(spec.cases()) == 80
+    pair = load_spec(ROOT / "config" / "campaigns" / "exp6_lqg_vs_pid.yaml")
+    assert [Path(f).name for _, f in pair.combinations()] == ["lqg.yaml", "pid.yaml"]
+    assert len(pair.cases()) == 40
 
 
 FAULTS = (
