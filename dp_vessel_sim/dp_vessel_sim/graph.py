@@ -37,12 +37,13 @@ from typing import Any
 
 import numpy as np
 
+from dp_core.cli import checked_duration
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
 from dp_core.gating import freeze_samples_for
 from dp_core.paths import config_path
 from dp_core.sensors import sensor_seed
-from dp_core.simulate import Scenario, faults_after, run_length
+from dp_core.simulate import Scenario
 from dp_runtime.process import NodeGroup, ros_env
 
 __all__ = ["GraphRun", "run_graph"]
@@ -582,12 +583,7 @@ def main(argv: list[str] | None = None) -> int:
             a.scenario = config_path("scenarios/exp6_full_environment_noise.yaml")
         sc = Scenario.load(a.scenario)
         domain = _domain_from_env()
-        try:
-            late = faults_after(sc, run_length(sc, a.duration))
-        except ValueError as exc:
-            raise ConfigError(f"--duration: {exc}") from None
-        if late is not None:
-            raise ConfigError(f"--duration: {late}")
+        checked_duration(sc, a.duration)
         from dp_vessel_sim.vessel_plant import RTF_RANGE  # the plant's parameter range (rclpy)
 
         if not (math.isfinite(a.rtf) and RTF_RANGE[0] <= a.rtf <= RTF_RANGE[1]):

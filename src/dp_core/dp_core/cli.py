@@ -68,6 +68,25 @@ def plot_batch(result: SimResult, path: Path) -> Path:
     return path
 
 
+def checked_duration(scenario: Scenario, duration: float | None) -> float:
+    """The run length of a command's ``--duration`` (None: the scenario's), checked as
+    :func:`dp_core.simulate.run_length` does and against the scenario's faults.
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``--duration`` and why.
+    """
+    try:
+        T = run_length(scenario, duration)
+    except ValueError as exc:
+        raise ConfigError(f"--duration: {exc}") from None
+    late = faults_after(scenario, T)
+    if late is not None:
+        raise ConfigError(f"--duration: {late}")
+    return T
+
+
 def run_batch(
     scenario_path: Path, out_dir: Path, duration: float | None = None, seed: int | None = None
 ) -> dict:
@@ -79,13 +98,7 @@ def run_batch(
     sc = Scenario.load(scenario_path)
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
-    try:
-        T = run_length(sc, duration)
-    except ValueError as exc:
-        raise ConfigError(f"--duration: {exc}") from None
-    late = faults_after(sc, T)
-    if late is not None:
-        raise ConfigError(f"--duration: {late}")
+    T = checked_duration(sc, duration)
     if T <= sc.warmup:
         raise ConfigError(
             f"--duration: {T:g} s leaves nothing after the scenario's {sc.warmup:g} s warm-up "
