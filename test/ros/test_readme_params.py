@@ -73,15 +73,9 @@ def readme_table() -> dict[str, set[str]]:
             drop = [re.compile(w.strip().replace("*", ".*") + "$") for w in without.split(",")]
             kept = {n for n in table[base] if not any(d.match(n) for d in drop)}
             table[node] |= kept | _names(with_)
-            # the row's meaning cell names the parameters it keeps from the base
-            table[node] |= {n for n in _names_in_text(cells[4])}
         else:
             table[node] |= _names(param)
     return table
-
-
-def _names_in_text(text: str) -> set[str]:
-    return {n for tok in re.findall(r"[a-z_]+\{dof\}[a-z_]*", text) for n in _expand(tok)}
 
 
 @pytest.mark.parametrize("node_name", sorted(NODES))
