@@ -29,6 +29,7 @@ import numpy as np
 
 from dp_controller.controller_node import ControllerNode
 from dp_controller.node_params import (
+    DOF,
     estimator_from_values,
     wave_model_specs,
     wind_feedforward_from_values,
@@ -40,7 +41,6 @@ from dp_runtime.params import ParamSpec
 
 __all__ = ["LqgControllerNode", "main"]
 
-DOF = ("surge", "sway", "yaw")
 # (parameter stem, unit suffix per DOF, SI -> parameter unit factor per DOF, range)
 _LIMITS = (
     ("max_error", ("m", "m", "deg"), (1.0, 1.0, 180.0 / math.pi), (1e-3, 1e3)),

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from dp_core.estimator_params import EstimatorParams, WaveModelParams
+from dp_core.estimator_params import DOF, EstimatorParams, WaveModelParams
 from dp_core.feedforward import WindFeedForwardParams
 from dp_core.gating import FREEZE_SAMPLES_NOISY
 from dp_interfaces.frames import FRAME_ANEMOMETER
@@ -22,6 +22,7 @@ from dp_runtime.node import stamp_specs
 from dp_runtime.params import ParamSpec, check_file, installed_config
 
 __all__ = [
+    "DOF",
     "common_specs",
     "estimator_from_values",
     "file_specs",
@@ -30,7 +31,6 @@ __all__ = [
     "wind_feedforward_specs",
 ]
 
-DOF = ("surge", "sway", "yaw")
 # wave model of the estimator: WF motion standard deviation per DOF (unit suffix, SI -> unit)
 _WAVE_STD = (("m", 1.0), ("m", 1.0), ("deg", 180.0 / math.pi))
 

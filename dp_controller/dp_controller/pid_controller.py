@@ -21,6 +21,7 @@ import numpy as np
 
 from dp_controller.controller_node import ControllerNode
 from dp_controller.node_params import (
+    DOF,
     estimator_from_values,
     wave_model_specs,
     wind_feedforward_from_values,
@@ -32,7 +33,6 @@ from dp_runtime.params import ParamSpec
 
 __all__ = ["PidControllerNode", "main"]
 
-DOF = ("surge", "sway", "yaw")
 # (dataclass field, parameter stem, unit suffix, range)
 _FIELDS = (
     ("bandwidth", "bandwidth", "rad_s", (1e-4, 10.0)),
