@@ -27,6 +27,7 @@ import numpy as np
 from dp_core._jit import jit
 
 __all__ = [
+    "TWO_PI",
     "air_velocity_from_enu",
     "air_velocity_to_enu",
     "angle_from_flu",
@@ -51,7 +52,8 @@ __all__ = [
     "yaw_to_quaternion",
 ]
 
-_TWO_PI = 2.0 * math.pi
+#: One turn (rad): the one definition the angle-wrapping modules and kernels share.
+TWO_PI = 2.0 * math.pi
 
 # Linear maps between the two conventions; each is its own inverse.
 # eta (north, east, psi) <-> (x_enu, y_enu, yaw_enu) up to the pi/2 offset of yaw.
@@ -81,10 +83,10 @@ def wrap_angle(a: float | np.ndarray) -> float | np.ndarray:
         The same angle(s) in (-pi, pi]; a float for scalar input.
     """
     if type(a) is float or (isinstance(a, float | int) and not isinstance(a, bool)):
-        r = math.remainder(a, _TWO_PI)
+        r = math.remainder(a, TWO_PI)
         return math.pi if r == -math.pi else r
     arr = np.asarray(a, dtype=float)
-    w = np.pi - np.mod(np.pi - arr, _TWO_PI)
+    w = np.pi - np.mod(np.pi - arr, TWO_PI)
     w = np.where(w <= -np.pi, np.pi, w)
     return float(w) if w.ndim == 0 else w
 
@@ -97,11 +99,11 @@ def wrap_scalar(a: float) -> float:
     (pi, 2 pi) or (-2 pi, -pi) by 2 pi is exact too (Sterbenz), which gives
     ``math.remainder``'s value; a result of -pi becomes pi as there.
     """
-    r = float(np.fmod(a, _TWO_PI))
+    r = float(np.fmod(a, TWO_PI))
     if r > math.pi:
-        r -= _TWO_PI
+        r -= TWO_PI
     elif r < -math.pi:
-        r += _TWO_PI
+        r += TWO_PI
     return math.pi if r == -math.pi else r
 
 

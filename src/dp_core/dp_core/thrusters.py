@@ -52,7 +52,6 @@ __all__ = [
 #: Names of the two units, in the order of every (2,) array in this module.
 THRUSTER_NAMES: tuple[str, str] = ("azimuth_aft", "azimuth_fwd")
 
-_TWO_PI = 2.0 * math.pi
 
 # Relative tolerance for the |l_x1| != |l_x2| check (lever arms equal to within
 # 1 mm on a ~30 m arm count as equal).

@@ -23,6 +23,7 @@ import numpy as np
 
 from dp_core._jit import jit
 from dp_core.environment.spectra import G
+from dp_core.frames import TWO_PI
 
 __all__ = [
     "HullShape",
@@ -30,8 +31,6 @@ __all__ = [
     "ParametricWaveLoads",
     "WaveLoadModel",
 ]
-
-_TWO_PI = 2.0 * math.pi
 
 
 class WaveLoadModel(Protocol):
@@ -286,7 +285,7 @@ class ParametricWaveLoads:
         self.drift_length = self.draft + 0.5 * self.beam
 
         # short-wave drift limit on a 1-deg grid of beta (periodic)
-        self._beta_grid = np.linspace(0.0, _TWO_PI, 361)
+        self._beta_grid = np.linspace(0.0, TWO_PI, 361)
         self._drift_inf = self._short_wave_drift(self._beta_grid)  # (3, 361)
 
     @classmethod
@@ -352,7 +351,7 @@ class ParametricWaveLoads:
     def drift(self, omega: np.ndarray, beta_rel: np.ndarray) -> np.ndarray:
         """Mean drift coefficients ``(3, *S)`` (N/m^2, N*m/m^2)."""
         omega, beta = np.broadcast_arrays(np.asarray(omega, dtype=float), np.asarray(beta_rel, dtype=float))
-        bw = np.mod(beta, _TWO_PI)
+        bw = np.mod(beta, TWO_PI)
         limit = np.stack([np.interp(bw, self._beta_grid, row) for row in self._drift_inf])
         return self.reflection_factor(omega) * limit
 
@@ -395,7 +394,7 @@ class MssWaveLoads:
             or nh < 2
             or np.any(np.diff(heads) <= 0.0)
             or heads[0] < 0.0
-            or heads[-1] >= _TWO_PI
+            or heads[-1] >= TWO_PI
         ):
             raise ValueError("headings must be a 1-D increasing array in [0, 2 pi) (rad)")
         for name, arr in (("force_amp", amp), ("force_phase", phase), ("drift", drift)):
@@ -407,12 +406,12 @@ class MssWaveLoads:
         if heads[-1] <= math.pi + 1e-9:  # half circle: mirror beta -> 2 pi - beta
             sign = np.array([1.0, -1.0, -1.0])[:, None, None]
             inner = (heads > 1e-9) & (heads < math.pi - 1e-9)
-            mirrored = (_TWO_PI - heads[inner])[::-1]
+            mirrored = (TWO_PI - heads[inner])[::-1]
             heads = np.concatenate([heads, mirrored])
             rao = np.concatenate([rao, sign * rao[:, :, inner][:, :, ::-1]], axis=2)
             drift = np.concatenate([drift, sign * drift[:, :, inner][:, :, ::-1]], axis=2)
         # periodic closure in heading, zero at omega = 0
-        heads = np.append(heads, heads[0] + _TWO_PI)
+        heads = np.append(heads, heads[0] + TWO_PI)
         rao = np.concatenate([rao, rao[:, :, :1]], axis=2)
         drift = np.concatenate([drift, drift[:, :, :1]], axis=2)
         self.freqs = np.concatenate([[0.0], freqs])
@@ -425,9 +424,9 @@ class MssWaveLoads:
         f, h = self.freqs, self.headings
         i = np.clip(np.searchsorted(f, omega, side="right") - 1, 0, f.size - 2)
         t = np.clip((omega - f[i]) / (f[i + 1] - f[i]), 0.0, 1.0)
-        bw = np.mod(beta, _TWO_PI)
+        bw = np.mod(beta, TWO_PI)
         # headings may start above 0: shift into [h0, h0 + 2 pi)
-        bw = np.where(bw < h[0], bw + _TWO_PI, bw)
+        bw = np.where(bw < h[0], bw + TWO_PI, bw)
         j = np.clip(np.searchsorted(h, bw, side="right") - 1, 0, h.size - 2)
         u = (bw - h[j]) / (h[j + 1] - h[j])
         return (

@@ -85,6 +85,7 @@ from dp_core.config import Section
 from dp_core.environment.spectra import G, cos2s_spreading, jonswap
 from dp_core.environment.spectral_drift import spectral_mean_drift
 from dp_core.environment.wave_loads import WaveLoadModel, _force_complex
+from dp_core.frames import TWO_PI
 
 __all__ = [
     "WaveParams",
@@ -92,15 +93,13 @@ __all__ = [
     "relative_wave_heading",
 ]
 
-_TWO_PI = 2.0 * math.pi
-
 
 def relative_wave_heading(direction_from: float | np.ndarray, psi: float | np.ndarray) -> float | np.ndarray:
     """MSS wave heading ``beta = direction_from + pi - psi`` wrapped to ``[0, 2 pi)``.
 
     ``0`` following sea, ``pi/2`` beam sea from port, ``pi`` head sea, ``3 pi/2`` from starboard.
     """
-    return np.mod(np.asarray(direction_from, dtype=float) + math.pi - psi, _TWO_PI)
+    return np.mod(np.asarray(direction_from, dtype=float) + math.pi - psi, TWO_PI)
 
 
 # ---------------------------------------------------------------------------
@@ -199,7 +198,7 @@ class WaveParams:
     @property
     def band(self) -> tuple[float, float]:
         """Realised frequency band ``(omega_min, omega_max)`` (rad/s)."""
-        wp = _TWO_PI / self.tp
+        wp = TWO_PI / self.tp
         lo = DEFAULT_BAND[0] * wp if self.omega_min is None else self.omega_min
         hi = DEFAULT_BAND[1] * wp if self.omega_max is None else self.omega_max
         return lo, hi
@@ -272,7 +271,7 @@ class WaveComponents:
         nd = d_bin.size
         omega = edges[:-1, None] + (hi - lo) / nf * rng.uniform(0.0, 1.0, (nf, nd))
         theta = d_edges[:-1][None, :] + np.diff(d_edges)[None, :] * rng.uniform(0.0, 1.0, (nf, nd))
-        phase = rng.uniform(0.0, _TWO_PI, (nf, nd))
+        phase = rng.uniform(0.0, TWO_PI, (nf, nd))
         amp = np.sqrt(2.0 * np.outer(s_bin, d_bin))
         return WaveComponents(
             omega=omega.ravel(),
@@ -333,9 +332,9 @@ class Waves:
         self._kmat = np.ascontiguousarray(np.column_stack([comp.omega, -self._kn, -self._ke]))
         self.phasor_cache = PhasorCache(self._kmat, self._eps)
 
-        n_grid = max(1, round(_TWO_PI / heading_step))
+        n_grid = max(1, round(TWO_PI / heading_step))
         self._n_grid = n_grid
-        self._inv_step = n_grid / _TWO_PI
+        self._inv_step = n_grid / TWO_PI
         self._chi = chi
         # RAO and drift rows per grid heading, filled when the vessel first comes near that
         # heading (a DP run visits a few of the grid's headings; each row is the same
@@ -358,8 +357,8 @@ class Waves:
         todo = np.flatnonzero(~self._filled[lo:hi]) + lo
         if todo.size == 0:
             return
-        psi_grid = todo * (_TWO_PI / self._n_grid)
-        beta = np.mod(self._chi[None, :] - psi_grid[:, None], _TWO_PI)  # (rows, N)
+        psi_grid = todo * (TWO_PI / self._n_grid)
+        beta = np.mod(self._chi[None, :] - psi_grid[:, None], TWO_PI)  # (rows, N)
         om = np.broadcast_to(self._omega, beta.shape)
         params, model = self.params, self.load_model
         if params.include_first_order:
@@ -376,7 +375,7 @@ class Waves:
     def _grid_index(self, psi: float) -> int:
         """Lower grid row of the heading ``psi`` (rad), as the load kernel computes it; the
         rows around it are filled on the way."""
-        g0 = min(int((psi % _TWO_PI) * self._inv_step), self._n_grid - 1)
+        g0 = min(int((psi % TWO_PI) * self._inv_step), self._n_grid - 1)
         if not (self._filled[g0] and self._filled[g0 + 1]):
             self._ensure_rows(g0 - 1, g0 + 3)  # a row either side: rounding at a row's edge
         return g0
@@ -434,7 +433,7 @@ class Waves:
         """Mean second-order load ``sum_c A_c^2 D_c`` (N, N, N*m) at heading ``psi`` (rad);
         with ``full_spectrum_drift`` the spectral integral instead (interpolated between
         grid headings as the rows are)."""
-        p = (psi % _TWO_PI) * self._inv_step
+        p = (psi % TWO_PI) * self._inv_step
         g0 = self._grid_index(psi)
         w = p - g0
         m = self._rows2[g0 : g0 + 2].real @ self._amp
@@ -485,7 +484,7 @@ def phasors(
 @jit
 def grid_weight(psi: float, inv_step: float, n_grid: int) -> tuple[int, float]:
     """Lower heading-grid row of ``psi`` (rad) and the linear weight of the row above."""
-    p = (psi % _TWO_PI) * inv_step
+    p = (psi % TWO_PI) * inv_step
     g0 = min(int(p), n_grid - 1)
     return g0, p - g0
 
