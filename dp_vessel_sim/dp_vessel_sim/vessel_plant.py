@@ -23,8 +23,8 @@ Commands outside the units' physical limits (a non-finite value, a negative thru
 one above the unit's maximum by more than rounding, :data:`dp_interfaces.validate.THRUST_ROUNDING`
 of it, an angle beyond one turn) are rejected whole and counted (``commands_rejected``):
 the previous command stays in force, and its timeout runs on.  Only rounding is clipped
-(``commands_clipped_rounding``).  A command stamped more than ``max_stamp_lead_s`` ahead of
-the plant's sim time or ``max_stamp_age_s`` behind it is dropped too
+(``commands_clipped_rounding``).  A command or disturbance wrench stamped more than
+``max_stamp_lead_s`` ahead of the plant's sim time or ``max_stamp_age_s`` behind it is dropped too
 (``stamps_future``, ``stamps_stale``).
 
 Waiting for the controller: at a high ``rtf`` a second of sim time is a few tens of
@@ -39,7 +39,10 @@ nothing to wait for.  The default, 0.15 s (one and a half control periods), keep
 the loop the batch simulator's; the price is the achieved rtf under load
 (``docs/decisions.md``).  A disturbance wrench received before and now older than
 ``max_disturbance_lag_s`` holds sim time the same way (a starved disturbances node),
-bounded by the same wall timeout; past it the stale wrench is zeroed with a WARN.
+bounded by the same wall timeout; past ``disturbance_timeout_s`` the stale wrench is
+zeroed with a WARN.  A wrench's age is its stamp's (the time of the odometry it was
+computed from), not its arrival's; wrenches go through the same stamp window as
+commands, and one stamped before the wrench already held is dropped.
 
 A second vessel in the same ROS domain (its own namespace) runs with
 ``follow_clock``: its plant publishes no ``/clock`` but steps to the first plant's,
@@ -163,14 +166,14 @@ def _specs() -> list[ParamSpec]:
             "max_disturbance_lag_s",
             0.75,
             "hold sim time, as for a late command, while a wind or wave wrench received before is "
-            "older than this (sim s; 0 = never wait): a disturbances node slowed by the machine's "
-            "load is waited for; the same command_wait_timeout_s bounds each wait",
+            "stamped more than this before sim time (sim s; 0 = never wait): a disturbances node "
+            "slowed by the machine's load is waited for; the same command_wait_timeout_s bounds each wait",
             range=(0.0, 3600.0),
         ),
         ParamSpec(
             "disturbance_timeout_s",
             1.0,
-            "a wind or wave wrench older than this (sim s) is replaced by zero",
+            "a wind or wave wrench stamped more than this before sim time (s) is replaced by zero",
             range=(0.05, 3600.0),
         ),
         ParamSpec(
@@ -202,7 +205,7 @@ def _specs() -> list[ParamSpec]:
             range=(0.0, 1.0e7),
             read_only=True,
         ),
-        *stamp_specs("thruster command"),
+        *stamp_specs("thruster command or disturbance wrench"),
     ]
 
 
@@ -319,13 +322,15 @@ class VesselPlant(Node):
             self.diagnostics,
             stamps=self.stamp_check,
         )
+        self.sub_wrench = {}
         for name in (*DISTURBANCES, WAVES):
-            validated_subscription(
+            self.sub_wrench[name] = validated_subscription(
                 self,
                 getattr(TOPICS, name),
                 validate.validate_wrench,
                 lambda msg, name=name: self._on_wrench(name, msg),
                 self.diagnostics,
+                stamps=self.stamp_check,
             )
         register_update_checks(self, self._specs, self._on_update)
 
@@ -418,8 +423,13 @@ class VesselPlant(Node):
                     "first-order wave load, but the scenario has no waves", f"/dp/disturbance/{name}"
                 )
             return
+        # the wrench's age is its data's: the stamp of the odometry it was computed from
+        stamp = stamp_to_sec(msg.header.stamp)
+        if stamp < self.wrench_time[name]:
+            self.diagnostics.drop("stamped before the wrench held", f"/dp/disturbance/{name}")
+            return
         self.wrench[name] = w
-        self.wrench_time[name] = self.t
+        self.wrench_time[name] = stamp
 
     def _on_update(self, changed: dict[str, Any]) -> None:
         if "rtf" in changed:

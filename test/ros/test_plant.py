@@ -99,6 +99,25 @@ def test_holds_sim_time_for_a_late_disturbance_wrench_then_gives_up(plant):
     assert not plant._wait_for_disturbances()
 
 
+def test_a_wrenchs_age_is_its_stamps_and_bad_stamps_are_dropped(plant):
+    sub = plant.sub_wrench["wind"].callback
+    _run(plant, 5.0)
+    sub(convert.wrench_msg([2e3, 0.0, 0.0], plant.t - 0.6))  # computed 0.6 s ago, arriving now
+    assert plant.wrench["wind"][0] == 2e3
+    assert not plant._wait_for_disturbances()
+    _run(plant, 0.2)
+    assert plant._wait_for_disturbances()  # 0.8 s old by its stamp, though it arrived 0.2 s ago
+    sub(convert.wrench_msg([3e3, 0.0, 0.0], plant.t - 1.0))  # older than the one held: dropped
+    assert plant.wrench["wind"][0] == 2e3
+    assert plant.diagnostics.dropped["/dp/disturbance/wind: stamped before the wrench held"] == 1
+    sub(convert.wrench_msg([4e3, 0.0, 0.0], plant.t + 10.0))  # in the future: dropped, counted
+    sub(convert.wrench_msg([4e3, 0.0, 0.0], plant.t - 3.0))  # beyond max_stamp_age_s: dropped
+    assert plant.wrench["wind"][0] == 2e3
+    assert plant.stamp_check.future == 1 and plant.stamp_check.stale == 1
+    _run(plant, 0.3)  # 1.1 s by its stamp: past disturbance_timeout_s, zeroed with a WARN
+    assert "disturbance wrench stale, replaced by zero: wind 1.0" in plant.diagnostics._message  # at 1.05 s
+
+
 def test_waiting_can_be_switched_off(plant):
     res = plant.set_parameters([Parameter("max_command_lag_s", value=0.0)])[0]
     assert res.successful
