@@ -1,9 +1,10 @@
-"""``dp-campaign SPEC.yaml --out DIR [--workers N] [--scheduler ADDR | --cluster local]``.
+"""``dp-campaign SPEC.yaml --out DIR [--workers N] [--scheduler ADDR | --cluster local]``,
+or ``dp-campaign SPEC.yaml [--out DIR] --dry-run`` to see what it would run.
 
-Exit status: 0 every case ran; 2 bad input (spec, scheduler, results folder: one
-line on stderr, nothing started); ``10 + n`` when ``n`` cases failed (capped at 127),
-their errors in results.csv and report.md; 130 interrupted (resume with the same
-command).
+Exit status: 0 every case ran (or the dry run's plan printed); 2 bad input (spec,
+scheduler, results folder: one line on stderr, nothing started); ``10 + n`` when ``n``
+cases failed (capped at 127), their errors in results.csv and report.md; 130
+interrupted (resume with the same command).
 """
 
 from __future__ import annotations
@@ -33,7 +34,12 @@ def main(argv: list[str] | None = None) -> int:
         description="Run a campaign of batch simulations (seeds x a grid of scenario values).",
     )
     p.add_argument("spec", type=Path, help="campaign spec (YAML)")
-    p.add_argument("--out", type=Path, required=True, help="results folder (resumed if it exists)")
+    p.add_argument("--out", type=Path, default=None, help="results folder (resumed if it exists)")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="check the spec and print the cases, run lengths and the results folder's state; run nothing",
+    )
     p.add_argument(
         "--workers", type=int, default=None, help="local pool / LocalCluster size (default: cores)"
     )
@@ -46,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
         "--connect-timeout", type=float, default=5.0, help="seconds to wait for the scheduler (default 5)"
     )
     a = p.parse_args(argv)
+    if a.out is None and not a.dry_run:
+        p.error("the following arguments are required: --out (or give --dry-run)")
     if a.workers is not None and a.workers < 1:
         p.error(f"--workers must be >= 1, got {a.workers}")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -62,6 +70,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         spec = load_spec(a.spec)
+        if a.dry_run:
+            from dp_core.campaign.plan import describe
+
+            print(describe(spec, a.out))
+            print("nothing run (--dry-run)")
+            return 0
         check_out_dir(spec, a.out)
     except (ConfigError, CampaignError) as exc:
         print(f"error: {exc}", file=sys.stderr)

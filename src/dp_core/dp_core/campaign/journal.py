@@ -14,7 +14,35 @@ import os
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Journal"]
+__all__ = ["Journal", "parse_journal"]
+
+
+def parse_journal(data: bytes) -> tuple[dict[str, dict[str, Any]], int, bool]:
+    """The finished cases in a journal's bytes, read only.
+
+    Returns
+    -------
+    records : dict
+        ``case_id -> record`` of every complete, well-formed line.
+    end : int
+        Length of the complete lines: what follows the last newline is a partial line.
+    dropped : bool
+        A partial last line or a torn line was skipped (its case runs again).
+    """
+    end = data.rfind(b"\n") + 1
+    dropped = end < len(data)
+    records: dict[str, dict[str, Any]] = {}
+    for line in data[:end].splitlines():
+        if not line.strip():
+            continue
+        try:
+            rec = json.loads(line)
+        except ValueError:
+            dropped = True  # a torn line followed by a newline: re-run its case
+            continue
+        if isinstance(rec, dict) and "case_id" in rec:
+            records[rec["case_id"]] = rec
+    return records, end, dropped
 
 
 class Journal:
@@ -38,23 +66,12 @@ class Journal:
         if not self.path.exists():
             return self.records
         data = self.path.read_bytes()
-        end = data.rfind(b"\n") + 1  # everything after the last newline is a partial line
+        self.records, end, self.dropped_partial = parse_journal(data)
         if end < len(data):
-            self.dropped_partial = True
             with open(self.path, "r+b") as fh:
                 fh.truncate(end)
                 fh.flush()
                 os.fsync(fh.fileno())
-        for line in data[:end].splitlines():
-            if not line.strip():
-                continue
-            try:
-                rec = json.loads(line)
-            except ValueError:
-                self.dropped_partial = True  # a torn line followed by a newline: re-run its case
-                continue
-            if isinstance(rec, dict) and "case_id" in rec:
-                self.records[rec["case_id"]] = rec
         return self.records
 
     def append(self, record: dict[str, Any]) -> None:
