@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import re
+import time
 from pathlib import Path
 
 import pytest
 
 from dp_core.campaign.cli import main
+from dp_core.campaign.plan import probe_cost
+from dp_core.simulate import Scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
@@ -33,7 +37,7 @@ def _spec(tmp: Path, seeds: str = "{from: 3, to: 5}", extra: str = "") -> Path:
 
 def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "results"
-    assert main([str(_spec(tmp_path)), "--out", str(out), "--dry-run"]) == 0
+    assert main([str(_spec(tmp_path)), "--out", str(out), "--dry-run", "--workers", "1"]) == 0
     text = capsys.readouterr().out
     assert "9 cases = 3 grid points x 3 seeds" in text
     assert "seeds: 3 (3-5)" in text
@@ -44,6 +48,11 @@ def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path: Path, capsys: pyte
     assert f"results folder {out}: new, all 9 cases to run" in text
     assert text.rstrip().endswith("nothing run (--dry-run)")
     assert not out.exists()
+    m = re.search(
+        r"estimate: ([\d.]+) s on 1 worker \(([\d.]+) s of worker time\) at the speed of a 30 s probe", text
+    )
+    assert m is not None, text  # 9 cases of 30 s: seconds, whatever the machine's state
+    assert 0.0 < float(m.group(1)) == float(m.group(2)) < 60.0
     assert main([str(_spec(tmp_path)), "--dry-run"]) == 0  # --out is optional for a dry run
 
 
@@ -80,3 +89,34 @@ def test_dry_run_refuses_what_the_run_refuses(tmp_path: Path, capsys: pytest.Cap
         main([str(_spec(tmp_path))])  # neither --out nor --dry-run
     assert exc.value.code == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_dry_run_estimate_when_the_probe_fails(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    # the first case's set point 1e308 m away overflows the control law at run time (the
+    # campaign would record it as failed): the plan says so instead of estimating
+    spec = tmp_path / "bad_case.yaml"
+    spec.write_text(
+        "campaign:\n"
+        f"  scenario: {SCENARIO}\n"
+        "  duration: {value: 30, unit: s}\n"
+        "  seeds: [1]\n"
+        "  set:\n"
+        "    evaluation.warmup: {value: 10, unit: s}\n"
+        "  grid:\n"
+        "    setpoint.north: {values: [1.0e+308, 0], unit: m}\n"
+    )
+    assert main([str(spec), "--dry-run", "--workers", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "2 cases = 2 grid points x 1 seeds" in text
+    assert "estimate: none, the probe run of the first case failed (FloatingPointError" in text
+
+
+def test_probe_cost_splits_the_fixed_part_from_the_loop() -> None:
+    sc = Scenario.load(SCENARIO)
+    probe_cost(sc, 1, 1.0)  # imports and compiled kernels loaded: the next call times only the run
+    t0 = time.perf_counter()
+    fixed, per_s = probe_cost(sc, 1, 20.0)  # shorter than the probe: the run's own length
+    whole = time.perf_counter() - t0
+    assert fixed > 0.0 and per_s > 0.0
+    # the two parts make up the probe: 20 s of loop plus the fixed part
+    assert fixed + 20.0 * per_s == pytest.approx(whole, rel=0.05, abs=0.005)

@@ -73,7 +73,9 @@ def main(argv: list[str] | None = None) -> int:
         if a.dry_run:
             from dp_core.campaign.plan import describe
 
-            print(describe(spec, a.out))
+            # the pool's size (a --scheduler cluster's is unknown here: no estimate)
+            size = None if a.scheduler is not None else a.workers or os.cpu_count() or 1
+            print(describe(spec, a.out, workers=size))
             print("nothing run (--dry-run)")
             return 0
         check_out_dir(spec, a.out)

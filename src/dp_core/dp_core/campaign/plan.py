@@ -16,7 +16,7 @@ from dp_core.campaign.journal import parse_journal
 from dp_core.campaign.runner import check_out_dir
 from dp_core.campaign.spec import CampaignSpec, GridAxis
 
-__all__ = ["describe"]
+__all__ = ["PROBE_S", "describe", "probe_cost"]
 
 
 def _value_text(v: Any) -> str:
@@ -37,9 +37,32 @@ def _seed_text(seeds: tuple[int, ...]) -> str:
     return f"{len(s)} ({shown}{', ...' if len(s) > 8 else ''})"
 
 
-def describe(spec: CampaignSpec, out_dir: Path | None = None) -> str:
-    """The campaign's plan as text: cases, axes, run lengths and sim time, and the state of
-    ``out_dir`` (new, or how many of its cases are journalled).
+#: Sim seconds of the probe run behind the dry run's time estimate.
+PROBE_S = 60.0
+
+
+def probe_cost(scenario: Any, seed: int, length: float) -> tuple[float, float]:
+    """``(fixed s, s per sim s)`` of one case here and now: a :data:`PROBE_S` run of
+    ``scenario`` (or ``length`` if shorter) timed whole (build, loop, metrics) and its loop
+    alone (:attr:`dp_core.simulate.SimResult.wall_seconds`)."""
+    import dataclasses
+    import time
+
+    from dp_core.metrics import evaluate
+    from dp_core.simulate import simulate
+
+    probe = min(PROBE_S, length)
+    t0 = time.perf_counter()
+    result = simulate(dataclasses.replace(scenario, seed=seed), duration=probe)
+    evaluate(result, warmup=0.0)
+    total = time.perf_counter() - t0
+    return max(0.0, total - result.wall_seconds), result.wall_seconds / probe
+
+
+def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | None = None) -> str:
+    """The campaign's plan as text: cases, axes, run lengths and sim time, the state of
+    ``out_dir`` (new, or how many of its cases are journalled) and, with ``workers``, an
+    estimate of the wall time from a short probe run (:func:`probe_cost`).
 
     Raises
     ------
@@ -50,9 +73,10 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None) -> str:
 
     cases = spec.cases()
     combos = spec.combinations()
-    lengths = []
+    lengths, first = [], None
     for values in combos:
         sc = Scenario.load(spec.scenario_path, spec.scenario_mapping(spec.overrides(values)))
+        first = sc if first is None else first
         lengths.append(run_length(sc, spec.duration))
     sim_s = sum(lengths) * len(spec.seeds)
     runs = f"{lengths[0]:g} s" if len(set(lengths)) == 1 else f"{min(lengths):g}-{max(lengths):g} s"
@@ -71,6 +95,7 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None) -> str:
             lines.append(f"    {a.key} = {_value_text(a.values[0])}{f' {a.unit}' if a.unit else ''}")
     lines.append(f"  run length: {runs} each, {sim_s:g} s of sim time in all")
     lines.append(f"  metrics: {', '.join(spec.metrics)}")
+    todo = len(cases)
     if out_dir is not None:
         out_dir = Path(out_dir)
         check_out_dir(spec, out_dir)
@@ -80,9 +105,34 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None) -> str:
         else:
             records, _, dropped = parse_journal(journal.read_bytes())
             done = sum(1 for c in cases if c.case_id in records)
+            todo = len(cases) - done
             torn = "; a partial line would be dropped and its case run again" if dropped else ""
             lines.append(
                 f"  results folder {out_dir}: {done} of {len(cases)} cases journalled, "
                 f"{len(cases) - done} to run{torn}"
             )
+    if workers is not None and todo:
+        try:
+            fixed, per_s = probe_cost(first, spec.seeds[0], lengths[0])
+        except Exception as exc:  # a case that fails at run time: the campaign records it
+            why = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            lines.append(f"  estimate: none, the probe run of the first case failed ({why})")
+            return "\n".join(lines)
+        left = todo / len(cases)  # the cases to run, assumed alike in length
+        worker_s = left * (len(cases) * fixed + per_s * sim_s)
+        lines.append(
+            f"  estimate: {_duration_text(worker_s / workers)} on {workers} worker"
+            f"{'s' if workers != 1 else ''} ({_duration_text(worker_s)} of worker time) at the speed of "
+            f"a {min(PROBE_S, lengths[0]):g} s probe run just now; workers sharing the cores run slower"
+        )
     return "\n".join(lines)
+
+
+def _duration_text(seconds: float) -> str:
+    if seconds < 10.0:
+        return f"{seconds:.1f} s"
+    if seconds < 90.0:
+        return f"{seconds:.0f} s"
+    if seconds < 5400.0:
+        return f"{seconds / 60.0:.0f} min"
+    return f"{seconds / 3600.0:.1f} h"
