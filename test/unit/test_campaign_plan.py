@@ -91,6 +91,7 @@ def test_dry_run_refuses_what_the_run_refuses(tmp_path: Path, capsys: pytest.Cap
     assert "--out" in capsys.readouterr().err
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_dry_run_estimate_when_the_probe_fails(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     # the first case's set point 1e308 m away overflows the control law at run time (the
     # campaign would record it as failed): the plan says so instead of estimating
