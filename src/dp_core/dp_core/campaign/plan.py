@@ -109,7 +109,7 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
             torn = "; a partial line would be dropped and its case run again" if dropped else ""
             lines.append(
                 f"  results folder {out_dir}: {done} of {len(cases)} cases journalled, "
-                f"{len(cases) - done} to run{torn}"
+                f"{todo} to run{torn}"
             )
     if workers is not None and todo:
         try:
