@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from campaign_specs import SCENARIO, write_spec
 
 from dp_core.campaign.cli import FAILED_BASE, main
 from dp_core.campaign.journal import Journal
@@ -26,25 +27,8 @@ from dp_core.campaign.spec import load_spec
 from dp_core.cli import batch_main
 
 ROOT = Path(__file__).resolve().parents[2]
-SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
 CORE = ROOT / "src" / "dp_core"
 TIMING = {"wall_s"}
-
-
-def write_spec(tmp: Path, body: str = "", seeds: str = "{from: 1, to: 2}", name: str = "spec.yaml") -> Path:
-    """A small exp6 campaign: 30 s per case, 10 s warm-up."""
-    text = (
-        "campaign:\n"
-        f"  scenario: {SCENARIO}\n"
-        "  duration: {value: 30, unit: s}\n"
-        f"  seeds: {seeds}\n"
-        "  set:\n"
-        "    evaluation.warmup: {value: 10, unit: s}\n"
-        f"{body}"
-    )
-    p = tmp / name
-    p.write_text(text)
-    return p
 
 
 GRID = "  grid:\n    environment.wind.direction_from: {values: [0, 90], unit: deg}\n"

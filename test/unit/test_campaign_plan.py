@@ -8,31 +8,22 @@ import time
 from pathlib import Path
 
 import pytest
+from campaign_specs import SCENARIO, write_spec
 
 from dp_core.campaign.cli import main
 from dp_core.campaign.plan import probe_cost
 from dp_core.simulate import Scenario
 
-ROOT = Path(__file__).resolve().parents[2]
-SCENARIO = ROOT / "config" / "scenarios" / "exp6_full_environment_noise.yaml"
+PLAN_GRID = (
+    "  grid:\n"
+    "    environment.wind.direction_from: {values: [0, 45, 90], unit: deg}\n"
+    "    environment.wind.mean_speed:\n"
+    "      {values: [30, 40, 60], unit: kn, with: environment.wind.direction_from}\n"
+)
 
 
 def _spec(tmp: Path, seeds: str = "{from: 3, to: 5}", extra: str = "") -> Path:
-    p = tmp / "plan.yaml"
-    p.write_text(
-        "campaign:\n"
-        f"  scenario: {SCENARIO}\n"
-        "  duration: {value: 30, unit: s}\n"
-        f"  seeds: {seeds}\n"
-        "  set:\n"
-        "    evaluation.warmup: {value: 10, unit: s}\n"
-        "  grid:\n"
-        "    environment.wind.direction_from: {values: [0, 45, 90], unit: deg}\n"
-        "    environment.wind.mean_speed:\n"
-        "      {values: [30, 40, 60], unit: kn, with: environment.wind.direction_from}\n"
-        f"{extra}"
-    )
-    return p
+    return write_spec(tmp, PLAN_GRID + extra, seeds=seeds, name="plan.yaml")
 
 
 def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
