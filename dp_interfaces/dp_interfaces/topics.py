@@ -104,9 +104,13 @@ class Topic:
         ROS type name, e.g. ``nav_msgs/msg/Odometry``.
     qos : rclpy.qos.QoSProfile
     sender : str
-        Node that publishes it (``user`` or ``all`` for the special cases).
+        Node that publishes it (``user`` or ``all`` for the special cases);
+        ``lqg_controller`` stands for the controller node, LQG or PID.
     receivers : tuple of str
-        Nodes that subscribe.
+        Every node of the graph that subscribes (``all`` for ``/clock``), the
+        bag recorder included where it records the topic by default; the
+        optional Foxglove bridge, which subscribes to every topic, is left out.
+        The graph runner waits for these endpoints before it starts the plant.
     notes : str
     """
 
@@ -224,7 +228,7 @@ TOPICS = TopicTable(
             "sensor_msgs/msg/JointState",
             QOS_STATE,
             "vessel_plant",
-            ("bag_recorder",),
+            ("lqg_controller", "bag_recorder"),
             "actual azimuth angle (position, rad, FLU) and thrust (effort, N) after rate limits",
         ),
         Topic(
@@ -233,7 +237,7 @@ TOPICS = TopicTable(
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
-            ("vessel_plant",),
+            ("vessel_plant", "bag_recorder"),
             "base_link (FLU)",
         ),
         Topic(
@@ -242,7 +246,7 @@ TOPICS = TopicTable(
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
-            ("vessel_plant",),
+            ("vessel_plant", "bag_recorder"),
             "base_link (FLU), first-order wave load (drives the wave-frequency motion)",
         ),
         Topic(
@@ -251,7 +255,7 @@ TOPICS = TopicTable(
             "geometry_msgs/msg/WrenchStamped",
             QOS_COMMAND,
             "disturbances",
-            ("vessel_plant",),
+            ("vessel_plant", "bag_recorder"),
             "base_link (FLU), second-order mean and slowly varying wave drift",
         ),
         Topic(
@@ -270,7 +274,7 @@ TOPICS = TopicTable(
             "geometry_msgs/msg/Vector3Stamped",
             QOS_STATE,
             "disturbances",
-            ("anemometer",),
+            ("anemometer", "bag_recorder"),
             "ground truth: air velocity over ground (m/s), map (ENU)",
         ),
         Topic(
@@ -279,7 +283,7 @@ TOPICS = TopicTable(
             "geometry_msgs/msg/Vector3Stamped",
             QOS_SENSOR,
             "anemometer",
-            ("lqg_controller",),
+            ("lqg_controller", "bag_recorder"),
             "apparent wind: air velocity relative to the vessel (m/s), anemometer_link (FLU)",
         ),
         Topic(
@@ -288,7 +292,7 @@ TOPICS = TopicTable(
             "sensor_msgs/msg/NavSatFix",
             QOS_SENSOR,
             "gps",
-            ("lqg_controller",),
+            ("lqg_controller", "bag_recorder"),
             "geodetic, covariance from the noise model",
         ),
         Topic(
@@ -297,7 +301,7 @@ TOPICS = TopicTable(
             "sensor_msgs/msg/Imu",
             QOS_SENSOR,
             "gyro",
-            ("lqg_controller",),
+            ("lqg_controller", "bag_recorder"),
             "orientation (ENU) + covariance; angular velocity and acceleration unknown (-1)",
         ),
         Topic(
@@ -326,7 +330,7 @@ TOPICS = TopicTable(
             "sensor_msgs/msg/JointState",
             QOS_COMMAND,
             "lqg_controller",
-            ("vessel_plant",),
+            ("vessel_plant", "bag_recorder"),
             "names azimuth_aft, azimuth_fwd; position = angle (rad, FLU), effort = thrust (N)",
         ),
         Topic(
