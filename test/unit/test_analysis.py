@@ -445,6 +445,14 @@ def test_cli_bad_options_exit_2(full_bag, tmp_path, capsys):
     assert code == 2 and "--datum" in err
     code, _, err = _cli(capsys, full_bag, "--out", tmp_path, "--warmup", "1e4")
     assert code == 2 and "warm-up" in err
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    code, _, err = _cli(capsys, full_bag, "--out", blocker / "out")
+    assert (
+        code == 2
+        and err.strip()
+        == f"dp-analyze: error: --out {blocker / 'out'}: cannot create the folder (Not a directory)"
+    )
 
 
 def test_analysis_imports_no_rclpy():

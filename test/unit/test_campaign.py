@@ -231,6 +231,14 @@ def test_bad_seeds_and_missing_scenario(tmp_path: Path, capsys: pytest.CaptureFi
     assert not (tmp_path / "o").exists()
 
 
+def test_unwritable_out_exit_2_nothing_started(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main([str(write_spec(tmp_path)), "--out", str(blocker / "out"), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: --out {blocker / 'out'}: cannot create the folder (Not a directory)"], err
+
+
 def test_unreachable_scheduler_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     spec = write_spec(tmp_path, seeds="[1]")
     port = free_port()  # nothing listens there
@@ -565,6 +573,20 @@ def test_dp_batch_bad_duration_one_line_exit_2(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expected in err[0], err
     assert not out.exists()
+
+
+def test_dp_batch_unwritable_out_one_line_exit_2_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import dp_core.cli
+
+    base = scenario_copy(tmp_path, "exp6_seed6.yaml", 6)
+    monkeypatch.setattr(dp_core.cli, "simulate", lambda *a, **k: pytest.fail("ran before --out was checked"))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert batch_main([str(base), "--duration", "20", "--out", str(blocker / "b")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: --out {blocker / 'b'}: cannot create the folder (Not a directory)"], err
 
 
 SEA_STATES = (

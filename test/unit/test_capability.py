@@ -119,6 +119,15 @@ def test_bad_thruster_file_is_one_line_exit_2(tmp_path, capsys, edit, match):
     assert __import__("re").search(match, err), err
 
 
+def test_unwritable_out_is_one_line_exit_2(tmp_path, capsys):
+    spec = _wind_only_spec(tmp_path, str(REPO / "config" / "thrusters" / "supply_rated.yaml"))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main([str(spec), "--out", str(blocker / "o"), "--no-level3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"--out {blocker / 'o'}: cannot create the folder (Not a directory)", err
+
+
 def test_missing_rating_names_unit(tmp_path, capsys):
     text = (REPO / "config" / "thrusters" / "supply_rated.yaml").read_text()
     start = text.index("    power:\n      value: 1200")

@@ -21,6 +21,7 @@ from dp_analysis.figures import make_figures
 from dp_analysis.metrics import compute_metrics
 from dp_analysis.report import write_report
 from dp_core.config import ConfigError
+from dp_core.paths import output_folder
 from dp_core.sensors import LocalFrame, load_sensors
 from dp_core.thrusters import load_thrusters
 
@@ -150,6 +151,7 @@ def _run(args: argparse.Namespace) -> int:
     max_thrust = _max_thrust(args.thrusters, option_notes)
     frame = _frame(args, option_notes)
     data = load_bag(args.bag, _topic_map(args))
+    out = output_folder(args.out if args.out is not None else _default_out(args.bag))
     for line in data.missing:
         print(f"{PROG}: {line}", file=sys.stderr)
     metrics = compute_metrics(data, args.warmup, max_thrust=max_thrust, frame=frame)
@@ -158,7 +160,6 @@ def _run(args: argparse.Namespace) -> int:
         print(f"{PROG}: WARNING: {line}", file=sys.stderr)
     for line in metrics["notes"]:
         print(f"{PROG}: note: {line}", file=sys.stderr)
-    out = args.out if args.out is not None else _default_out(args.bag)
     figures = make_figures(data, out, warmup_s=args.warmup, max_thrust=max_thrust, frame=frame)
     metrics["figures"] = [p.name for p in figures]
     metrics_path = out / "metrics.json"

@@ -15,7 +15,7 @@ import numpy as np
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
 from dp_core.metrics import evaluate
-from dp_core.paths import config_path
+from dp_core.paths import config_path, output_folder
 from dp_core.simulate import Scenario, SimResult, faults_after, run_length, simulate
 
 #: Default scenario, relative to the configuration folder (dp_core.paths).
@@ -104,9 +104,9 @@ def run_batch(
             f"--duration: {T:g} s leaves nothing after the scenario's {sc.warmup:g} s warm-up "
             "(the metrics are taken after it)"
         )
+    output_folder(out_dir)  # before the run, not after minutes of it
     res = simulate(sc, duration=duration)
     metrics = evaluate(res)
-    out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=True) + "\n")
     plot_batch(res, out_dir / "overview.png")
     return metrics

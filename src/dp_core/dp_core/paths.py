@@ -13,12 +13,13 @@ Nothing else is guessed: if neither is there, :func:`config_dir` says so.
 
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 
 from dp_core.config import ConfigError
 
-__all__ = ["CONFIG_PACKAGE", "config_dir", "config_path"]
+__all__ = ["CONFIG_PACKAGE", "config_dir", "config_path", "output_folder"]
 
 #: The colcon package that installs ``config/``.
 CONFIG_PACKAGE = "dp_config"
@@ -58,3 +59,35 @@ def config_dir() -> Path:
 def config_path(relpath: str | Path) -> Path:
     """``config_dir() / relpath`` (the file need not exist; callers validate it)."""
     return config_dir() / relpath
+
+
+def output_folder(path: str | Path, option: str = "--out", create: bool = True) -> Path:
+    """Create a command's output folder ``path`` (and its parents) and check it is writable.
+
+    Commands call it before their work starts, so that a folder they cannot write fails
+    at once, not after the run.  With ``create=False`` nothing is created: the folder, or
+    the nearest ancestor that exists, is checked to be a writable folder.
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``option``, the folder and why it cannot be written.
+    """
+    folder = Path(path)
+    if create:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError(
+                f"{option} {folder}: cannot create the folder ({exc.strerror or exc})"
+            ) from None
+    existing = folder.absolute()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ConfigError(f"{option} {folder}: cannot create the folder ({os.strerror(errno.ENOTDIR)})")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        if existing == folder.absolute():
+            raise ConfigError(f"{option} {folder}: the folder is not writable")
+        raise ConfigError(f"{option} {folder}: cannot create the folder ({os.strerror(errno.EACCES)})")
+    return folder

@@ -108,8 +108,7 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
             todo = len(cases) - done
             torn = "; a partial line would be dropped and its case run again" if dropped else ""
             lines.append(
-                f"  results folder {out_dir}: {done} of {len(cases)} cases journalled, "
-                f"{todo} to run{torn}"
+                f"  results folder {out_dir}: {done} of {len(cases)} cases journalled, {todo} to run{torn}"
             )
     if workers is not None and todo:
         try:

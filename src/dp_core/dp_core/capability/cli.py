@@ -26,6 +26,7 @@ import numpy as np
 from dp_core.capability.spec import CapabilitySpec, load_spec
 from dp_core.capability.static import Level1Result, level1
 from dp_core.config import ConfigError
+from dp_core.paths import output_folder
 
 __all__ = ["main", "polar_plot", "transient_plot", "write_report"]
 
@@ -196,7 +197,7 @@ def thesis_check(spec: CapabilitySpec) -> dict[str, Any]:
 def run(spec_path: Path, out: Path, level3: bool = True, check: bool = True) -> dict[str, Any]:
     """Run the analysis of ``spec_path`` into ``out`` and return the JSON data."""
     spec = load_spec(spec_path)
-    out.mkdir(parents=True, exist_ok=True)
+    output_folder(out)
     t0 = time.perf_counter()
     l1 = level1(spec)
     t1 = time.perf_counter() - t0
