@@ -41,7 +41,7 @@ from dp_core.cli import checked_duration
 from dp_core.config import ConfigError
 from dp_core.frames import wrap_angle
 from dp_core.gating import freeze_samples_for
-from dp_core.paths import config_path
+from dp_core.paths import config_path, output_folder
 from dp_core.sensors import sensor_seed
 from dp_core.simulate import Scenario
 from dp_runtime.process import NodeGroup, ros_env
@@ -598,10 +598,10 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--namespace: {a.namespace!r} is not a ROS namespace: {reason}") from None
         if a.foxglove is not None and not 0 <= a.foxglove <= 65535:
             raise ConfigError(f"--foxglove: a port in 0..65535, got {a.foxglove}")
+        out = output_folder(a.out or Path("runs") / time.strftime("%Y%m%d-%H%M%S"))
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    out = a.out or Path("runs") / time.strftime("%Y%m%d-%H%M%S")
     T = sc.duration if a.duration is None else a.duration
     if domain is None:
         domain = random.randint(1, 101)

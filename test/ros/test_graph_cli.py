@@ -54,6 +54,16 @@ def test_bad_arguments_one_line_exit_2(tmp_path, capsys, args, expected):
     assert not out.exists()
 
 
+def test_unwritable_out_one_line_exit_2_no_node_started(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(graph, "run_graph", lambda *a, **k: pytest.fail("started before --out was checked"))
+    scenario = REPO / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert graph.main([str(scenario), "--out", str(blocker / "run"), "--duration", "10"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: --out {blocker / 'run'}: cannot create the folder (Not a directory)"], err
+
+
 def test_users_ros_domain_id_is_honoured(monkeypatch, capsys):
     monkeypatch.setenv("ROS_DOMAIN_ID", "42")
     assert graph._domain_from_env() == 42
