@@ -55,6 +55,10 @@ RECORDER_NICENESS = 5
 # (``restart_controller_at``): above a controller's start-up on the loaded 2-core machine.
 RESTART_WAIT_S = 15.0
 NODES_REQUIRED = ("bag_recorder", "gps", "gyro", "anemometer", "disturbances")
+# The rtf the graph holds on the project's 2-core machine (README, bench/graph_rtf.py): the
+# wall-clock budget of a run (a hang guard) is 60 s plus three times its length at the
+# asked rtf or at this one, whichever is slower, since a faster ask is not always achieved.
+RTF_HELD = 10.0
 
 
 @dataclass
@@ -391,7 +395,7 @@ def run_graph(
         )
         if on_start is not None:
             on_start({p.exe: p.pid for p in group.processes})
-        budget = 60.0 + 3.0 * T / rtf
+        budget = 60.0 + 3.0 * T / min(rtf, RTF_HELD)
         next_report = time.monotonic() + progress_period
         while plant.alive:
             spin_for(0.1)
