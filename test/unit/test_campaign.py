@@ -138,6 +138,14 @@ BAD = {
         "campaign.grid.environment.waves.hs: needs a unit",
     ),
     "empty_grid": ("  grid: {}\n", "campaign.grid: empty"),
+    "seed_in_grid": (
+        "  grid:\n    seed: {values: [1, 2]}\n",
+        "campaign.grid.seed: each case's seed comes from campaign.seeds; give the seeds there",
+    ),
+    "duration_in_grid_and_campaign": (
+        "  grid:\n    duration: {values: [40, 50], unit: s}\n",
+        "campaign.grid.duration: campaign.duration replaces the scenario's in every case",
+    ),
     "empty_values": (
         "  grid:\n    environment.waves.hs: {values: [], unit: m}\n",
         "campaign.grid.environment.waves.hs.values: must be a non-empty list",

@@ -436,6 +436,16 @@ def load_spec(path: str | Path, validate: bool = True) -> CampaignSpec:
         both = sorted({a.key for a in axes} & {a.key for a in fixed})
         if both:
             raise fixed_sec.error(both[0], "is also a grid key; give it in one of grid or set")
+    for where, keys in (("grid", [a.key for a in axes]), ("set", [a.key for a in fixed])):
+        # values a case would replace, so that every case of the sweep ran the same
+        if "seed" in keys:
+            raise sec.section(where).error(
+                "seed", "each case's seed comes from campaign.seeds; give the seeds there"
+            )
+        if "duration" in keys and duration is not None:
+            raise sec.section(where).error(
+                "duration", "campaign.duration replaces the scenario's in every case; give one of the two"
+            )
     metrics = DEFAULT_METRICS
     if "metrics" in sec:
         raw = sec.raw("metrics")
