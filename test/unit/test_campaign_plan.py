@@ -76,6 +76,10 @@ def test_dry_run_refuses_what_the_run_refuses(tmp_path: Path, capsys: pytest.Cap
     (other / "campaign.json").write_text(json.dumps({"fingerprint": "not this one"}))
     assert main([str(_spec(tmp_path)), "--out", str(other), "--dry-run"]) == 2
     assert "holds results of another campaign" in capsys.readouterr().err
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main([str(_spec(tmp_path)), "--out", str(blocker / "out"), "--dry-run"]) == 2
+    assert "cannot create the folder (Not a directory)" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
         main([str(_spec(tmp_path))])  # neither --out nor --dry-run
     assert exc.value.code == 2

@@ -1,4 +1,5 @@
-"""Where the project's configuration files are: one search, used by every caller.
+"""Where the project's configuration files are (one search, used by every caller), and
+the commands' output folders (:func:`output_folder`).
 
 The YAML files under the repository's ``config/`` folder are the ``dp_config``
 package; ``colcon build`` installs them once into ``share/dp_config/``.  They are

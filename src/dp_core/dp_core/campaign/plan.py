@@ -15,6 +15,7 @@ from typing import Any
 from dp_core.campaign.journal import parse_journal
 from dp_core.campaign.runner import check_out_dir
 from dp_core.campaign.spec import CampaignSpec, GridAxis
+from dp_core.paths import output_folder
 
 __all__ = ["PROBE_S", "describe", "probe_cost"]
 
@@ -99,6 +100,7 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
     if out_dir is not None:
         out_dir = Path(out_dir)
         check_out_dir(spec, out_dir)
+        output_folder(out_dir, create=False)  # as a start checks it
         journal = out_dir / "journal.jsonl"
         if not journal.exists():
             lines.append(f"  results folder {out_dir}: new, all {len(cases)} cases to run")
