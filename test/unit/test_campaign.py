@@ -677,3 +677,24 @@ def test_bad_fault_in_grid_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{spec}: campaign.grid.faults: " in err[0], err
     assert not (tmp_path / "o").exists()
+
+
+def test_local_pool_starts_no_more_processes_than_cases(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dp_core.campaign import backends
+
+    sizes: list[int] = []
+    real = backends.ProcessPoolExecutor
+
+    def recording(*args, **kwargs):
+        sizes.append(kwargs["max_workers"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(backends, "ProcessPoolExecutor", recording)
+    spec = load_spec(write_spec(tmp_path, seeds="[1]"))
+    got: list[dict] = []
+    backends.LocalPool(8).run(spec, spec.cases(), got.append)
+    assert sizes == [1] and [r["status"] for r in got] == ["ok"]
+    backends.LocalPool(8).run(spec, [], got.append)  # nothing left (a finished campaign resumed)
+    assert sizes == [1] and len(got) == 1

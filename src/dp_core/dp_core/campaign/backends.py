@@ -89,9 +89,12 @@ class LocalPool(Backend):
         self._pool: ProcessPoolExecutor | None = None
 
     def run(self, spec: CampaignSpec, cases: Sequence[Case], on_result: OnResult) -> None:
+        if not cases:
+            return
         method = "fork" if sys.platform.startswith("linux") else "spawn"
         self._pool = ProcessPoolExecutor(
-            max_workers=self.workers,
+            # a forking pool starts all its processes at once: no more than there are cases
+            max_workers=min(self.workers, len(cases)),
             mp_context=multiprocessing.get_context(method),
             initializer=init_worker,
             initargs=(spec,),
