@@ -225,7 +225,12 @@ def write_readme_table(md_table: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Run the thesis experiments and write results/.")
     ap.add_argument("--mode", choices=("batch", "graph"), default="batch")
-    ap.add_argument("--rtf", type=float, default=20.0, help="graph mode real-time factor")
+    ap.add_argument(
+        "--rtf",
+        type=float,
+        default=10.0,
+        help="graph mode real-time factor (default 10, what the graph holds)",
+    )
     a = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
     fig_dir = RESULTS / "figures" / a.mode
