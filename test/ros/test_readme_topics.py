@@ -35,3 +35,20 @@ def test_every_topic_in_readme_with_its_type_and_qos() -> None:
         assert ("transient-local" in qos) == (topic.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL), name
         depth = re.search(r"depth (\d+)", qos)
         assert depth is not None and int(depth.group(1)) == topic.qos.depth, (name, qos, topic.qos.depth)
+
+
+# The table names the controller node lqg_controller; README says controller and recorder.
+README_NAMES = {"lqg_controller": "controller", "bag_recorder": "recorder"}
+
+
+def test_readme_from_to_column_is_the_table() -> None:
+    """README's from -> to column renders the table's sender and receivers (which
+    test_topic_endpoints.py checks against the nodes)."""
+    rows = _rows()
+
+    def show(n: str) -> str:
+        return README_NAMES.get(n, n)
+
+    for name, topic in TOPICS.items():
+        want = f"{show(topic.sender)} -> {', '.join(show(r) for r in topic.receivers)}"
+        assert rows[name][3] == want, f"README {name}: {rows[name][3]!r}, table: {want!r}"

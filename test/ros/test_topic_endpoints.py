@@ -2,8 +2,8 @@
 
 Every node of the graph is built in process (a private context, nothing spun) and its
 ``publishers`` / ``subscriptions`` are compared with ``dp_interfaces.topics.TOPICS``
-(which the graph runner also waits on before it starts the plant) and with README's
-topic table, which renders the same columns.
+(which the graph runner also waits on before it starts the plant); README's from -> to
+column is checked against the same table in ``test_readme_topics.py``.
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ pytestmark = pytest.mark.ros
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIO = str(REPO / "config" / "scenarios" / "exp6_full_environment_noise.yaml")
-# The table names the controller node lqg_controller; README says controller and recorder.
-README_NAMES = {"lqg_controller": "controller", "bag_recorder": "recorder"}
 # Topics every node has from rclpy itself, not from the table.
 RCLPY_OWN = {"/parameter_events", "/rosout"}
 
@@ -98,24 +96,3 @@ def test_every_subscription_is_in_the_tables_receivers(endpoints) -> None:
             assert subs == {_table_name(n) for n in endpoints} - {topic.sender}, (name, sorted(subs))
             continue
         assert subs == set(topic.receivers), f"{name}: subscribed by {sorted(subs)}, table: {topic.receivers}"
-
-
-def _readme_rows() -> dict[str, list[str]]:
-    text = (REPO / "README.md").read_text()
-    table = text.split("## Topics", 1)[1].split("\n\n", 2)[1]
-    rows = {}
-    for line in table.splitlines()[2:]:
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        rows[cells[0]] = cells
-    return rows
-
-
-def test_readme_from_to_column_is_the_table() -> None:
-    rows = _readme_rows()
-
-    def show(n: str) -> str:
-        return README_NAMES.get(n, n)
-
-    for name, topic in TOPICS.items():
-        want = f"{show(topic.sender)} -> {', '.join(show(r) for r in topic.receivers)}"
-        assert rows[name][3] == want, f"README {name}: {rows[name][3]!r}, table: {want!r}"
