@@ -151,10 +151,11 @@ def _run(args: argparse.Namespace) -> int:
     max_thrust = _max_thrust(args.thrusters, option_notes)
     frame = _frame(args, option_notes)
     data = load_bag(args.bag, _topic_map(args))
-    out = output_folder(args.out if args.out is not None else _default_out(args.bag))
     for line in data.missing:
         print(f"{PROG}: {line}", file=sys.stderr)
     metrics = compute_metrics(data, args.warmup, max_thrust=max_thrust, frame=frame)
+    # created once the bag and the options have passed, before anything is written
+    out = output_folder(args.out if args.out is not None else _default_out(args.bag))
     metrics["notes"] = option_notes + metrics["notes"]
     for line in metrics["warnings"]:
         print(f"{PROG}: WARNING: {line}", file=sys.stderr)
