@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 from dp_core.config import ConfigError
-from dp_core.paths import output_folder
 
 __all__ = ["FAILED_BASE", "main"]
 
@@ -80,7 +79,6 @@ def main(argv: list[str] | None = None) -> int:
             print("nothing run (--dry-run)")
             return 0
         check_out_dir(spec, a.out)
-        output_folder(a.out, create=False)  # writable, checked before any worker starts
     except (ConfigError, CampaignError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

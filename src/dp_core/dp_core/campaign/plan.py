@@ -15,7 +15,6 @@ from typing import Any
 from dp_core.campaign.journal import parse_journal
 from dp_core.campaign.runner import check_out_dir
 from dp_core.campaign.spec import CampaignSpec, GridAxis
-from dp_core.paths import output_folder
 
 __all__ = ["PROBE_S", "describe", "probe_cost"]
 
@@ -67,8 +66,9 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
 
     Raises
     ------
-    dp_core.campaign.runner.CampaignError
-        ``out_dir`` holds another campaign's results.
+    dp_core.campaign.runner.CampaignError, dp_core.config.ConfigError
+        ``out_dir`` holds another campaign's results, or cannot be written
+        (:func:`dp_core.campaign.runner.check_out_dir`, as a start checks it).
     """
     from dp_core.simulate import Scenario, run_length
 
@@ -100,7 +100,6 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
     if out_dir is not None:
         out_dir = Path(out_dir)
         check_out_dir(spec, out_dir)
-        output_folder(out_dir, create=False)  # as a start checks it
         journal = out_dir / "journal.jsonl"
         if not journal.exists():
             lines.append(f"  results folder {out_dir}: new, all {len(cases)} cases to run")

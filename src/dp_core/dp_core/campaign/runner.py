@@ -20,6 +20,7 @@ from dp_core.campaign.backends import Backend
 from dp_core.campaign.journal import Journal
 from dp_core.campaign.results import build_table, write_figures, write_report, write_table
 from dp_core.campaign.spec import CampaignSpec
+from dp_core.paths import output_folder
 
 __all__ = ["CampaignError", "CampaignSummary", "Progress", "check_out_dir", "run_campaign"]
 
@@ -92,7 +93,16 @@ class Progress:
 
 
 def check_out_dir(spec: CampaignSpec, out_dir: Path) -> None:
-    """Raise :class:`CampaignError` if ``out_dir`` holds another campaign's results."""
+    """Check ``out_dir`` can take ``spec``'s results, creating nothing.
+
+    Raises
+    ------
+    CampaignError
+        ``out_dir`` holds another campaign's results.
+    dp_core.config.ConfigError
+        ``out_dir`` cannot be written (:func:`dp_core.paths.output_folder`).
+    """
+    output_folder(out_dir, create=False)
     meta = out_dir / "campaign.json"
     if meta.exists():
         try:
