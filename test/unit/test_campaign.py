@@ -642,6 +642,14 @@ def test_lqg_and_pid_paired_with_their_files(tmp_path: Path) -> None:
     assert rows[0]["horizontal_max_m"] != rows[1]["horizontal_max_m"]
     meta = json.loads((out / "campaign.json").read_text())
     assert meta["grid"]["files.controller"]["with"] == "controller_type"
+    # one table per independent axis; the paired file is a column of it, not a second table
+    report = (out / "report.md").read_text()
+    assert "## Against `controller_type`" in report
+    assert "## Against `files.controller`" not in report
+    assert "| controller_type | files.controller (paired) | horizontal_max_m |" in report
+    row = next(line for line in report.splitlines() if line.startswith("| pid |"))
+    assert row.split(" | ")[1].endswith("pid.yaml")
+    assert f"{rows[1]['horizontal_max_m']:.3g} / {rows[1]['horizontal_max_m']:.3g}" in row
 
 
 def test_shipped_example_specs_are_valid() -> None:

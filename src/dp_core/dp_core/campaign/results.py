@@ -183,13 +183,18 @@ def write_report(
         stats = [x.mean(), x.std(), x.min(), np.percentile(x, 50), np.percentile(x, 95), x.max()]
         lines.append(f"| {m} | " + " | ".join(_fmt(float(s)) for s in stats) + " |")
     for a in spec.grid:
+        if a.linked is not None:
+            continue  # its values are columns of its partner's table: one row per pair
+        paired = [b for b in spec.grid if b.linked == a.key]
         lines += ["", f"## Against `{_label(spec, a.key)}` (mean / max over seeds)", ""]
         present = [m for m in spec.metrics if m in cols]
-        lines.append(f"| {a.key} | " + " | ".join(present) + " |")
-        lines.append("|---" * (len(present) + 1) + "|")
-        for v in dict.fromkeys(map(value_label, a.values)):  # a paired axis may repeat one
+        head = [a.key] + [f"{b.key} (paired)" for b in paired] + present
+        lines.append("| " + " | ".join(head) + " |")
+        lines.append("|---" * len(head) + "|")
+        for i, value in enumerate(a.values):
+            v = value_label(value)
             sel = ok & np.array([c == v for c in cols[a.key]], dtype=bool)
-            cells = []
+            cells = [str(value_label(b.values[i])) for b in paired]
             for m in present:
                 y = np.asarray(cols[m], dtype=float)[sel]
                 y = y[np.isfinite(y)]
