@@ -706,3 +706,28 @@ def test_local_pool_starts_no_more_processes_than_cases(
     assert sizes == [1] and [r["status"] for r in got] == ["ok"]
     backends.LocalPool(8).run(spec, [], got.append)  # nothing left (a finished campaign resumed)
     assert sizes == [1] and len(got) == 1
+
+
+def test_local_cluster_starts_no_more_workers_than_cases_left(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dp_core.campaign import backends
+
+    sizes: list[int | None] = []
+
+    class Recording(backends.DaskBackend):
+        def start(self) -> None:  # the size it was given; no cluster started
+            sizes.append(self.workers)
+            raise backends.BackendError("stopped by the test")
+
+    monkeypatch.setattr(backends, "DaskBackend", Recording)
+    spec = write_spec(tmp_path, seeds="[1, 2, 3]")
+    out = tmp_path / "out"
+    assert main([str(spec), "--out", str(out), "--cluster", "local", "--workers", "8"]) == 2
+    assert main([str(spec), "--out", str(out), "--cluster", "local", "--workers", "2"]) == 2
+    # two of three cases journalled: one left
+    assert main([str(spec), "--out", str(out), "--workers", "1"]) == 0
+    journal = out / "journal.jsonl"
+    journal.write_text("".join(journal.read_text().splitlines(keepends=True)[:2]))
+    assert main([str(spec), "--out", str(out), "--cluster", "local", "--workers", "8"]) == 2
+    assert sizes == [3, 2, 1]

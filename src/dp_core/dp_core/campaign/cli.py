@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
     from dp_core.campaign.backends import BackendError, DaskBackend, LocalPool
-    from dp_core.campaign.runner import CampaignError, check_out_dir, run_campaign
+    from dp_core.campaign.runner import CampaignError, cases_left, check_out_dir, run_campaign
     from dp_core.campaign.spec import load_spec
     from dp_core.campaign.worker import blas_thread_count
 
@@ -85,7 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     if a.scheduler is not None:
         backend = DaskBackend(a.scheduler, connect_timeout=a.connect_timeout)
     elif a.cluster == "local":
-        backend = DaskBackend(None, workers=a.workers, connect_timeout=max(a.connect_timeout, 30.0))
+        # a LocalCluster starts all its workers at once: no more than there are cases left
+        size = min(a.workers or os.cpu_count() or 1, max(1, cases_left(spec, a.out)[0]))
+        backend = DaskBackend(None, workers=size, connect_timeout=max(a.connect_timeout, 30.0))
     else:
         backend = LocalPool(a.workers)
     try:

@@ -3,7 +3,7 @@
 A campaign of thousands of runs is worth a look before it starts: how many cases the
 grid and seeds make, what each axis sweeps, how much sim time that is, and, for a
 results folder that exists, how many cases its journal already holds.  Nothing is
-written: the journal is read, never cut (:func:`dp_core.campaign.journal.parse_journal`).
+written: the journal is read, never cut (:func:`dp_core.campaign.runner.cases_left`).
 """
 
 from __future__ import annotations
@@ -12,8 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from dp_core.campaign.journal import parse_journal
-from dp_core.campaign.runner import check_out_dir
+from dp_core.campaign.runner import cases_left, check_out_dir
 from dp_core.campaign.spec import CampaignSpec, GridAxis
 
 __all__ = ["PROBE_S", "describe", "probe_cost"]
@@ -100,13 +99,11 @@ def describe(spec: CampaignSpec, out_dir: Path | None = None, workers: int | Non
     if out_dir is not None:
         out_dir = Path(out_dir)
         check_out_dir(spec, out_dir)
-        journal = out_dir / "journal.jsonl"
-        if not journal.exists():
+        if not (out_dir / "journal.jsonl").exists():
             lines.append(f"  results folder {out_dir}: new, all {len(cases)} cases to run")
         else:
-            records, _, dropped = parse_journal(journal.read_bytes())
-            done = sum(1 for c in cases if c.case_id in records)
-            todo = len(cases) - done
+            todo, dropped = cases_left(spec, out_dir)
+            done = len(cases) - todo
             torn = "; a partial line would be dropped and its case run again" if dropped else ""
             lines.append(
                 f"  results folder {out_dir}: {done} of {len(cases)} cases journalled, {todo} to run{torn}"

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from dp_core.campaign.backends import Backend
-from dp_core.campaign.journal import Journal
+from dp_core.campaign.journal import Journal, parse_journal
 from dp_core.campaign.results import build_table, write_figures, write_report, write_table
 from dp_core.campaign.spec import CampaignSpec
 from dp_core.paths import output_folder
@@ -114,6 +114,17 @@ def check_out_dir(spec: CampaignSpec, out_dir: Path) -> None:
                 f"{out_dir}: holds results of another campaign (or of changed spec/scenario files); "
                 "give another --out or remove it"
             )
+
+
+def cases_left(spec: CampaignSpec, out_dir: Path | None) -> tuple[int, bool]:
+    """Cases of ``spec`` not yet journalled in ``out_dir``, and whether its journal ends in a
+    partial line (dropped, its case run again, when the campaign starts). Reads, never cuts."""
+    cases = spec.cases()
+    journal = None if out_dir is None else Path(out_dir) / "journal.jsonl"
+    if journal is None or not journal.exists():
+        return len(cases), False
+    records, _, dropped = parse_journal(journal.read_bytes())
+    return sum(1 for c in cases if c.case_id not in records), dropped
 
 
 def run_campaign(
