@@ -598,6 +598,35 @@ def test_estimate_starts_at_the_mean_of_the_first_fixes():
     circ = math.atan2(np.mean(np.sin(psis)), np.mean(np.cos(psis)))
     assert abs(math.remainder(eta_hat[2] - circ, 2 * math.pi)) < 1e-9
     np.testing.assert_allclose(ctl.reference[0][:2], eta_hat[:2], atol=1e-9)
+
+
+@pytest.mark.parametrize("late", ["gps", "gyro"])
+def test_the_start_window_opens_when_both_references_report(late):
+    """A reference that comes up late (the GPS 120 s after the gyro, or the other way
+    round) starts the estimate at the readings from its first one on, not at the mean of
+    the other sensor's readings since the beginning (the vessel turned and moved)."""
+    params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    est = LQGController(M, D, params).estimator
+    n = params.estimator.initial_fixes
+    for k in range(1200):  # 120 s at 10 Hz: only the early sensor reports, on a drifting vessel
+        if late == "gps":
+            est.correct(None, -60.0 * DEG * k / 1200)
+        elif k % 10 == 0:
+            est.correct((-0.1 * k, -0.2 * k), None)
+    assert not est.initialised
+    rng = np.random.default_rng(3)
+    xs, psis = [], []
+    for k in range(10 * (n - 1) + 1):  # then both: the vessel at (-120, -240) m, -60 deg
+        fix = None
+        if k % 10 == 0:
+            xs.append((-120.0, -240.0) + 3.0 * rng.standard_normal(2))
+            fix = tuple(xs[-1])
+        psis.append(-60.0 * DEG + 2.0 * DEG * rng.standard_normal())
+        est.correct(fix, psis[-1])
+    assert est.initialised
+    np.testing.assert_allclose([est._n, est._e], np.mean(xs, axis=0), atol=1e-9)
+    circ = math.atan2(np.mean(np.sin(psis)), np.mean(np.cos(psis)))
+    assert abs(math.remainder(est._psi - circ, 2 * math.pi)) < 1e-9
     with pytest.raises(ValueError, match="initial_fixes"):
         dataclasses.replace(params.estimator, initial_fixes=0)
 

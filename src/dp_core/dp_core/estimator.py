@@ -45,9 +45,15 @@ from dp_core.lq_design import dlqe, zoh
 from dp_core.memo import memoize
 
 __all__ = [
+    "START_WINDOW_S",
     "KalmanEstimator",
     "linear_model",
 ]
+
+#: Before the start, readings of one reference older than this (s) when the other's first
+#: arrives are dropped: longer than a GPS period, so the order in which two working
+#: sensors first report does not matter; far shorter than an outage at start-up.
+START_WINDOW_S = 2.0
 
 
 # ---------------------------------------------------------------------------
@@ -245,6 +251,8 @@ class KalmanEstimator:
         self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
         # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
         self._pending = np.zeros(6)
+        self._pending_cycles = 0  # correct() calls before the start
+        self._pending_first = [0, 0]  # call of the first reading kept: GPS, heading
         self.initialised = False
         self._reset_dead_reckoning()
 
@@ -342,6 +350,7 @@ class KalmanEstimator:
         """Forget the estimate; the next fixes re-initialise it."""
         self.initialised = False
         self._pending[:] = 0.0
+        self._pending_cycles = 0
         self._s[:] = 0.0
         self._P = self.P_steady.copy()
         self._reset_dead_reckoning()
@@ -445,13 +454,30 @@ class KalmanEstimator:
         """Apply a GPS fix ``(north, east)`` (m), a heading ``psi`` (rad) and/or a yaw rate (rad/s).
 
         Before the estimator is initialised the fixes are collected until
-        ``params.initial_fixes`` positions and at least one heading have arrived;
-        the estimate then starts at their means (circular for the heading) with zero
-        velocity and bias.  A rate is used only when the noise model has
+        ``params.initial_fixes`` positions and at least one heading have arrived (one
+        call a control cycle); readings of one sensor more than :data:`START_WINDOW_S`
+        older than the other sensor's first are dropped (a GPS that comes up minutes
+        after the gyro must not start the estimate at the mean heading of those
+        minutes); the estimate then starts at the means (circular for the heading)
+        with zero velocity and bias.  A rate is used only when the noise model has
         a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
         """
         if not self.initialised:
             acc = self._pending
+            first = self._pending_first  # cycle of the first reading kept, per sensor
+            k = self._pending_cycles = self._pending_cycles + 1
+            # the window opens when both references report: readings of one sensor more
+            # than START_WINDOW_S older than the other's first are of a vessel that may
+            # have moved or turned since, and are dropped
+            late = START_WINDOW_S / self.dt
+            if xy is not None and acc[2] == 0.0 and acc[5] > 0.0 and k - first[1] > late:
+                acc[3:6] = 0.0
+            if psi is not None and acc[5] == 0.0 and acc[2] > 0.0 and k - first[0] > late:
+                acc[0:3] = 0.0
+            if xy is not None and acc[2] == 0.0:
+                first[0] = k
+            if psi is not None and acc[5] == 0.0:
+                first[1] = k
             if xy is not None:
                 acc[0:3] += (xy[0], xy[1], 1.0)
             if psi is not None:
