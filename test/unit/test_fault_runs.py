@@ -109,3 +109,24 @@ def test_stuck_azimuth_is_detected_in_the_batch_loop():
 
     parts = build(dataclasses.replace(sc, duration=DURATION))
     assert parts["cycle"].allocator.failed is None  # fresh
+
+
+def test_dp_engaged_when_the_gps_comes_up_late_in_the_weather():
+    """The GPS is out for the first 120 s: the gyro works, the vessel drifts and turns
+    in the full exp6 weather, and the estimator starts on the first fixes with the vessel
+    moving at about 2 m/s. It follows the fixes while it settles (the gate is open for
+    its first minute, dp_core.gating) and DP brings the vessel back; gated from the first
+    fix on (or started at the mean heading of the 120 s before it) this seed was lost,
+    400 m off."""
+    import dataclasses
+
+    sc = Scenario.load(FAULTS / "exp6_gps_dropout.yaml")
+    fault = dataclasses.replace(sc.faults[0], start=0.0, duration=120.0)
+    r = simulate(dataclasses.replace(sc, seed=4242, faults=(fault,), duration=600.0))
+    e = r.error_ned
+    later = r.t >= 420.0
+    got = float(np.hypot(e[later, 0], e[later, 1]).max())
+    print(f"\nGPS up at 120 s: max {np.hypot(e[:, 0], e[:, 1]).max():.1f} m, from 420 s on {got:.2f} m")
+    assert got < 10.0
+    est = np.hypot(*(r.eta_hat[:, :2] - (r.eta[:, :2] - r.eta_wave[:, :2])).T)
+    assert est[r.t >= 200.0].max() < 15.0  # the estimate followed the fixes

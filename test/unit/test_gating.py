@@ -30,6 +30,17 @@ def test_gate_rejects_outliers_and_accepts_a_persistent_offset_after_its_time():
     assert g.accept("heading", 1.0, 14.0) and g.heading_rejected == 0
 
 
+def test_everything_is_fused_while_the_filter_settles_after_its_start():
+    g = ReferenceGate(GateParams(settle_time=60.0))
+    assert not g.accept("gps", 1e4, 1.0)  # not started: gated
+    g.started(100.0)
+    assert g.accept("gps", 1e4, 100.0) and g.accept("heading", 1e4, 159.9)
+    assert g.gps_rejected == 1 and g.heading_rejected == 0 and g.offsets_accepted == 0
+    assert not g.accept("gps", 1e4, 160.0)  # settled: gated again
+    assert not g.accept("gps", 1e4, 219.9)  # and the persistent-offset clock starts afresh
+    assert g.accept("gps", 1e4, 220.0) and g.offsets_accepted == 1
+
+
 def test_freeze_after_identical_readings():
     g = ReferenceGate(GateParams(freeze_samples=3))
     assert not g.frozen("gps", (1.0, 2.0))
@@ -50,7 +61,15 @@ def test_step_budget_is_per_cycle():
 
 @pytest.mark.parametrize(
     "kw",
-    [{"gps_threshold": 0.0}, {"accept_after": -1.0}, {"freeze_samples": 1}, {"max_heading_step": math.nan}],
+    [
+        {"gps_threshold": 0.0},
+        {"accept_after": -1.0},
+        {"freeze_samples": 1},
+        {"max_heading_step": math.nan},
+        {"settle_time": -1.0},
+        {"settle_time": math.inf},
+        {"settle_time": math.nan},
+    ],
 )
 def test_bad_gate_params(kw):
     with pytest.raises(ValueError):
@@ -72,7 +91,7 @@ def _estimator(gate):
 def test_estimator_gates_a_50_m_jump_and_a_180_deg_spike(gated):
     est = _estimator(ReferenceGate() if gated else None)
     rng = np.random.default_rng(2)
-    for k in range(50):  # settle on good (noisy: not frozen) fixes
+    for k in range(650):  # 65 s, past the settle time, on good (noisy: not frozen) fixes
         est.predict(np.zeros(3))
         est.correct((0.0, 0.0) if k % 10 == 0 else None, 1e-3 * rng.standard_normal())
     est.predict(np.zeros(3))

@@ -489,6 +489,8 @@ class KalmanEstimator:
                 self._s[:] = 0.0
                 self._P = self.P_steady.copy()
                 self.initialised = True
+                if self.gate is not None:
+                    self.gate.started(self.time)
             return
         if xy is None and psi is None and rate is None:
             return

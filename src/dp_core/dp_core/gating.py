@@ -18,6 +18,13 @@ The Kalman estimator (:class:`dp_core.estimator.KalmanEstimator`) asks its
   under the threshold, and the estimate walks to it at the bounded step below.
   A fault shorter than ``accept_after`` is therefore bridged by dead reckoning and
   never reaches the estimate; a longer one is accepted.
+* **Settling after the start.**  A filter that has just started (on the means of its
+  first fixes, velocity and bias zero) has no prediction to test readings against: for
+  a vessel already drifting in the weather when DP is engaged (a GPS that comes up
+  minutes after the gyro), its innovations grow with the drift it does not yet know,
+  and a gate would reject every fix and leave it dead-reckoning on a wrong bias.  For
+  ``settle_time`` seconds of filter time after the start (default 60 s) every reading
+  is fused (bounded steps still apply); a spoofed reading in that minute is fused too.
 * **Freeze.**  A real receiver's fixes carry noise, so ``freeze_samples``
   consecutive readings identical to the bit mean a frozen output: they are rejected
   (counted) until the reading changes.  Off by default (0): a sensor without noise
@@ -74,6 +81,9 @@ class GateParams:
         Largest accepted normalised innovation squared (> 0; inf = no gating).
     accept_after : float
         Seconds of continuous rejection after which an offset is accepted (> 0).
+    settle_time : float
+        Seconds after the estimator's start during which every reading is fused
+        (>= 0; 0 = gate from the first reading).
     freeze_samples : int
         Identical consecutive readings that mean a frozen sensor (>= 2; 0 = off).
     max_position_step : float
@@ -85,6 +95,7 @@ class GateParams:
     gps_threshold: float = 25.0
     heading_threshold: float = 25.0
     accept_after: float = 60.0
+    settle_time: float = 60.0
     freeze_samples: int = 0
     max_position_step: float = 2.0
     max_heading_step: float = math.radians(2.0)
@@ -96,6 +107,10 @@ class GateParams:
             if not v > 0.0:  # also NaN
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
             object.__setattr__(self, name, v)
+        v = float(self.settle_time)
+        if not v >= 0.0 or math.isinf(v):  # also NaN
+            raise ValueError(f"settle_time must be finite and >= 0, got {self.settle_time!r}")
+        object.__setattr__(self, "settle_time", v)
         n = self.freeze_samples
         if isinstance(n, bool) or not isinstance(n, int) or (n != 0 and n < 2):
             raise ValueError(f"freeze_samples must be 0 or an integer >= 2, got {n!r}")
@@ -128,6 +143,7 @@ class ReferenceGate:
         self._heading = _Channel(self.params.heading_threshold)
         self.offsets_accepted = 0
         self.steps_limited = 0
+        self._settled_at = -math.inf  # filter time from which readings are gated
         self.new_cycle()
 
     # -- counters --------------------------------------------------------------
@@ -177,10 +193,17 @@ class ReferenceGate:
             return True
         return False
 
+    def started(self, t: float) -> None:
+        """The estimator started at filter time ``t`` (s): fuse everything for ``settle_time``."""
+        self._settled_at = float(t) + self.params.settle_time
+        for ch in (self._gps, self._heading):
+            ch.reject_since = None
+            ch.open = False
+
     def accept(self, sensor: str, d2: float, t: float) -> bool:
         """Whether to fuse a reading with normalised innovation ``d2`` at filter time ``t`` (s)."""
         ch = self._channel(sensor)
-        if d2 <= ch.threshold:
+        if d2 <= ch.threshold or t < self._settled_at:
             ch.reject_since = None
             ch.open = False
             return True
