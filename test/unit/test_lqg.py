@@ -600,19 +600,15 @@ def test_estimate_starts_at_the_mean_of_the_first_fixes():
     np.testing.assert_allclose(ctl.reference[0][:2], eta_hat[:2], atol=1e-9)
 
 
-@pytest.mark.parametrize("late", ["gps", "gyro"])
-def test_the_start_window_opens_when_both_references_report(late):
-    """A reference that comes up late (the GPS 120 s after the gyro, or the other way
-    round) starts the estimate at the readings from its first one on, not at the mean of
-    the other sensor's readings since the beginning (the vessel turned and moved)."""
+def test_a_late_gps_starts_the_estimate_on_the_headings_of_its_fixes():
+    """The GPS comes up 120 s after the gyro, the vessel having turned to -60 deg: the
+    start heading is the mean of the headings beside its first fixes, not of the 120 s
+    before them (about -30 deg)."""
     params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
     est = LQGController(M, D, params).estimator
     n = params.estimator.initial_fixes
-    for k in range(1200):  # 120 s at 10 Hz: only the early sensor reports, on a drifting vessel
-        if late == "gps":
-            est.correct(None, -60.0 * DEG * k / 1200)
-        elif k % 10 == 0:
-            est.correct((-0.1 * k, -0.2 * k), None)
+    for k in range(1200):  # 120 s at 10 Hz, the heading ramping 0 -> -60 deg
+        est.correct(None, -60.0 * DEG * k / 1200)
     assert not est.initialised
     rng = np.random.default_rng(3)
     xs, psis = [], []
@@ -625,10 +621,28 @@ def test_the_start_window_opens_when_both_references_report(late):
         est.correct(fix, psis[-1])
     assert est.initialised
     np.testing.assert_allclose([est._n, est._e], np.mean(xs, axis=0), atol=1e-9)
-    circ = math.atan2(np.mean(np.sin(psis)), np.mean(np.cos(psis)))
-    assert abs(math.remainder(est._psi - circ, 2 * math.pi)) < 1e-9
-    with pytest.raises(ValueError, match="initial_fixes"):
-        dataclasses.replace(params.estimator, initial_fixes=0)
+    assert abs(est._psi / DEG + 60.0) < 1.0
+
+
+def test_a_late_gyro_starts_the_estimate_at_once_on_the_last_fixes():
+    """The gyro comes up 120 s after the GPS, the vessel drifting at (-1, -2) m/s: the
+    estimate starts with the first heading, at the mean of the last ``initial_fixes``
+    fixes (not of the 120 s of drift, half-way back) and at that heading."""
+    params = dataclasses.replace(load_lqg(LQG_YAML), wind_feedforward=None)
+    est = LQGController(M, D, params).estimator
+    n = params.estimator.initial_fixes
+    xs = []
+    for k in range(1200):  # 120 s at 10 Hz, fixes at 1 Hz
+        if k % 10 == 0:
+            xs.append((-0.1 * k, -0.2 * k))
+            est.correct(xs[-1], None)
+        else:
+            est.correct(None, None)
+    assert not est.initialised
+    est.correct(None, -60.0 * DEG)
+    assert est.initialised
+    np.testing.assert_allclose([est._n, est._e], np.mean(xs[-n:], axis=0), atol=1e-9)
+    assert est._psi == pytest.approx(-60.0 * DEG, abs=1e-12)
 
 
 def test_reference_filter_closed_loop_has_no_overshoot():

@@ -33,6 +33,7 @@ nu = 0 for every heading.
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any
 
 import numpy as np
@@ -50,10 +51,52 @@ __all__ = [
     "linear_model",
 ]
 
-#: Before the start, readings of one reference older than this (s) when the other's first
-#: arrives are dropped: longer than a GPS period, so the order in which two working
+#: Before the start, headings older than this (s) before the oldest GPS fix the estimate
+#: starts from are dropped: longer than a GPS period, so the order in which two working
 #: sensors first report does not matter; far shorter than an outage at start-up.
 START_WINDOW_S = 2.0
+
+
+class _StartWindow:
+    """The readings an estimate starts from (:meth:`KalmanEstimator.correct`): the last
+    ``n`` GPS fixes and the headings from :data:`START_WINDOW_S` before the oldest of
+    them on (with no fix yet, those of the last START_WINDOW_S), one :meth:`add` a cycle."""
+
+    def __init__(self, dt: float) -> None:
+        self.late = START_WINDOW_S / dt  # in cycles
+        self.clear()
+
+    def clear(self) -> None:
+        self.k = 0  # cycles so far
+        self.fixes: deque[tuple[float, float, int]] = deque()
+        self.headings: deque[tuple[float, float, int]] = deque()
+
+    def add(self, xy: tuple[float, float] | None, psi: float | None, n: int) -> None:
+        self.k += 1
+        if xy is not None:
+            self.fixes.append((xy[0], xy[1], self.k))
+            while len(self.fixes) > n:
+                self.fixes.popleft()
+        if psi is not None:
+            self.headings.append((math.cos(psi), math.sin(psi), self.k))
+        oldest = self.fixes[0][2] if self.fixes else self.k
+        while self.headings and self.headings[0][2] < oldest - self.late:
+            self.headings.popleft()
+
+    def ready(self, n: int) -> bool:
+        return len(self.fixes) >= n and len(self.headings) > 0
+
+    def means(self) -> tuple[float, float, float]:
+        """Mean north, east (m) of the fixes, circular mean heading (rad) of the headings."""
+        sn = se = sc = ss = 0.0
+        for n_, e_, _ in self.fixes:  # summed in arrival order, as fixes come
+            sn += n_
+            se += e_
+        for c, s_, _ in self.headings:
+            sc += c
+            ss += s_
+        m = float(len(self.fixes))
+        return float(sn / m), float(se / m), math.atan2(ss, sc)
 
 
 # ---------------------------------------------------------------------------
@@ -250,9 +293,7 @@ class KalmanEstimator:
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
         self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
         # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
-        self._pending = np.zeros(6)
-        self._pending_cycles = 0  # correct() calls before the start
-        self._pending_first = [0, 0]  # call of the first reading kept: GPS, heading
+        self._window = _StartWindow(dt)  # the readings before the start
         self.initialised = False
         self._reset_dead_reckoning()
 
@@ -349,8 +390,7 @@ class KalmanEstimator:
     def reset(self) -> None:
         """Forget the estimate; the next fixes re-initialise it."""
         self.initialised = False
-        self._pending[:] = 0.0
-        self._pending_cycles = 0
+        self._window.clear()
         self._s[:] = 0.0
         self._P = self.P_steady.copy()
         self._reset_dead_reckoning()
@@ -453,38 +493,21 @@ class KalmanEstimator:
     def correct(self, xy: tuple[float, float] | None, psi: float | None, rate: float | None = None) -> None:
         """Apply a GPS fix ``(north, east)`` (m), a heading ``psi`` (rad) and/or a yaw rate (rad/s).
 
-        Before the estimator is initialised the fixes are collected until
-        ``params.initial_fixes`` positions and at least one heading have arrived (one
-        call a control cycle); readings of one sensor more than :data:`START_WINDOW_S`
-        older than the other sensor's first are dropped (a GPS that comes up minutes
-        after the gyro must not start the estimate at the mean heading of those
-        minutes); the estimate then starts at the means (circular for the heading)
-        with zero velocity and bias.  A rate is used only when the noise model has
+        Before the estimator is initialised it starts as soon as it holds
+        ``params.initial_fixes`` GPS fixes and a heading, at the mean of the last
+        ``initial_fixes`` fixes and the circular mean of the headings from
+        :data:`START_WINDOW_S` before the oldest of them on (one call a control cycle;
+        :class:`_StartWindow`), with zero velocity and bias: a reference that comes up
+        minutes after the other starts the estimate on readings of the vessel as it is
+        then, not on the mean of minutes of drifting or turning.  A rate is used only when the noise model has
         a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
         """
         if not self.initialised:
-            acc = self._pending
-            first = self._pending_first  # cycle of the first reading kept, per sensor
-            k = self._pending_cycles = self._pending_cycles + 1
-            # the window opens when both references report: readings of one sensor more
-            # than START_WINDOW_S older than the other's first are of a vessel that may
-            # have moved or turned since, and are dropped
-            late = START_WINDOW_S / self.dt
-            if xy is not None and acc[2] == 0.0 and acc[5] > 0.0 and k - first[1] > late:
-                acc[3:6] = 0.0
-            if psi is not None and acc[5] == 0.0 and acc[2] > 0.0 and k - first[0] > late:
-                acc[0:3] = 0.0
-            if xy is not None and acc[2] == 0.0:
-                first[0] = k
-            if psi is not None and acc[5] == 0.0:
-                first[1] = k
-            if xy is not None:
-                acc[0:3] += (xy[0], xy[1], 1.0)
-            if psi is not None:
-                acc[3:6] += (math.cos(psi), math.sin(psi), 1.0)
-            if acc[2] >= self.initial_fixes and acc[5] > 0.0:
-                self._n, self._e = float(acc[0] / acc[2]), float(acc[1] / acc[2])
-                self._psi = _wrap(math.atan2(acc[4], acc[3]))
+            win = self._window
+            win.add(xy, psi, self.initial_fixes)
+            if win.ready(self.initial_fixes):
+                self._n, self._e, psi0 = win.means()
+                self._psi = _wrap(psi0)
                 self._frame = self._psi
                 self._s[:] = 0.0
                 self._P = self.P_steady.copy()
