@@ -14,7 +14,8 @@ fault, recovery time, largest estimate step, and pass/fail against the goals of 
 issue.
 
 Sweep (with the faults, unless ``--no-sweep``): the fault cases moved to other starts
-on held-out seeds (``SWEEP_*``), the count meeting each goal and the worst run.
+on held-out seeds (``SWEEP_*``), the count meeting each goal and the worst run; and DP
+engaged on a drifting vessel, the GPS or the gyro out from the start (``STARTUP_*``).
 
 Graph (``--graph``): the issue's fault cases again in the node graph, one OS process per
 node (``dp_vessel_sim.graph.run_graph``, ``--graph-rtf``), from the same files, beside a
@@ -333,6 +334,64 @@ def run_sweep(workers: int) -> dict:
     return out
 
 
+# -- a reference missing at start-up --------------------------------------------------
+# DP engaged on a vessel already drifting in the weather: the GPS (or the gyro) is out
+# for the first STARTUP_OUTAGES s of exp6 while the environment ramps up, the estimator
+# starts when it comes; seeds STARTUP_SEEDS (the start-up handling was chosen on seeds
+# 2001-2008, 4242, 7 and 11). Goal, set before the first sweep: back within BOUND_M /
+# BOUND_DEG from STARTUP_SETTLE s after the reference returns to the end of the run.
+STARTUP_OUTAGES = {"gps_dropout": 120.0, "gyro_dropout": 60.0}
+STARTUP_SEEDS = tuple(range(6001, 6017))
+STARTUP_RUN = 600.0
+STARTUP_SETTLE = 300.0
+
+
+def _startup_job(job: tuple[str, int]) -> dict:
+    import dataclasses
+
+    case, seed = job
+    sc = Scenario.load(FAULT_DIR / f"exp6_{case}.yaml")
+    outage = STARTUP_OUTAGES[case]
+    f = dataclasses.replace(sc.faults[0], start=0.0, duration=outage)
+    r = simulate(dataclasses.replace(sc, seed=seed, faults=(f,), duration=STARTUP_RUN))
+    e = r.error_ned
+    h, d = np.hypot(e[:, 0], e[:, 1]), np.degrees(np.abs(e[:, 2]))
+    late = r.t >= outage + STARTUP_SETTLE
+    return {
+        "case": case,
+        "seed": seed,
+        "max_horizontal_m": float(h.max()),
+        "settled_horizontal_m": float(h[late].max()),
+        "settled_heading_deg": float(d[late].max()),
+    }
+
+
+def run_startup(workers: int) -> dict:
+    """Each STARTUP_OUTAGES reference out from the start, on STARTUP_SEEDS: per case the runs
+    back within the storm bounds after STARTUP_SETTLE s, the losses, and every miss."""
+    jobs = [(c, s) for c in STARTUP_OUTAGES for s in STARTUP_SEEDS]
+    with Pool(workers) as pool:
+        runs = pool.map(_startup_job, jobs)
+    out = {}
+    for case, outage in STARTUP_OUTAGES.items():
+        rs = [r for r in runs if r["case"] == case]
+        for r in rs:
+            r["recovered"] = r["settled_horizontal_m"] <= BOUND_M and r["settled_heading_deg"] <= BOUND_DEG
+        out[case] = {
+            "runs": len(rs),
+            "seeds": list(STARTUP_SEEDS),
+            "outage_s": outage,
+            "run_s": STARTUP_RUN,
+            "settle_s": STARTUP_SETTLE,
+            "bounds": [BOUND_M, BOUND_DEG],
+            "recovered": sum(r["recovered"] for r in rs),
+            "losses": sum(r["settled_horizontal_m"] > LOSS_M for r in rs),
+            "max_horizontal_m": max(r["max_horizontal_m"] for r in rs),
+            "runs_detail": [{k: r[k] for k in r if k != "case"} for r in rs],
+        }
+    return out
+
+
 # -- faults in the node graph ----------------------------------------------------------
 # The issue's list: each fault file, and the controller kill + restart.
 GRAPH_CASES = (
@@ -470,6 +529,7 @@ def main(argv: list[str] | None = None) -> int:
         batch_rows = run_faults(a.workers)
         if not a.no_sweep:
             data["sweep"] = run_sweep(a.workers)
+            data["startup"] = run_startup(a.workers)
     if a.graph or a.graph_only:
         cases = None if a.graph_cases is None else tuple(a.graph_cases)
         new = run_graph_faults(a.graph_rtf, a.runs / "graph", cases)

@@ -146,4 +146,32 @@ def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float) -> N
                 )
                 lines.append(f"- {case} misses: {misses}")
         lines.append("")
+    startup = data.get("startup", {})
+    if startup:
+        first = next(iter(startup.values()))
+        seeds = first["seeds"]
+        lines += [
+            "## A reference missing at start-up (batch)",
+            "",
+            "DP engaged on a vessel already drifting in the weather: exp6 with the GPS or the gyro "
+            "out from 0 s while the environment ramps up (nothing commands the thrusters until both "
+            f"report), seeds {seeds[0]}-{seeds[-1]}, {first['run_s']:g} s runs. Recovered: within "
+            f"{first['bounds'][0]:g} m and {first['bounds'][1]:g} deg from {first['settle_s']:g} s "
+            "after the reference returns to the end; "
+            "loss: more than 50 m off in that window. No goal in the issue.",
+            "",
+            "| reference out | runs | recovered | losses | max horiz. over the run (m) "
+            "| misses (seed: m / deg) |",
+            "|---|---|---|---|---|---|",
+        ]
+        for case, c in startup.items():
+            miss = [r for r in c["runs_detail"] if not r["recovered"]]
+            mtxt = "; ".join(
+                f"{r['seed']}: {r['settled_horizontal_m']:.1f} / {r['settled_heading_deg']:.1f}" for r in miss
+            )
+            lines.append(
+                f"| {case.split('_')[0].upper()} 0-{c['outage_s']:g} s | {c['runs']} | {c['recovered']} "
+                f"| {c['losses']} | {_f(c['max_horizontal_m'])} | {mtxt or '-'} |"
+            )
+        lines.append("")
     out_md.write_text("\n".join(lines) + "\n")
