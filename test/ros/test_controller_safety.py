@@ -260,11 +260,14 @@ def test_gps_outage_warns_then_errors_with_its_age_and_recovers(node) -> None:
 
 
 def test_gate_counters_count_a_rejected_fix(node) -> None:
+    from dp_core.gating import GateParams
+
     feed = Feed(node)
-    for t in _instants(0.0, 5.0):
+    t1 = round(GateParams().settle_time + 5.0)  # past the filter's first minute, fused whatever comes
+    for t in _instants(0.0, t1):
         feed.step(t)
-    node.subs["gps"].callback(convert.navsatfix_msg(*node.frame.to_geodetic(500.0, 0.0, 0.0), 3.0, 3.0, 5.0))
-    feed.step(5.0, gps=False)
+    node.subs["gps"].callback(convert.navsatfix_msg(*node.frame.to_geodetic(500.0, 0.0, 0.0), 3.0, 3.0, t1))
+    feed.step(t1, gps=False)
     assert _values(node.diagnostics.status())["gps_rejected"] == "1"
 
 
