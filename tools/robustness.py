@@ -424,11 +424,28 @@ def _estimate_steps(bag: Path) -> tuple[np.ndarray, np.ndarray]:
     return t_arr, np.r_[0.0, np.hypot(*np.diff(xy_arr, axis=0).T)]
 
 
+def _replace_run(out: Path) -> None:
+    """Remove this tool's previous graph run in ``out`` (its ``bag`` and ``logs``; the
+    recorder never overwrites a bag), so that a re-run replaces it; anything else there
+    is left and refused."""
+    import shutil
+
+    if not out.exists():
+        return
+    other = sorted(p.name for p in out.iterdir() if p.name not in ("bag", "logs"))
+    if other:
+        raise RuntimeError(f"{out}: not a graph run of this tool (holds {', '.join(other)}); remove it")
+    for name in ("bag", "logs"):
+        if (out / name).exists():
+            shutil.rmtree(out / name)
+
+
 def _graph_series(path: Path, out: Path, rtf: float, duration: float | None = None, restart_at=None) -> dict:
     """One graph run as the series :func:`fault_row` takes (ground truth at the odometry rate)."""
     from dp_vessel_sim.graph import run_graph
 
     sc = Scenario.load(path)
+    _replace_run(out)
     run = run_graph(path, out, duration=duration, rtf=rtf, progress=None, restart_controller_at=restart_at)
     bad = {exe: code for exe, code in run.exit_codes.items() if code != 0}
     if bad:
