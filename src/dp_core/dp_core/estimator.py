@@ -89,7 +89,7 @@ class _StartWindow:
     def means(self) -> tuple[float, float, float]:
         """Mean north, east (m) of the fixes, circular mean heading (rad) of the headings."""
         sn = se = sc = ss = 0.0
-        for n_, e_, _ in self.fixes:  # summed in arrival order, as fixes come
+        for n_, e_, _ in self.fixes:  # in arrival order
             sn += n_
             se += e_
         for c, s_, _ in self.headings:
@@ -292,7 +292,6 @@ class KalmanEstimator:
         self._P = self.P_steady.copy()
         self._n = self._e = self._psi = 0.0  # eta_hat (NED, m, m, rad)
         self._s = np.zeros(self._n_states)  # [nu_hat (3), a_b (3), xi (0 or 6), tau_applied (3)]
-        # sums before the start: [north, east, fixes, cos psi, sin psi, headings]
         self._window = _StartWindow(dt)  # the readings before the start
         self.initialised = False
         self._reset_dead_reckoning()
@@ -499,8 +498,9 @@ class KalmanEstimator:
         :data:`START_WINDOW_S` before the oldest of them on (one call a control cycle;
         :class:`_StartWindow`), with zero velocity and bias: a reference that comes up
         minutes after the other starts the estimate on readings of the vessel as it is
-        then, not on the mean of minutes of drifting or turning.  A rate is used only when the noise model has
-        a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw`` (the WF yaw rate too).
+        then, not on the mean of minutes of drifting or turning.  A rate is used only
+        when the noise model has a ``rate_sigma``; it measures ``r + d/dt eta_w,yaw``
+        (the WF yaw rate too).
         """
         if not self.initialised:
             win = self._window
