@@ -337,11 +337,12 @@ def run_sweep(workers: int) -> dict:
 # -- a reference missing at start-up --------------------------------------------------
 # DP engaged on a vessel already drifting in the weather: the GPS (or the gyro) is out
 # for the first STARTUP_OUTAGES s of exp6 while the environment ramps up, the estimator
-# starts when it comes; seeds STARTUP_SEEDS (the start-up handling was chosen on seeds
-# 2001-2008, 4242, 7 and 11). Goal, set before the first sweep: back within BOUND_M /
-# BOUND_DEG from STARTUP_SETTLE s after the reference returns to the end of the run.
+# starts when it comes; seeds STARTUP_SEEDS (the start-up handling and the
+# controllers' yaw_moment_limit were chosen on seeds 2001-2008, 4242, 7 and 11). Goal,
+# set before the first sweep: back within BOUND_M / BOUND_DEG from STARTUP_SETTLE s
+# after the reference returns to the end of the run.
 STARTUP_OUTAGES = {"gps_dropout": 120.0, "gyro_dropout": 60.0}
-STARTUP_SEEDS = tuple(range(6001, 6017))
+STARTUP_SEEDS = tuple(range(6001, 6049))
 STARTUP_RUN = 600.0
 STARTUP_SETTLE = 300.0
 

@@ -29,6 +29,20 @@ heading_error_limit:
     55 MN*m the two 850 kN units give with their -35 / +30 m lever arms
     (config/thrusters/azimuths.yaml); 8 deg still limit-cycled (exp6 gyro-outage sweep)
 
+# Limit of the yaw moment of the law's feedback, its integral (the mean load) excluded
+# (dp_core.observer, shared by lqg.yaml and pid.yaml).  Beyond 25-30 MN*m (one 850 kN unit
+# on its arm) the two azimuths make the moment only as a couple, pushing opposite ways, so
+# each reversal of a larger demand turns both through 180 deg (15 s at 12 deg/s); with the
+# gyro out at start-up the lag sustained a +-20 deg yaw oscillation (docs/decisions.md,
+# 2026-12-21).
+yaw_moment_limit:
+  value: 25000.0
+  unit: kN*m
+  source: >-
+    choice: under half of the 55 MN*m couple of the two 850 kN units (-35 / +30 m arms,
+    config/thrusters/azimuths.yaml); 25 and 35 MN*m both held the exp6 gyro-late tuning
+    seeds (2001-2008, 4242, 7, 11; two of them limit-cycled without it)
+
 # First-order low-pass 1/(T s + 1) on each DOF of the demanded force tau_d
 # (dp_core.lqg, LQGParams.command_filter_time).  The estimator passes GPS/gyro
 # noise and first-order wave motion into nu_hat; a DP controller must not answer

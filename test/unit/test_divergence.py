@@ -45,7 +45,8 @@ def test_exp6_seed64_holds_with_rate_aware_allocation() -> None:
 def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.MonkeyPatch) -> None:
     """The seed still exercises the mechanism: drop the rate awareness, add the bias on
     top of the minimum-norm split as before (not as a floor) and lift the heading-error
-    limit (which also bounds the yaw demand: with it this run peaks at 34 m), and it is lost."""
+    and yaw-moment limits (which also bound the yaw demand: with the heading-error limit
+    this run peaks at 34 m), and it is lost."""
     blind = Allocator.allocate
 
     def rate_blind(self, tau_d, current_angle=None, current_fraction=None, period=None):
@@ -59,6 +60,8 @@ def test_exp6_seed64_is_lost_with_a_rate_blind_allocation(monkeypatch: pytest.Mo
         self._k[_K_FLOOR] = 0.0  # the bias step t_b on top of the minimum-norm split
 
     monkeypatch.setattr(Allocator, "__init__", bias_as_offset)
-    cp = dataclasses.replace(load_lqg(EXP6.parents[1] / "controller" / "lqg.yaml"), heading_error_limit=None)
+    cp = dataclasses.replace(
+        load_lqg(EXP6.parents[1] / "controller" / "lqg.yaml"), heading_error_limit=None, yaw_moment_limit=None
+    )
     horiz, _ = _run(cp)
     assert horiz > 50.0

@@ -41,7 +41,7 @@ def test_bad_limits_are_refused(cls, name, bad):
         dataclasses.replace(p, heading_error_limit=bad)
 
 
-def _run(limit: float | None, dead_reckoning: bool = True) -> tuple[float, float]:
+def _run(limit: float | None, dead_reckoning: bool = True, moment_limit: bool = True) -> tuple[float, float]:
     with tempfile.TemporaryDirectory() as d:
         f = Path(d) / "case.yaml"
         f.write_text(
@@ -56,28 +56,36 @@ def _run(limit: float | None, dead_reckoning: bool = True) -> tuple[float, float
     cp = load_lqg(ROOT / "config" / "controller" / "lqg.yaml")
     est = cp.estimator if dead_reckoning else dataclasses.replace(cp.estimator, dead_reckoning=None)
     cp = dataclasses.replace(cp, heading_error_limit=limit, estimator=est)
+    if not moment_limit:
+        cp = dataclasses.replace(cp, yaw_moment_limit=None)
     r = simulate(sc, controller_params=cp)
     e = r.error_ned
     return float(np.hypot(e[:, 0], e[:, 1]).max()), float(np.degrees(np.abs(e[:, 2])).max())
 
 
-@pytest.mark.parametrize("limit,dead_reckoning", [(5.0, True), (5.0, False), (None, True)])
-def test_gyro_outage_regression_seed_6(limit, dead_reckoning):
+@pytest.mark.parametrize(
+    "limit,dead_reckoning,moment_limit",
+    [(5.0, True, False), (5.0, False, False), (None, True, False), (None, False, True), (5.0, True, True)],
+)
+def test_gyro_outage_regression_seed_6(limit, dead_reckoning, moment_limit):
     """The regression case is held with the shipped limit, with the estimator's dead
     reckoning (dp_core.estimator_params.DeadReckoningParams: the yaw bias set to the moment
-    balance, the yaw integral held) and with both; with neither it is lost.
+    balance, the yaw integral held), with the yaw-moment limit of the feedback
+    (test_yaw_moment_limit.py) and with all three; with none of them it is lost.
 
     The heading goal (< 10 deg) is not asserted: the dead-reckoned heading drifts past it
     during the outage itself on this seed, a miss reported by ``make robustness``.
     """
-    held_m, held_deg = _run(None if limit is None else math.radians(limit), dead_reckoning)
+    held_m, held_deg = _run(None if limit is None else math.radians(limit), dead_reckoning, moment_limit)
     lost_m, _ = _lost()
-    print(f"\nlimit {limit}, dead reckoning {dead_reckoning}: {held_m:.1f} m {held_deg:.1f} deg")
-    print(f"neither: {lost_m:.1f} m")
+    print(
+        f"\nlimits {limit} / {moment_limit}, dead reckoning {dead_reckoning}: {held_m:.1f} m, {held_deg:.1f}"
+    )
+    print(f"none: {lost_m:.1f} m")
     assert held_m < 10.0
     assert lost_m > 50.0
 
 
 @functools.cache
 def _lost() -> tuple[float, float]:
-    return _run(None, dead_reckoning=False)
+    return _run(None, dead_reckoning=False, moment_limit=False)

@@ -52,6 +52,7 @@ from dp_core.observer import (
     heading_error_limit_section,
     hold_in_outage,
     reference_filter_section,
+    yaw_moment_limit_section,
 )
 
 __all__ = [
@@ -150,6 +151,9 @@ class LQGParams:
     heading_error_limit : float or None
         Limit (rad) of the heading error the law acts on (None = none; shared with the
         other controller, :func:`dp_core.observer.heading_error_limit_section`).
+    yaw_moment_limit : float or None
+        Limit (N*m) of the yaw moment of the law's feedback, its integral excluded (None =
+        none; shared, :func:`dp_core.observer.yaw_moment_limit_section`).
     wind_feedforward : WindFeedForwardParams or None
         Wind feed-forward from the measured apparent wind (:mod:`dp_core.feedforward`);
         None = off.
@@ -168,6 +172,7 @@ class LQGParams:
     command_filter_time: Any = (0.0, 0.0, 0.0)
     wind_feedforward: WindFeedForwardParams | None = None
     heading_error_limit: float | None = None
+    yaw_moment_limit: float | None = None
     reference_omega: Any = None
     reference_zeta: Any = None
 
@@ -209,6 +214,7 @@ class LQGParams:
                 "estimator_file",
                 "wind_feedforward",
                 "heading_error_limit",
+                "yaw_moment_limit",
             }
         )
         reg = sec.section("regulator")
@@ -235,6 +241,7 @@ class LQGParams:
                 dt=dt,
                 anti_windup=sec.boolean("anti_windup", True),
                 heading_error_limit=heading_error_limit_section(sec),
+                yaw_moment_limit=yaw_moment_limit_section(sec),
                 command_filter_time=filter_time,
                 wind_feedforward=wind_ff,
                 reference_omega=ref_omega,
@@ -377,7 +384,7 @@ class LQGController(ObserverController):
         xz[3:6] -= (c * vn + s * ve, -s * vn + c * ve, rd)  # nu_hat - R^T eta_d_dot
         xz[6:9] = self._z
         self._xu[0:6] = xz[0:6]
-        return -(self._Kfull @ xz)
+        return self._limit_feedback_moment(-(self._Kfull @ xz), self._Kfull[2, 6:9], xz[6:9])
 
     def _integral_for(self, tau: np.ndarray) -> None:
         # tau = -K_e z at zero error (least squares: K_e is singular without integral action)
@@ -393,6 +400,7 @@ class LQGController(ObserverController):
         dz = self._Iz @ xu
         if self._saturated and self.params.anti_windup:
             conditional_integration(dz, self._WG, self._tau_d - self._tau_applied)
+        self._hold_against_cut(dz)
         hold_in_outage(dz, self.estimator.outage)
         if self._free_heading:
             dz[2] = 0.0

@@ -43,6 +43,7 @@ __all__ = [
     "conditional_integration",
     "hold_in_outage",
     "reference_filter_section",
+    "yaw_moment_limit_section",
 ]
 
 
@@ -104,6 +105,18 @@ def heading_error_limit_section(sec: Section) -> float | None:
     return sec.quantity("heading_error_limit", "angle", gt=0.0, le=math.pi)
 
 
+def yaw_moment_limit_section(sec: Section) -> float | None:
+    """The optional ``yaw_moment_limit:`` quantity (N*m), or None (no limit).
+
+    The yaw moment of the law's feedback (its integral excluded) is limited to
+    +-this value (:meth:`ObserverController._limit_feedback_moment`); see the controller
+    files for the value's argument.
+    """
+    if "yaw_moment_limit" not in sec:
+        return None
+    return sec.quantity("yaw_moment_limit", "moment", gt=0.0, le=1e9)
+
+
 def command_filter_times(value: Any) -> np.ndarray:
     """Validated read-only (3,) array of command-filter time constants (s, >= 0; 0 = off)."""
     tf = np.array(value, dtype=float)
@@ -120,7 +133,8 @@ def check_shared_params(params: Any) -> None:
     """Validate, in place, the fields every controller's parameters share.
 
     ``estimator`` (EstimatorParams), ``dt`` (finite, > 0 s), ``command_filter_time``,
-    ``heading_error_limit`` (rad in (0, pi], or None) and the ``integral`` /
+    ``heading_error_limit`` (rad in (0, pi], or None), ``yaw_moment_limit`` (N*m,
+    finite and > 0, or None) and the ``integral`` /
     ``anti_windup`` flags; called by the frozen parameter
     dataclasses' ``__post_init__`` (hence ``object.__setattr__``).
 
@@ -146,6 +160,13 @@ def check_shared_params(params: Any) -> None:
             got = params.heading_error_limit
             raise ValueError(f"heading_error_limit must be in (0, pi] rad or None, got {got!r}")
         object.__setattr__(params, "heading_error_limit", limit)
+    moment = params.yaw_moment_limit
+    if moment is not None:
+        moment = float(moment)
+        if not (math.isfinite(moment) and moment > 0.0):
+            got = params.yaw_moment_limit
+            raise ValueError(f"yaw_moment_limit must be finite and > 0 N*m or None, got {got!r}")
+        object.__setattr__(params, "yaw_moment_limit", moment)
 
 
 def hold_in_outage(dz: np.ndarray, outage: tuple[bool, bool]) -> np.ndarray:
@@ -231,6 +252,9 @@ class ObserverController:
         self._tau_d = np.zeros(3)  # last demand (after the command low-pass)
         self._tau_applied = np.zeros(3)  # what the thrusters achieved (estimator input)
         self._saturated = False
+        # sign of the yaw feedback moment cut by yaw_moment_limit this period (0: not cut)
+        # and the integral's moment per unit of its yaw state (_limit_feedback_moment)
+        self._moment_cut, self._moment_per_z = 0.0, 0.0
         self._have_prev = False  # a demand was computed in the previous period
         self._z = np.zeros(3)  # integral state (the subclass's coordinates)
         self._reference: ReferenceFilter | None = None
@@ -476,6 +500,44 @@ class ObserverController:
     def _end_of_period(self) -> None:
         """Advance the integral state over the period that just ended."""
         raise NotImplementedError
+
+    def _limit_feedback_moment(self, tau: np.ndarray, integral_gain: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Limit, in place, the yaw moment of the law's output ``tau`` less its integral part
+        ``-integral_gain @ z`` to +-``params.yaw_moment_limit`` when set; returns ``tau``.
+
+        The two azimuths make a yaw moment beyond what one of them gives on its arm only
+        as a couple, pushing opposite ways; a demand that keeps swinging past that turns
+        each unit through 180 deg (15 s at 12 deg/s) at every reversal, and the lag
+        sustains a yaw oscillation of +-20 deg (exp6 with the gyro out at start-up,
+        ``docs/decisions.md``).  The integral, which holds the mean environmental moment,
+        is not limited (a mean load beyond the limit is still held), but while the
+        feedback is cut it does not integrate against it (:meth:`_hold_against_cut`).
+        """
+        self._moment_cut = 0.0
+        limit = self.params.yaw_moment_limit
+        if limit is not None:
+            integral = -float(integral_gain @ z)
+            feedback = float(tau[2]) - integral
+            if abs(feedback) > limit:
+                self._moment_cut = math.copysign(1.0, feedback)
+                self._moment_per_z = -float(integral_gain[2])
+                tau[2] = integral + math.copysign(limit, feedback)
+        return tau
+
+    def _hold_against_cut(self, dz: np.ndarray) -> np.ndarray:
+        """Zero, in place, the yaw integral increment ``dz[2]`` when the feedback moment was
+        cut (:meth:`_limit_feedback_moment`) and the increment's moment opposes the cut
+        feedback; returns ``dz``.
+
+        Without it a faster integral winds up against the braking moment it can no longer
+        be overruled by: a 20 MN*m yaw load step on the yaw axis alone, with the 25 MN*m
+        limit and a 15 s yaw integral time, ran the heading round instead of settling.
+        Holding the other way too (classical conditional integration) left a step load
+        beyond the limit unheld.
+        """
+        if self._moment_cut and self._moment_per_z * float(dz[2]) * self._moment_cut < 0.0:
+            dz[2] = 0.0
+        return dz
 
     def _error_ned(self, nd: float, ed: float, psid: float) -> tuple[float, float, float]:
         """``eta_hat - eta_d`` with the heading error wrapped (m, m, rad).

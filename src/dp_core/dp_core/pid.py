@@ -54,6 +54,7 @@ from dp_core.observer import (
     heading_error_limit_section,
     hold_in_outage,
     reference_filter_section,
+    yaw_moment_limit_section,
 )
 from dp_core.reference import reference_filter
 
@@ -144,6 +145,9 @@ class PIDParams:
     heading_error_limit : float or None
         Limit (rad) of the heading error the law acts on (None = none; shared with the
         other controller, :func:`dp_core.observer.heading_error_limit_section`).
+    yaw_moment_limit : float or None
+        Limit (N*m) of the yaw moment of the law's feedback, its integral excluded (None =
+        none; shared, :func:`dp_core.observer.yaw_moment_limit_section`).
     wind_feedforward : WindFeedForwardParams or None
         The same wind feed-forward as the LQG's (:mod:`dp_core.feedforward`); None = off.
     command_filter_time : numpy.ndarray, shape (3,)
@@ -162,6 +166,7 @@ class PIDParams:
     anti_windup: bool = True
     wind_feedforward: WindFeedForwardParams | None = None
     heading_error_limit: float | None = None
+    yaw_moment_limit: float | None = None
     command_filter_time: Any = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
@@ -193,6 +198,7 @@ class PIDParams:
                 "estimator_file",
                 "wind_feedforward",
                 "heading_error_limit",
+                "yaw_moment_limit",
             }
         )
         pid = sec.section("pid")
@@ -211,6 +217,7 @@ class PIDParams:
                 dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
                 anti_windup=sec.boolean("anti_windup", True),
                 heading_error_limit=heading_error_limit_section(sec),
+                yaw_moment_limit=yaw_moment_limit_section(sec),
                 wind_feedforward=wind_feedforward_section(sec),
                 command_filter_time=command_filter_section(sec),
             )
@@ -291,7 +298,7 @@ class PIDController(ObserverController):
             -s * zn + c * ze,
             zp,
         )
-        return -(self._K @ x)
+        return self._limit_feedback_moment(-(self._K @ x), self._K[2, 6:9], x[6:9])
 
     def _end_of_period(self) -> None:
         if not self.params.integral:
@@ -303,6 +310,7 @@ class PIDController(ObserverController):
             c, s = math.cos(psi), math.sin(psi)
             Rt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
             conditional_integration(dz, self._Minv @ (-self._gains.Ki @ Rt), self._tau_d - self._tau_applied)
+        self._hold_against_cut(dz)
         hold_in_outage(dz, self.estimator.outage)
         if self._free_heading:
             dz[2] = 0.0
