@@ -507,11 +507,11 @@ class ObserverController:
 
         The two azimuths make a yaw moment beyond what one of them gives on its arm only
         as a couple, pushing opposite ways; a demand that keeps swinging past that turns
-        each unit through 180 deg (15 s at 12 deg/s) at every reversal, and the lag
-        sustains a yaw oscillation of +-20 deg (exp6 with the gyro out at start-up,
-        ``docs/decisions.md``).  The integral, which holds the mean environmental moment,
-        is not limited (a mean load beyond the limit is still held), but while the
-        feedback is cut it does not integrate against it (:meth:`_hold_against_cut`).
+        each unit through 180 deg (15 s at 12 deg/s) at every reversal, and that lag can
+        sustain a large yaw oscillation (``docs/decisions.md``).  The integral, which holds
+        the mean environmental moment, is not limited (a mean load beyond the limit is
+        still held), but while the feedback is cut it does not integrate against it
+        (:meth:`_hold_against_cut`).
         """
         self._moment_cut = 0.0
         limit = self.params.yaw_moment_limit
@@ -529,11 +529,9 @@ class ObserverController:
         cut (:meth:`_limit_feedback_moment`) and the increment's moment opposes the cut
         feedback; returns ``dz``.
 
-        Without it a faster integral winds up against the braking moment it can no longer
-        be overruled by: a 20 MN*m yaw load step on the yaw axis alone, with the 25 MN*m
-        limit and a 15 s yaw integral time, ran the heading round instead of settling.
-        Holding the other way too (classical conditional integration) left a step load
-        beyond the limit unheld.
+        Without it a fast integral winds up against a cut braking moment and overrules
+        it; holding the other way too (classical conditional integration) would leave a
+        load beyond the limit never taken up (``docs/decisions.md``).
         """
         if self._moment_cut and self._moment_per_z * float(dz[2]) * self._moment_cut < 0.0:
             dz[2] = 0.0
