@@ -17,6 +17,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from dp_core.config import ConfigError
 from dp_core.lqg import LQGController, LQGParams, load_lqg
 from dp_core.pid import PIDParams, load_pid
 from dp_core.simulate import Scenario, simulate
@@ -50,7 +51,7 @@ def test_bad_limit_in_a_file_names_the_key(tmp_path):
     f = tmp_path / "lqg.yaml"
     f.write_text(text)
     (tmp_path / "estimator.yaml").write_text((LQG_YAML.parent / "estimator.yaml").read_text())
-    with pytest.raises(Exception, match="yaw_moment_limit"):
+    with pytest.raises(ConfigError, match=r"lqg\.yaml: yaw_moment_limit: .*allowed units: N\*m, kN\*m"):
         load_lqg(f)
 
 
