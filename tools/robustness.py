@@ -308,7 +308,7 @@ def _sweep_pass(r: dict) -> bool:
 
 def run_sweep(workers: int) -> dict:
     """Each SWEEP_CASES fault at SWEEP_STARTS x SWEEP_SEEDS: per case the runs meeting the
-    case's goal, losses (> 50 m) and the worst run."""
+    case's goal, losses (> LOSS_M) and the worst run."""
     jobs = [(c, s, t) for c in SWEEP_CASES for s in SWEEP_SEEDS for t in SWEEP_STARTS]
     with Pool(workers) as pool:
         runs = pool.map(_sweep_job, jobs)
@@ -559,7 +559,7 @@ def main(argv: list[str] | None = None) -> int:
     data["faults"] = batch_rows + graph_rows
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(data, indent=2, default=float) + "\n")
-    write_report(data, md_path, GOALS, SWEEP_AFTER)
+    write_report(data, md_path, GOALS, SWEEP_AFTER, LOSS_M)
     print(f"wrote {json_path} and {md_path}")
     return 0
 

@@ -15,10 +15,12 @@ def _f(x: float, nd: int = 2) -> str:
     return f"{x:.{nd}f}"
 
 
-def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float) -> None:
-    """``results/robustness.md`` from the data of ``results/robustness.json``; ``goals`` and
-    ``sweep_after`` are the fault goals and the sweep's run length past a fault's end, as
-    ``tools/robustness.py`` applied them."""
+def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float, loss_m: float) -> None:
+    """``results/robustness.md`` from the data of ``results/robustness.json``; ``goals``,
+    ``sweep_after`` and ``loss_m`` are the fault goals, the sweep's run length past a
+    fault's end and the horizontal error of a loss (m), as ``tools/robustness.py``
+    applied them."""
+    loss = f"{loss_m:g} m"
     lines = ["# Robustness (issue 11)", "", "Written by `make robustness` (`tools/robustness.py`).", ""]
     storms = data.get("storms", {})
     if storms:
@@ -26,7 +28,7 @@ def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float) -> N
             "## Storm population",
             "",
             "Batch simulator, held-out seeds (the allocation's changes were tuned on exp6 seeds "
-            "1-50). Loss: max horizontal error over the whole run > 50 m; within bounds: max "
+            f"1-50). Loss: max horizontal error over the whole run > {loss}; within bounds: max "
             "horizontal <= 10 m and max heading <= 5 deg after the 300 s warm-up. "
             "Goal: 0 losses, >= 99 % within bounds.",
             "",
@@ -121,7 +123,7 @@ def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float) -> N
             "past the fault's end); the goals as above, the 'no visible effect' cases against the "
             "fault-free run of the same seed.",
             "",
-            "| case | runs | meet the goal | losses (> 50 m) | max horiz. (m) | max heading (deg) "
+            f"| case | runs | meet the goal | losses (> {loss}) | max horiz. (m) | max heading (deg) "
             "| worst (seed @ start) | goal |",
             "|---|---|---|---|---|---|---|---|",
         ]
@@ -158,7 +160,7 @@ def write_report(data: dict, out_md: Path, goals: dict, sweep_after: float) -> N
             f"report), seeds {seeds[0]}-{seeds[-1]}, {first['run_s']:g} s runs. Recovered: within "
             f"{first['bounds'][0]:g} m and {first['bounds'][1]:g} deg from {first['settle_s']:g} s "
             "after the reference returns to the end; "
-            "loss: more than 50 m off in that window. No goal in the issue.",
+            f"loss: more than {loss} off in that window. No goal in the issue.",
             "",
             "| reference out | runs | recovered | losses | max horiz. over the run (m) "
             "| misses (seed: m / deg) |",

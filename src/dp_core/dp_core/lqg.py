@@ -40,19 +40,18 @@ import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.estimator import linear_model
-from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive, estimator_section
-from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
+from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive
+from dp_core.feedforward import WindFeedForwardParams
 from dp_core.lq_design import dlqr, lqe, lqr, zoh
 from dp_core.memo import memoize
 from dp_core.observer import (
+    SHARED_KEYS,
     ObserverController,
     check_shared_params,
-    command_filter_section,
     conditional_integration,
-    heading_error_limit_section,
     hold_in_outage,
     reference_filter_section,
-    yaw_moment_limit_section,
+    shared_params_section,
 )
 
 __all__ = [
@@ -177,10 +176,6 @@ class LQGParams:
     reference_zeta: Any = None
 
     def __post_init__(self) -> None:
-        if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
-            raise ValueError(
-                f"wind_feedforward must be WindFeedForwardParams or None, got {self.wind_feedforward!r}"
-            )
         if (self.reference_omega is None) != (self.reference_zeta is None):
             raise ValueError("reference_omega and reference_zeta must both be given or both be None")
         if self.reference_omega is not None:
@@ -202,30 +197,13 @@ class LQGParams:
         ``Q = 1/max^2``, ``R = 1/max_force^2`` and
         ``Qi = 1/(max_error * integral_time)^2``.
         """
-        sec.reject_unknown(
-            {
-                "dt",
-                "integral",
-                "anti_windup",
-                "command_filter",
-                "reference_filter",
-                "regulator",
-                "estimator",
-                "estimator_file",
-                "wind_feedforward",
-                "heading_error_limit",
-                "yaw_moment_limit",
-            }
-        )
+        sec.reject_unknown(SHARED_KEYS | {"regulator", "reference_filter"})
         reg = sec.section("regulator")
         reg.reject_unknown({"max_error", "max_velocity", "max_force", "integral_time"})
         max_error = _dof_quantities(reg, "max_error", ("length", "length", "angle"))
         max_velocity = _dof_quantities(reg, "max_velocity", ("speed", "speed", "angular_rate"))
         max_force = _dof_quantities(reg, "max_force", ("force", "force", "moment"))
         integral_time = _dof_quantities(reg, "integral_time", ("time", "time", "time"))
-        dt = sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0)
-        filter_time = command_filter_section(sec)
-        wind_ff = wind_feedforward_section(sec)
         ref_omega, ref_zeta = (
             reference_filter_section(sec.section("reference_filter"))
             if "reference_filter" in sec
@@ -236,16 +214,9 @@ class LQGParams:
                 Q=bryson(np.concatenate([max_error, max_velocity])),
                 R=bryson(max_force),
                 Qi=bryson(max_error * integral_time),
-                estimator=estimator_section(sec),
-                integral=sec.boolean("integral", True),
-                dt=dt,
-                anti_windup=sec.boolean("anti_windup", True),
-                heading_error_limit=heading_error_limit_section(sec),
-                yaw_moment_limit=yaw_moment_limit_section(sec),
-                command_filter_time=filter_time,
-                wind_feedforward=wind_ff,
                 reference_omega=ref_omega,
                 reference_zeta=ref_zeta,
+                **shared_params_section(sec),
             )
         except ConfigError:
             raise

@@ -28,12 +28,18 @@ import numpy as np
 
 from dp_core.config import Section
 from dp_core.estimator import KalmanEstimator, _check_plant, _finite, _vector3
-from dp_core.estimator_params import DOF, EstimatorParams, _dof_quantities
-from dp_core.feedforward import WindFeedForward, WindFeedForwardParams, make_wind_feedforward
+from dp_core.estimator_params import DOF, EstimatorParams, _dof_quantities, estimator_section
+from dp_core.feedforward import (
+    WindFeedForward,
+    WindFeedForwardParams,
+    make_wind_feedforward,
+    wind_feedforward_section,
+)
 from dp_core.frames import wrap_angle as _wrap
 from dp_core.reference import ReferenceFilter
 
 __all__ = [
+    "SHARED_KEYS",
     "GpsFix",
     "GyroFix",
     "ObserverController",
@@ -43,6 +49,7 @@ __all__ = [
     "conditional_integration",
     "hold_in_outage",
     "reference_filter_section",
+    "shared_params_section",
     "yaw_moment_limit_section",
 ]
 
@@ -117,6 +124,43 @@ def yaw_moment_limit_section(sec: Section) -> float | None:
     return sec.quantity("yaw_moment_limit", "moment", gt=0.0, le=1e9)
 
 
+#: Keys of a controller file that every controller reads (:func:`shared_params_section`);
+#: each controller adds the keys of its own law.
+SHARED_KEYS = frozenset(
+    {
+        "dt",
+        "integral",
+        "anti_windup",
+        "command_filter",
+        "estimator",
+        "estimator_file",
+        "wind_feedforward",
+        "heading_error_limit",
+        "yaw_moment_limit",
+    }
+)
+
+
+def shared_params_section(sec: Section) -> dict[str, Any]:
+    """The fields every controller's parameters share, read from a controller file.
+
+    Returns the keyword arguments ``estimator``, ``integral``, ``dt``, ``anti_windup``,
+    ``heading_error_limit``, ``yaw_moment_limit``, ``wind_feedforward`` and
+    ``command_filter_time`` of the parameter dataclasses, from the keys in
+    :data:`SHARED_KEYS` (validated by :func:`check_shared_params` when the dataclass is built).
+    """
+    return {
+        "estimator": estimator_section(sec),
+        "integral": sec.boolean("integral", True),
+        "dt": sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
+        "anti_windup": sec.boolean("anti_windup", True),
+        "heading_error_limit": heading_error_limit_section(sec),
+        "yaw_moment_limit": yaw_moment_limit_section(sec),
+        "wind_feedforward": wind_feedforward_section(sec),
+        "command_filter_time": command_filter_section(sec),
+    }
+
+
 def command_filter_times(value: Any) -> np.ndarray:
     """Validated read-only (3,) array of command-filter time constants (s, >= 0; 0 = off)."""
     tf = np.array(value, dtype=float)
@@ -132,7 +176,8 @@ def command_filter_times(value: Any) -> np.ndarray:
 def check_shared_params(params: Any) -> None:
     """Validate, in place, the fields every controller's parameters share.
 
-    ``estimator`` (EstimatorParams), ``dt`` (finite, > 0 s), ``command_filter_time``,
+    ``estimator`` (EstimatorParams), ``wind_feedforward`` (WindFeedForwardParams or
+    None), ``dt`` (finite, > 0 s), ``command_filter_time``,
     ``heading_error_limit`` (rad in (0, pi], or None), ``yaw_moment_limit`` (N*m,
     finite and > 0, or None) and the ``integral`` /
     ``anti_windup`` flags; called by the frozen parameter
@@ -145,6 +190,9 @@ def check_shared_params(params: Any) -> None:
     """
     if not isinstance(params.estimator, EstimatorParams):
         raise ValueError(f"estimator must be EstimatorParams, got {type(params.estimator).__name__}")
+    ff = params.wind_feedforward
+    if ff is not None and not isinstance(ff, WindFeedForwardParams):
+        raise ValueError(f"wind_feedforward must be WindFeedForwardParams or None, got {ff!r}")
     dt = float(params.dt)
     if not (math.isfinite(dt) and dt > 0.0):
         raise ValueError(f"dt must be finite and > 0 s, got {params.dt}")
@@ -252,9 +300,9 @@ class ObserverController:
         self._tau_d = np.zeros(3)  # last demand (after the command low-pass)
         self._tau_applied = np.zeros(3)  # what the thrusters achieved (estimator input)
         self._saturated = False
-        # sign of the yaw feedback moment cut by yaw_moment_limit this period (0: not cut)
-        # and the integral's moment per unit of its yaw state (_limit_feedback_moment)
-        self._moment_cut, self._moment_per_z = 0.0, 0.0
+        # the integral's yaw moment per unit of its yaw state, signed as the feedback moment
+        # cut by yaw_moment_limit this period; 0: not cut (_limit_feedback_moment)
+        self._moment_cut = 0.0
         self._have_prev = False  # a demand was computed in the previous period
         self._z = np.zeros(3)  # integral state (the subclass's coordinates)
         self._reference: ReferenceFilter | None = None
@@ -519,8 +567,7 @@ class ObserverController:
             integral = -float(integral_gain @ z)
             feedback = float(tau[2]) - integral
             if abs(feedback) > limit:
-                self._moment_cut = math.copysign(1.0, feedback)
-                self._moment_per_z = -float(integral_gain[2])
+                self._moment_cut = math.copysign(1.0, feedback) * -float(integral_gain[2])
                 tau[2] = integral + math.copysign(limit, feedback)
         return tau
 
@@ -533,7 +580,7 @@ class ObserverController:
         it; holding the other way too (classical conditional integration) would leave a
         load beyond the limit never taken up (``docs/decisions.md``).
         """
-        if self._moment_cut and self._moment_per_z * float(dz[2]) * self._moment_cut < 0.0:
+        if self._moment_cut * float(dz[2]) < 0.0:
             dz[2] = 0.0
         return dz
 

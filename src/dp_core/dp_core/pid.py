@@ -44,17 +44,16 @@ import numpy as np
 
 from dp_core.config import ConfigError, Section, load_yaml
 from dp_core.estimator import _check_plant
-from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive, estimator_section
-from dp_core.feedforward import WindFeedForwardParams, wind_feedforward_section
+from dp_core.estimator_params import EstimatorParams, _dof_quantities, _positive
+from dp_core.feedforward import WindFeedForwardParams
 from dp_core.observer import (
+    SHARED_KEYS,
     ObserverController,
     check_shared_params,
-    command_filter_section,
     conditional_integration,
-    heading_error_limit_section,
     hold_in_outage,
     reference_filter_section,
-    yaw_moment_limit_section,
+    shared_params_section,
 )
 from dp_core.reference import reference_filter
 
@@ -170,10 +169,6 @@ class PIDParams:
     command_filter_time: Any = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        if self.wind_feedforward is not None and not isinstance(self.wind_feedforward, WindFeedForwardParams):
-            raise ValueError(
-                f"wind_feedforward must be WindFeedForwardParams or None, got {self.wind_feedforward!r}"
-            )
         for name in ("bandwidth", "zeta", "integral_time", "ref_omega", "ref_zeta"):
             object.__setattr__(self, name, _positive(name, getattr(self, name), (3,)))
         check_shared_params(self)
@@ -186,21 +181,7 @@ class PIDParams:
     @classmethod
     def from_section(cls, sec: Section) -> PIDParams:
         """Read the PID mapping (layout of ``config/controller/pid.yaml``)."""
-        sec.reject_unknown(
-            {
-                "dt",
-                "integral",
-                "anti_windup",
-                "pid",
-                "reference_filter",
-                "command_filter",
-                "estimator",
-                "estimator_file",
-                "wind_feedforward",
-                "heading_error_limit",
-                "yaw_moment_limit",
-            }
-        )
+        sec.reject_unknown(SHARED_KEYS | {"pid", "reference_filter"})
         pid = sec.section("pid")
         pid.reject_unknown({"bandwidth", "zeta", "integral_time"})
         ref_omega, ref_zeta = reference_filter_section(sec.section("reference_filter"))
@@ -212,14 +193,7 @@ class PIDParams:
                 integral_time=_dof_quantities(pid, "integral_time", ("time",) * 3),
                 ref_omega=ref_omega,
                 ref_zeta=ref_zeta,
-                estimator=estimator_section(sec),
-                integral=sec.boolean("integral", True),
-                dt=sec.quantity("dt", "time", default=0.1, gt=0.0, le=10.0),
-                anti_windup=sec.boolean("anti_windup", True),
-                heading_error_limit=heading_error_limit_section(sec),
-                yaw_moment_limit=yaw_moment_limit_section(sec),
-                wind_feedforward=wind_feedforward_section(sec),
-                command_filter_time=command_filter_section(sec),
+                **shared_params_section(sec),
             )
         except ConfigError:
             raise
