@@ -264,25 +264,37 @@ SWEEP_STARTS = (350.0, 550.0, 650.0)
 SWEEP_AFTER = 300.0
 
 
-def _sweep_job(job: tuple[str, int, float]) -> dict:
+def _moved_fault_run(
+    case: str, seed: int, start: float, duration: float | None, after: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """exp6 of ``seed`` with the fault of ``case``'s file moved to ``start`` (s), lasting
+    ``duration`` (s; None: the file's), run until ``after`` s past its end: time (s),
+    horizontal error (m) and heading error (deg) per step, and the run's length (s)."""
     import dataclasses
 
-    case, seed, start = job
     sc = Scenario.load(FAULT_DIR / f"exp6_{case}.yaml")
     f = dataclasses.replace(sc.faults[0], start=start)
+    if duration is not None:
+        f = dataclasses.replace(f, duration=duration)
     end = start + (0.0 if math.isinf(f.duration) else f.duration)
-    sc = dataclasses.replace(sc, seed=seed, faults=(f,), duration=end + SWEEP_AFTER)
+    sc = dataclasses.replace(sc, seed=seed, faults=(f,), duration=end + after)
     r = simulate(sc)
     e = r.error_ned
-    sel = r.t >= start
+    return r.t, np.hypot(e[:, 0], e[:, 1]), np.degrees(np.abs(e[:, 2])), sc.duration
+
+
+def _sweep_job(job: tuple[str, int, float]) -> dict:
+    case, seed, start = job
+    t, h, d, run_s = _moved_fault_run(case, seed, start, None, SWEEP_AFTER)
+    sel = t >= start
     ref = _sweep_ref(seed)
-    ref_sel = (ref["t"] >= start) & (ref["t"] <= sc.duration)
+    ref_sel = (ref["t"] >= start) & (ref["t"] <= run_s)
     return {
         "case": case,
         "seed": seed,
         "start_s": start,
-        "max_horizontal_m": float(np.hypot(e[sel, 0], e[sel, 1]).max()),
-        "max_heading_deg": float(np.degrees(np.abs(e[sel, 2])).max()),
+        "max_horizontal_m": float(h[sel].max()),
+        "max_heading_deg": float(d[sel].max()),
         "reference_max_horizontal_m": float(ref["h"][ref_sel].max()),
         "reference_max_heading_deg": float(ref["d"][ref_sel].max()),
     }
@@ -348,16 +360,10 @@ STARTUP_SETTLE = 300.0
 
 
 def _startup_job(job: tuple[str, int]) -> dict:
-    import dataclasses
-
     case, seed = job
-    sc = Scenario.load(FAULT_DIR / f"exp6_{case}.yaml")
     outage = STARTUP_OUTAGES[case]
-    f = dataclasses.replace(sc.faults[0], start=0.0, duration=outage)
-    r = simulate(dataclasses.replace(sc, seed=seed, faults=(f,), duration=STARTUP_RUN))
-    e = r.error_ned
-    h, d = np.hypot(e[:, 0], e[:, 1]), np.degrees(np.abs(e[:, 2]))
-    late = r.t >= outage + STARTUP_SETTLE
+    t, h, d, _ = _moved_fault_run(case, seed, 0.0, outage, STARTUP_RUN - outage)
+    late = t >= outage + STARTUP_SETTLE
     return {
         "case": case,
         "seed": seed,
