@@ -30,6 +30,10 @@ pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp4_current_integral.yaml"
 DURATION = 400.0
+# Calm water but for the current: nothing here depends on the loop's timing margins (the
+# storm tests run at rtf 5), so the graph runs as fast as the machine lets it; the plant
+# holds sim time for a late command, so the loop stays in step whatever rtf it achieves.
+RTF = 25.0
 NAN = float("nan")
 # Garbage is stamped this far in the future so the bag check can tell it from real traffic.
 MARK = 1.0e6
@@ -101,14 +105,16 @@ def garbage_run(tmp_path_factory: pytest.TempPathFactory):
     def inject(node, t: float) -> None:
         if t < 30.0:  # let the graph start cleanly first
             return
-        for topic, typ, msg in _garbage(t):
+        with np.errstate(invalid="ignore"):  # an infinite force's frame flip: garbage by design
+            garbage = _garbage(t)
+        for topic, typ, msg in garbage:
             if topic not in pubs:
                 pubs[topic] = node.create_publisher(typ, topic, TOPICS[topic].qos)
             pubs[topic].publish(msg)
             sent["n"] += 1
 
     out = tmp_path_factory.mktemp("graph_garbage")
-    run = run_graph(SCENARIO, out, duration=DURATION, rtf=5.0, progress=None, inject=inject)
+    run = run_graph(SCENARIO, out, duration=DURATION, rtf=RTF, progress=None, inject=inject)
     assert sent["n"] > 1000
     return run
 

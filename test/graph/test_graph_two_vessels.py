@@ -28,7 +28,11 @@ SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_
 SP_A = np.array([0.0, 0.0, 0.0])
 SP_B = np.array([25.0, 0.0, math.radians(30.0)])
 DURATION = 450.0
-RTF = 5.0
+# Calm water: both vessels hold their set points to centimetres, far inside the bounds,
+# so the loop's timing margins (the storm tests run at rtf 5) matter little here; not as
+# fast as the single-vessel calm tests, since the follower steps to the leader's /clock
+# and never holds sim time for its own late commands.
+RTF = 10.0
 
 
 def test_two_namespaced_vessels_each_hold_their_own_setpoint(tmp_path: Path, graph_domain: int) -> None:
