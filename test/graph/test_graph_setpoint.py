@@ -24,8 +24,10 @@ pytestmark = pytest.mark.graph
 
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
 NEW = np.array([15.0, -10.0, math.radians(20.0)])
-SWITCH_AT = 300.0
-DURATION = 800.0
+# In the batch simulator the vessel is within 1 m / 1 deg of the scenario's set point from
+# 121 s and of the new one 125 s after the switch (0.03 m off 250-300 s after it).
+SWITCH_AT = 200.0
+DURATION = 500.0
 # Calm water: nothing here depends on the loop's timing margins (the storm tests run at
 # rtf 5), so the graph runs as fast as the machine lets it; the plant holds sim time for
 # a late command, so the loop stays in step whatever rtf it achieves.
