@@ -27,7 +27,9 @@ pytestmark = pytest.mark.graph
 SCENARIO = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "exp2_nonlinear_offset.yaml"
 SP_A = np.array([0.0, 0.0, 0.0])
 SP_B = np.array([25.0, 0.0, math.radians(30.0)])
-DURATION = 450.0
+# In the batch simulator each vessel is within 1 m / 1 deg of its set point from 121 s (A)
+# and 132 s (B), 0.08 m off at most over the last minute of 300 s.
+DURATION = 300.0
 # Calm water: both vessels hold their set points to centimetres, far inside the bounds,
 # so the loop's timing margins (the storm tests run at rtf 5) matter little here; not as
 # fast as the single-vessel calm tests, since the follower steps to the leader's /clock
