@@ -215,6 +215,8 @@ def _write_variant(tmp_path, old: str, new: str) -> Path:
             "balance_time",
         ),
         ("    outage_after:", "    outage_afterr:", "dead_reckoning.outage_afterr"),
+        ("anti_windup: true", "anti_windupp: true", "anti_windupp"),
+        ("wind_feedforward:", "wind_feed_forward:", "wind_feed_forward"),
     ],
 )
 def test_bad_yaml_raises_config_error_naming_file_and_key(tmp_path, old, new, key):
@@ -235,6 +237,8 @@ def test_params_validation():
         dataclasses.replace(good, dt=-0.1)
     with pytest.raises(ValueError, match="integral"):
         dataclasses.replace(good, integral=1)
+    with pytest.raises(ValueError, match="wind_feedforward must be WindFeedForwardParams"):
+        dataclasses.replace(good, wind_feedforward={"gain": 1.0})
     with pytest.raises(ValueError, match="bias_time"):
         dataclasses.replace(good.estimator, bias_time=0.0)
 

@@ -187,6 +187,8 @@ def test_shares_the_lqg_estimator_and_validates_input(shipped):
         ctl.step(SimpleNamespace(north=math.nan, east=0.0), None, np.zeros(3))
     with pytest.raises(ValueError, match="PIDParams"):
         PIDController(M, D, shipped.estimator)
+    with pytest.raises(ValueError, match="wind_feedforward must be WindFeedForwardParams"):
+        dataclasses.replace(shipped, wind_feedforward={"gain": 1.0})
     stiffer = dataclasses.replace(shipped, bandwidth=shipped.bandwidth * 2)
     ctl.redesign(stiffer)
     np.testing.assert_allclose(ctl.gains.omega_n, 2 * shipped.omega_n)
@@ -198,6 +200,8 @@ def test_shares_the_lqg_estimator_and_validates_input(shipped):
         ("      value: 0.08\n      unit: rad/s", "      value: 0.08\n      unit: m/s", "pid.bandwidth.surge"),
         ("    sway: {value: 0.8,", "    sway: {value: -0.8,", "pid.zeta.sway"),
         ("reference_filter:", "reference_filtre:", "reference_filtre"),
+        ("anti_windup: true", "anti_windup: 3", "anti_windup"),
+        ("command_filter:", "command_filtre:", "command_filtre"),
     ],
 )
 def test_bad_yaml_raises_config_error(tmp_path, old, new, key):
