@@ -50,8 +50,11 @@ demo: setup
 	$(WS) python -m dp_vessel_sim.graph config/scenarios/exp6_full_environment_noise.yaml \
 		--duration $(DEMO_DURATION) --rtf $(DEMO_RTF) --analyze
 
+# Two pytest-xdist workers: the graph tests (real-time node graphs) one after another on
+# one, the rest beside them (test/graph/conftest.py).
+TEST_WORKERS ?= 2
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 MODE ?= batch
 experiments: setup

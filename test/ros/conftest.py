@@ -2,15 +2,14 @@
 
 Network rule: DDS stays on loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``
 unless the caller set it) and every test session picks its own random
-``ROS_DOMAIN_ID`` in 1..101, so concurrent runs on one machine do not see
-each other.  Child processes are started with :mod:`dp_runtime.process`
-(own session, stopped by process group).
+``ROS_DOMAIN_ID`` (``test/conftest.py``: in 1..101, each xdist worker in its own
+slice), so concurrent runs on one machine do not see each other.  Child processes
+are started with :mod:`dp_runtime.process` (own session, stopped by process group).
 """
 
 from __future__ import annotations
 
 import os
-import random
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -26,16 +25,11 @@ from dp_runtime.process import NodeGroup, find_install_base, ros_env
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _random_domain() -> int:
-    # Domain ids 1..101 are valid on every platform (0 is everybody's default: avoided).
-    return random.SystemRandom().randint(1, 101)
-
-
 @pytest.fixture(scope="session")
-def ros_domain() -> Iterator[int]:
+def ros_domain(domain_picker) -> Iterator[int]:
     """A random ROS_DOMAIN_ID for this test session, set in ``os.environ`` (restored afterwards)."""
     saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")}
-    domain = _random_domain()
+    domain = domain_picker()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     try:

@@ -11,7 +11,6 @@ mcap-ros2-support readers.
 from __future__ import annotations
 
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -72,9 +71,9 @@ def _message(cls, k: int):
 
 
 @pytest.fixture
-def domain(monkeypatch) -> int:
+def domain(monkeypatch, domain_picker) -> int:
     """A random ROS domain on loopback, for this process and the recorder."""
-    dom = random.randint(1, 101)
+    dom = domain_picker()
     monkeypatch.setenv("ROS_DOMAIN_ID", str(dom))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     return dom

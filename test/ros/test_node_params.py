@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import functools
 import math
-import random
 import tempfile
 import time
 from pathlib import Path
@@ -212,9 +211,9 @@ def test_publishers_and_subscribers_are_qos_compatible(context) -> None:
     ],
 )
 def test_executable_exits_nonzero_on_bad_parameter(
-    tmp_path: Path, pkg: str, exe: str, arg: str, name: str
+    tmp_path: Path, pkg: str, exe: str, arg: str, name: str, domain_picker
 ) -> None:
-    env = ros_env(domain_id=random.randint(1, 101))
+    env = ros_env(domain_id=domain_picker())
     log = tmp_path / f"{exe}.log"
     try:
         proc = start_node(pkg, exe, ros_args=["-p", arg], env=env, log_path=log)
@@ -231,10 +230,10 @@ def test_executable_exits_nonzero_on_bad_parameter(
     assert "Traceback" not in text
 
 
-def test_unknown_parameter_is_reported_not_silently_ignored(tmp_path: Path) -> None:
+def test_unknown_parameter_is_reported_not_silently_ignored(tmp_path: Path, domain_picker) -> None:
     # rclpy drops values for undeclared parameters without a word; a renamed or
     # misspelt parameter (e.g. the old disturbances 'rate_hz') must be visible.
-    env = ros_env(domain_id=random.randint(1, 101))
+    env = ros_env(domain_id=domain_picker())
     log = tmp_path / "gyro.log"
     proc = start_node("dp_sensors", "gyro", ros_args=["-p", "rate_hz_typo:=5.0"], env=env, log_path=log)
     try:
