@@ -134,3 +134,31 @@ def test_scenario_load_designs_no_controller(monkeypatch):
     monkeypatch.setattr(dp_core.lqg, "design_gains", boom)
     sc = Scenario.load(CONFIG / "scenarios" / "exp6_full_environment_noise.yaml")
     assert set(sc.params) == {"vessel", "thrusters", "sensors", "controller"}
+
+
+def test_recording_fewer_series_changes_nothing_the_run_computes():
+    """``simulate(record=...)``: the series left out are None, the others and the metrics
+    the same to the bit (a campaign keeps only what ``metrics.evaluate`` reads)."""
+    from dp_core.metrics import EVALUATED, evaluate
+    from dp_core.simulate import RECORDED, simulate
+
+    sc = Scenario.load(CONFIG / "scenarios" / "faults" / "exp6_gps_jump.yaml")
+    sc = dataclasses.replace(sc, warmup=0.0)  # the jump (500 s) is past this short run: moved
+    sc = dataclasses.replace(sc, faults=tuple(dataclasses.replace(f, start=5.0) for f in sc.faults))
+    full = simulate(sc, duration=30.0)
+    few = simulate(sc, duration=30.0, record=EVALUATED)
+    for k in RECORDED:
+        if k in EVALUATED:
+            np.testing.assert_array_equal(getattr(few, k), getattr(full, k), err_msg=k)
+        else:
+            assert getattr(few, k) is None, k
+    np.testing.assert_array_equal(few.saturated, full.saturated)
+    np.testing.assert_array_equal(few.setpoint, full.setpoint)
+    a, b = evaluate(full), evaluate(few)
+    for k in a.keys() - {"wall_seconds", "realtime_factor"}:
+        assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
+    # t and eta always; an unknown name is refused, naming what is allowed
+    only = simulate(sc, duration=1.0, record=())
+    assert only.t.shape == (11,) and only.eta.shape == (11, 3) and only.nu is None
+    with pytest.raises(ValueError, match=r"unknown series \['speed'\]; allowed: \['t', 'eta'"):
+        simulate(sc, duration=1.0, record=("eta", "speed"))

@@ -25,6 +25,7 @@ import numpy as np
 from dp_core.frames import wrap_angle
 
 __all__ = [
+    "EVALUATED",
     "HF_CUT_HZ",
     "SATURATION_FRACTION",
     "evaluate",
@@ -41,6 +42,9 @@ SATURATION_FRACTION = 0.999
 #: Cut-off of the command-smoothness figures (Hz): above the DP loop's bandwidth
 #: (0.01-0.04 Hz), below the wave band (0.08-0.2 Hz peak, energy up to 0.3 Hz).
 HF_CUT_HZ = 0.2
+#: The series of a batch run :func:`evaluate` reads besides the set point and the
+#: saturation flags (``record`` of :func:`dp_core.simulate.simulate`, e.g. in a campaign).
+EVALUATED = ("t", "eta", "cmd_fraction", "cmd_angle", "fraction")
 
 
 def stats(x: Any) -> dict[str, float | int]:

@@ -39,7 +39,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -238,7 +238,8 @@ def _pose(sec: Section) -> np.ndarray:
 class SimResult:
     """Time series of one batch run, sampled at the controller period.
 
-    All arrays have the time axis first; NED/FRD, SI units.
+    All arrays have the time axis first; NED/FRD, SI units.  A series that
+    :func:`simulate`'s ``record`` left out is None.
     """
 
     scenario: Scenario
@@ -454,6 +455,7 @@ def simulate(
     restart_at: float | None = None,
     takeover: bool = True,
     stop: Callable[[float, np.ndarray], bool] | None = None,
+    record: Collection[str] | None = None,
 ) -> SimResult:
     """Run ``scenario`` in process and return its time series.
 
@@ -466,6 +468,12 @@ def simulate(
     ``stop(t, eta)``: called at every controller period after the sample is recorded;
     when it returns True the run ends there (the result holds the samples up to ``t``),
     e.g. a capability run that has left its footprint.
+
+    ``record``: the series of :data:`RECORDED` to keep (default all; ``t`` and ``eta``
+    always), the others None in the result.  Nothing the run computes depends on it;
+    leaving out the series kept for plots only saves their work every period (the
+    current's load, the wave offset), e.g. :data:`dp_core.metrics.EVALUATED`, what
+    :func:`dp_core.metrics.evaluate` reads, for a campaign.
 
     Parameters
     ----------
@@ -495,7 +503,25 @@ def simulate(
     wind_every = max(1, round(anemometer.period / dt))
     n_rec = n_steps // every + 1
 
-    rec = {k: np.full((n_rec, width) if width > 1 else (n_rec,), np.nan) for k, width in RECORDED.items()}
+    keep = set(RECORDED) if record is None else {"t", "eta", *record}
+    if not keep <= RECORDED.keys():
+        raise ValueError(
+            f"record: unknown series {sorted(keep - RECORDED.keys())}; allowed: {list(RECORDED)}"
+        )
+    rec = {
+        k: np.full((n_rec, width) if width > 1 else (n_rec,), np.nan)
+        for k, width in RECORDED.items()
+        if k in keep
+    }
+    # the recorded arrays as locals (None: not recorded), for the loop
+    r_t, r_eta, r_nu, r_eta_hat, r_gps, r_gyro = (
+        rec.get(k) for k in ("t", "eta", "nu", "eta_hat", "gps", "gyro")
+    )
+    r_demand, r_thr, r_cmd_f, r_cmd_a = (
+        rec.get(k) for k in ("tau_demand", "tau_thrusters", "cmd_fraction", "cmd_angle")
+    )
+    r_frac, r_angle, r_wind, r_waves = (rec.get(k) for k in ("fraction", "angle", "tau_wind", "tau_waves"))
+    r_drift, r_wave_eta, r_current = (rec.get(k) for k in ("tau_wave_drift", "eta_wave", "tau_current"))
     saturated = np.zeros(n_rec, dtype=bool)
 
     setpoint = scenario.setpoint.astype(float).copy()
@@ -559,31 +585,42 @@ def simulate(
         if k % every == 0:
             out = cycle.run(gps_new, gyro_new, wind_new, (thr.fraction, thr.angle))
             gps_new = gyro_new = wind_new = None
-            rec["t"][j] = t
-            rec["eta"][j] = eta
-            rec["nu"][j] = nu
-            rec["eta_hat"][j] = ctrl.estimate[0]
-            rec["gps"][j] = last_gps
-            rec["gyro"][j] = last_gyro
+            r_t[j] = t
+            r_eta[j] = eta
             if out is not None:
                 cmd_f, cmd_a = out.fraction, out.angle
-                rec["tau_demand"][j] = out.tau_demand
                 saturated[j] = out.saturated
-            else:
-                rec["tau_demand"][j] = zero3
-            rec["cmd_fraction"][j] = cmd_f
-            rec["cmd_angle"][j] = cmd_a
-            rec["fraction"][j] = thr.fraction
-            rec["angle"][j] = thr.angle
-            rec["tau_wind"][j] = env_f.wind
-            rec["tau_waves"][j] = env_f.waves_first
-            rec["tau_wave_drift"][j] = env_f.waves_second
-            rec["eta_wave"][j] = plant.wave_offset
+            if r_nu is not None:
+                r_nu[j] = nu
+            if r_eta_hat is not None:
+                r_eta_hat[j] = ctrl.estimate[0]
+            if r_gps is not None:
+                r_gps[j] = last_gps
+            if r_gyro is not None:
+                r_gyro[j] = last_gyro
+            if r_demand is not None:
+                r_demand[j] = zero3 if out is None else out.tau_demand
+            if r_cmd_f is not None:
+                r_cmd_f[j] = cmd_f
+            if r_cmd_a is not None:
+                r_cmd_a[j] = cmd_a
+            if r_frac is not None:
+                r_frac[j] = thr.fraction
+            if r_angle is not None:
+                r_angle[j] = thr.angle
+            if r_wind is not None:
+                r_wind[j] = env_f.wind
+            if r_waves is not None:
+                r_waves[j] = env_f.waves_first
+            if r_drift is not None:
+                r_drift[j] = env_f.waves_second
+            if r_wave_eta is not None:
+                r_wave_eta[j] = plant.wave_offset
         if k == n_steps or (stop is not None and k % every == 0 and stop(t, eta)):
             stopped = k < n_steps
             break
-        if k % every == 0:
-            rec["tau_current"][j] = plant.current_load()
+        if r_current is not None and k % every == 0:
+            r_current[j] = plant.current_load()
         if thr_faults:
             thr_faults.update(t, thr)
         w, w2 = env_f.wind, env_f.waves_second
@@ -591,11 +628,12 @@ def simulate(
             cmd_f, cmd_a, PlantLoads((w[0] + w2[0], w[1] + w2[1], w[2] + w2[2]), env_f.waves_first)
         )
         if k % every == 0:
-            rec["tau_thrusters"][j] = tau_thr
+            if r_thr is not None:
+                r_thr[j] = tau_thr
             j += 1
     wall = _time.perf_counter() - wall0
-    m = j + 1 if stopped else (j if j < n_rec and not np.isfinite(rec["t"][j]) else n_rec)
-    out_rec = {k: v[:m] for k, v in rec.items()}
+    m = j + 1 if stopped else (j if j < n_rec and not np.isfinite(r_t[j]) else n_rec)
+    out_rec = {k: (rec[k][:m] if k in rec else None) for k in RECORDED}
     return SimResult(
         scenario=scenario,
         setpoint=np.tile(setpoint, (m, 1)),

@@ -512,11 +512,11 @@ def validate_spec(spec: CampaignSpec, sec: Section | None = None) -> None:
 
 def _check_metrics(spec: CampaignSpec, scenario: Any, where: Section) -> None:
     """Check the spec's metric names against what :func:`evaluate` returns (a short probe run)."""
-    from dp_core.metrics import evaluate
+    from dp_core.metrics import EVALUATED, evaluate
     from dp_core.simulate import simulate
 
     ctrl_dt = scenario.params["controller"].dt
-    probe = evaluate(simulate(scenario, duration=20 * ctrl_dt), warmup=0.0)
+    probe = evaluate(simulate(scenario, duration=20 * ctrl_dt, record=EVALUATED), warmup=0.0)
     known = sorted(k for k in probe if k not in TIMING_KEYS)
     for m in spec.metrics:
         if m not in probe or m in TIMING_KEYS:

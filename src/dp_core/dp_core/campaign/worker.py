@@ -72,7 +72,7 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
         ``case_id, index, seed, values, status ("ok" | "failed"), metrics, wall_s,
         cpu_s, error, worker (pid), maxrss_mb`` (the worker's peak resident memory so far).
     """
-    from dp_core.metrics import evaluate
+    from dp_core.metrics import EVALUATED, evaluate
     from dp_core.simulate import simulate
 
     t0, c0 = time.perf_counter(), time.process_time()
@@ -87,7 +87,7 @@ def run_case(spec: CampaignSpec, case: Case) -> dict[str, Any]:
     }
     try:
         sc = dataclasses.replace(_scenario(spec, case.values), seed=case.seed)
-        result = simulate(sc, duration=spec.duration)
+        result = simulate(sc, duration=spec.duration, record=EVALUATED)
         metrics = evaluate(result)
         rec["metrics"] = {k: float(v) for k, v in metrics.items() if k not in TIMING_KEYS}
     except Exception as exc:  # a failing case is a result, not the end of the campaign
