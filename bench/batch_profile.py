@@ -101,7 +101,7 @@ def _kernels(sc: Scenario, calls: int) -> dict[str, float]:
     load_args = (er, ei, psi, wv._amp, wv._rows1, wv._rows2, wv._band, wv._n_bands, wv._inv_step,
                  wv._n_grid, wv._tail)  # fmt: skip
     thr, v = p.thrusters, p.vessel
-    out = np.empty(12)
+    out = np.empty(15)
     eta_lf, nu_lf = p.eta_lf.copy(), p.nu_lf.copy()
     xi = p._wm_x.copy()
 

@@ -165,10 +165,11 @@ def test_plant_allocation_and_wind_kernels_run_as_their_source() -> None:
     ad, bd = 0.1 * rng.normal(size=(6, 6)), rng.normal(size=(6, 3))
     outs, xis = [], []
     for fn in (plant._plant_step, plant._plant_step.py_func):
-        xt, xi, out = np.array([0.3, 0.5, 0.1, 3.0]), np.full(6, 0.01), np.zeros(12)
+        xt, xi, out = np.array([0.3, 0.5, 0.1, 3.0]), np.full(6, 0.01), np.zeros(15)
         args = (xt, th._kv, *cmd[:4], 0.05, 1e4, 2e4, 3e5, k, np.array([1.0, 2.0, 0.3]),
                 np.array([0.1, 0.0, 0.01]), 0.2, -0.1, True, ad, bd, xi, 1e3, 2e3, 3e4, out)  # fmt: skip
-        outs.append(fn(*args)[1:] + tuple(out))
+        assert fn(*args) is True
+        outs.append(tuple(out))
         xis.append(xi)
     np.testing.assert_allclose(outs[0], outs[1], rtol=1e-12)
     np.testing.assert_allclose(xis[0], xis[1], rtol=1e-12)

@@ -172,7 +172,7 @@ class Plant:
         if self._rao is not None:
             self._superpose_rao()
         self.tau_thrusters = np.zeros(3)  # thrust of the last step
-        self._out = np.zeros(12)
+        self._out = np.zeros(15)
         if wave_motion is None:
             self._wm_ad, self._wm_bd, self._wm_x = np.zeros((6, 6)), np.zeros((6, 3)), np.zeros(6)
         else:  # the wave-motion model's own matrices and state, stepped in place
@@ -183,7 +183,7 @@ class Plant:
         _plant_step(
             thr._x.copy(), thr._kv, 0.0, 0.0, 0.0, 0.0, self.dt, 0.0, 0.0, 0.0, self.vessel._fast_step.coef,
             self.eta_lf.copy(), self.nu_lf.copy(), 0.0, 0.0, wave_motion is not None, self._wm_ad,
-            self._wm_bd, self._wm_x.copy(), 0.0, 0.0, 0.0, np.zeros(12),
+            self._wm_bd, self._wm_x.copy(), 0.0, 0.0, 0.0, np.zeros(15),
         )  # fmt: skip
 
     def _superpose_rao(self) -> None:
@@ -255,23 +255,24 @@ class Plant:
         vn, ve = self.current_velocity().tolist()
         thr, v, driven = self.thrusters, self.vessel, self.wave_load_driven
         out = self._out
-        ok, X, Y, N = _plant_step(
+        ok = _plant_step(
             thr._x, thr._kv, c1, c2, ca1, ca2, self.dt, w0, w1, w2, v._fast_step.coef,
             self.eta_lf, self.nu_lf, vn, ve, driven, self._wm_ad, self._wm_bd, self._wm_x,
             t0, t1, t2, out,
         )  # fmt: skip
         if not ok:
             raise ValueError(f"loads.wave_first must be finite, got {loads.wave_first}")
-        self.eta_lf, self.nu_lf = out[0:3].copy(), out[3:6].copy()
+        new = out.copy()  # the new state's arrays: views of one fresh copy
+        self.eta_lf, self.nu_lf = new[0:3], new[3:6]
         if driven:
-            self.eta, self.nu = out[6:9].copy(), out[9:12].copy()
+            self.eta, self.nu = new[6:9], new[9:12]
         else:
             self.eta, self.nu = self.eta_lf, self.nu_lf
         self.k += 1
         if self._rao is not None:
             self._superpose_rao()
         self._stepped = True
-        self.tau_thrusters = np.array((X, Y, N))
+        self.tau_thrusters = new[12:15]
         return self.tau_thrusters
 
 
@@ -284,15 +285,15 @@ def _plant_step(
     (``dp_core.thrusters._step``), the vessel's RK4 step (``dp_core.vessel._rk4_step``),
     the wave-frequency ZOH step (``dp_core.wave_motion._zoh_step``) and their sum.
 
-    ``out`` = [eta_lf, nu_lf, eta, nu] (12,); returns ``(ok, X, Y, N)``, the thrust, with
-    ``ok`` False (nothing changed) for a non-finite first-order wave load.
+    ``out`` = [eta_lf, nu_lf, eta, nu, thrust X, Y, N] (15,); returns ``ok``, False
+    (nothing changed) for a non-finite first-order wave load.
     """
     tau1 = np.empty(3)
     tau1[0], tau1[1], tau1[2] = t0, t1, t2
     if wave_motion:
         for j in range(3):
             if not math.isfinite(tau1[j]):
-                return False, 0.0, 0.0, 0.0
+                return False
     X, Y, N = _thruster_step(thr_x, thr_k, c1, c2, ca1, ca2, dt)
     n, e, p = eta_lf[0], eta_lf[1], eta_lf[2]
     x, y, psi, u, v, r = _rk4_step(
@@ -304,7 +305,8 @@ def _plant_step(
     if wave_motion:
         _zoh_step(ad, bd, xi, tau1)
         _superpose(out[0:6], xi, out[6:12])
-    return True, X, Y, N
+    out[12], out[13], out[14] = X, Y, N
+    return True
 
 
 def make_plant(

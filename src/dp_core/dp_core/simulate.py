@@ -623,10 +623,7 @@ def simulate(
             r_current[j] = plant.current_load()
         if thr_faults:
             thr_faults.update(t, thr)
-        w, w2 = env_f.wind, env_f.waves_second
-        tau_thr = plant.step(
-            cmd_f, cmd_a, PlantLoads((w[0] + w2[0], w[1] + w2[1], w[2] + w2[2]), env_f.waves_first)
-        )
+        tau_thr = plant.step(cmd_f, cmd_a, PlantLoads(env_f.wind + env_f.waves_second, env_f.waves_first))
         if k % every == 0:
             if r_thr is not None:
                 r_thr[j] = tau_thr
