@@ -374,6 +374,11 @@ RECORDED = {
     "eta_wave": 3,
     "tau_current": 3,
 }
+# The series recorded from values the loop has at hand every period, in the order of its row.
+_AT_HAND = (
+    "nu", "gps", "gyro", "tau_demand", "cmd_fraction", "cmd_angle", "fraction", "angle", "tau_wind",
+    "tau_waves", "tau_wave_drift",
+)  # fmt: skip
 # float64 series plus the result's set point (3) and saturation flag (1 byte), per period
 _RECORD_BYTES = 8 * (sum(RECORDED.values()) + 3) + 1
 
@@ -513,15 +518,12 @@ def simulate(
         for k, width in RECORDED.items()
         if k in keep
     }
-    # the recorded arrays as locals (None: not recorded), for the loop
-    r_t, r_eta, r_nu, r_eta_hat, r_gps, r_gyro = (
-        rec.get(k) for k in ("t", "eta", "nu", "eta_hat", "gps", "gyro")
+    # the kept series of values at hand every period: (array, position in the loop's row)
+    at_hand = [(rec[k], i) for i, k in enumerate(_AT_HAND) if k in rec]
+    r_t, r_eta = rec["t"], rec["eta"]
+    r_eta_hat, r_wave_eta, r_current, r_thr = (
+        rec.get(k) for k in ("eta_hat", "eta_wave", "tau_current", "tau_thrusters")
     )
-    r_demand, r_thr, r_cmd_f, r_cmd_a = (
-        rec.get(k) for k in ("tau_demand", "tau_thrusters", "cmd_fraction", "cmd_angle")
-    )
-    r_frac, r_angle, r_wind, r_waves = (rec.get(k) for k in ("fraction", "angle", "tau_wind", "tau_waves"))
-    r_drift, r_wave_eta, r_current = (rec.get(k) for k in ("tau_wave_drift", "eta_wave", "tau_current"))
     saturated = np.zeros(n_rec, dtype=bool)
 
     setpoint = scenario.setpoint.astype(float).copy()
@@ -590,30 +592,14 @@ def simulate(
             if out is not None:
                 cmd_f, cmd_a = out.fraction, out.angle
                 saturated[j] = out.saturated
-            if r_nu is not None:
-                r_nu[j] = nu
+            row = (
+                nu, last_gps, last_gyro, zero3 if out is None else out.tau_demand, cmd_f, cmd_a,
+                thr.fraction, thr.angle, env_f.wind, env_f.waves_first, env_f.waves_second,
+            )  # fmt: skip
+            for arr, i in at_hand:
+                arr[j] = row[i]
             if r_eta_hat is not None:
                 r_eta_hat[j] = ctrl.estimate[0]
-            if r_gps is not None:
-                r_gps[j] = last_gps
-            if r_gyro is not None:
-                r_gyro[j] = last_gyro
-            if r_demand is not None:
-                r_demand[j] = zero3 if out is None else out.tau_demand
-            if r_cmd_f is not None:
-                r_cmd_f[j] = cmd_f
-            if r_cmd_a is not None:
-                r_cmd_a[j] = cmd_a
-            if r_frac is not None:
-                r_frac[j] = thr.fraction
-            if r_angle is not None:
-                r_angle[j] = thr.angle
-            if r_wind is not None:
-                r_wind[j] = env_f.wind
-            if r_waves is not None:
-                r_waves[j] = env_f.waves_first
-            if r_drift is not None:
-                r_drift[j] = env_f.waves_second
             if r_wave_eta is not None:
                 r_wave_eta[j] = plant.wave_offset
         if k == n_steps or (stop is not None and k % every == 0 and stop(t, eta)):
