@@ -162,3 +162,5 @@ def test_recording_fewer_series_changes_nothing_the_run_computes():
     assert only.t.shape == (11,) and only.eta.shape == (11, 3) and only.nu is None
     with pytest.raises(ValueError, match=r"unknown series \['speed'\]; allowed: \['t', 'eta'"):
         simulate(sc, duration=1.0, record=("eta", "speed"))
+    with pytest.raises(ValueError, match="collection of series names, got the string 'eta'"):
+        simulate(sc, duration=1.0, record="eta")

@@ -508,6 +508,8 @@ def simulate(
     wind_every = max(1, round(anemometer.period / dt))
     n_rec = n_steps // every + 1
 
+    if isinstance(record, str):
+        raise ValueError(f"record must be a collection of series names, got the string {record!r}")
     keep = set(RECORDED) if record is None else {"t", "eta", *record}
     if not keep <= RECORDED.keys():
         raise ValueError(
