@@ -23,7 +23,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 @pytest.fixture(scope="session", autouse=True)
 def graph_domain(domain_picker) -> Iterator[int]:
-    """A random ROS_DOMAIN_ID for this session (``test/conftest.py``), in ``os.environ``
+    """A random ROS_DOMAIN_ID for this session (``test/ros_domains.py``), in ``os.environ``
     (restored afterwards)."""
     saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")}
     domain = domain_picker()

@@ -2,7 +2,7 @@
 
 Network rule: DDS stays on loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``
 unless the caller set it) and every test session picks its own random
-``ROS_DOMAIN_ID`` (``test/conftest.py``: in 1..101, each xdist worker in its own
+``ROS_DOMAIN_ID`` (``test/ros_domains.py``: in 1..101, each xdist worker in its own
 slice), so concurrent runs on one machine do not see each other.  Child processes
 are started with :mod:`dp_runtime.process` (own session, stopped by process group).
 """
